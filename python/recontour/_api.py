@@ -1,0 +1,454 @@
+"""The public Python API: input coercion, parameters, result objects.
+
+The compiled core (:mod:`recontour._core`) takes ``float64`` arrays of shape ``(N, 2)`` and a dict
+of parameters; this module turns array-likes into those, with a clear :class:`ContourError` or
+:class:`TypeError` for anything it cannot use, and wraps the results in small typed objects.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from recontour import _core
+from recontour._core import ContourError
+
+__all__ = [
+    "ContourError",
+    "Detection",
+    "Match",
+    "Params",
+    "as_contour",
+    "detect",
+    "detect_many",
+    "laii",
+    "match",
+    "resample",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class Params:
+    """Every parameter of the method; the defaults are the paper's configuration.
+
+    The paper's constants (Zhang et al. 2012): ``n = 100``, ``alpha = 1`` (eq. 2), ``t = 1.1``
+    (eq. 3), ``beta = 0.1`` (eq. 4), ``ts_sigmas = 2`` (T_s = mu + 2 sigma, eq. 11),
+    ``tv_factor = 2`` (T_v = 2 mean(v)), ``tn_fraction = 0.1`` (T_n = n / 10). The rest are the
+    choices the paper leaves open (see ``METHOD.md``), documented in the Rust crate's ``params``
+    module; ``Params()`` equals the crate's ``Params::default()`` (a test checks it).
+
+    Attributes
+    ----------
+    n : int
+        Points the model is resampled to.
+    target_n : int or None
+        Points the target is resampled to (None: ``n``).
+    radii : tuple of float
+        LAII radii relative to sqrt(area), strictly ascending, in (0, 2].
+    allow_mirror : bool
+        Also match the target mirrored.
+    match_candidates : int
+        Cyclic start points per direction given a full dynamic-programming match.
+    refine_lambda, recover_lambda : float
+        Thin-plate-spline regularisation of the refinement (§3.2) and recovery (§3.4) warps.
+    tps_max_controls : int
+        At most this many control points per spline fit.
+    stiffness : {"self-similarity", "uniform"}
+        Spring stiffness by eqs. 1–3 (self-similarity reading) or all ``alpha``.
+    alpha, t, beta : float
+        Eqs. 2, 3 and 4.
+    mass, friction, dt : float
+        Point mass, friction coefficient and time step of the spring-mass ODE (eqs. 5–6).
+    max_steps : int
+        Upper bound on integration steps.
+    smooth_sigma : float
+        Gaussian smoothing of the displacement after each step, in points (0: none).
+    morph : bool
+        False: abrupt changes from the single pair (aligned model, target), an ablation.
+    k : int
+        Half-width of eq. 9's window.
+    robust_change : bool
+        Use eq. 9 (True) or eq. 8's raw changes (False, an ablation).
+    ts_sigmas, tv_factor, tn_fraction : float
+        The thresholds T_s, T_v and T_n.
+    method : {"ours", "paper", "crude"}
+        recontour's own detector (robust registration residuals), the paper's morphing detector,
+        or the paper's "crude method" baseline (§3).
+    register_iterations, register_lambda, inlier_sigmas : int, float, float
+        ``"ours"``: iterations, spline regularisation and inlier cut-off (robust sigmas) of the
+        robust registration of the model onto the visible outline.
+    residual_high, residual_low : float
+        ``"ours"``: residual (relative to sqrt(area)) that seeds an occluded run, and that it
+        extends through.
+    """
+
+    n: int = 100
+    target_n: int | None = None
+    radii: tuple[float, ...] = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4)
+    allow_mirror: bool = True
+    match_candidates: int = 3
+    refine_lambda: float = 0.05
+    recover_lambda: float = 0.01
+    tps_max_controls: int = 50
+    stiffness: Literal["self-similarity", "uniform"] = "self-similarity"
+    alpha: float = 1.0
+    t: float = 1.1
+    beta: float = 0.1
+    mass: float = 1.0
+    friction: float = 0.63
+    dt: float = 0.5
+    max_steps: int = 400
+    smooth_sigma: float = 1.0
+    morph: bool = True
+    k: int = 2
+    robust_change: bool = True
+    ts_sigmas: float = 2.0
+    tv_factor: float = 2.0
+    tn_fraction: float = 0.1
+    method: Literal["ours", "paper", "crude"] = "paper"
+    register_iterations: int = 6
+    register_lambda: float = 0.1
+    inlier_sigmas: float = 3.0
+    residual_high: float = 0.05
+    residual_low: float = 0.015
+
+    def replace(self, **changes: Any) -> Params:
+        """A copy with some fields changed (unknown names raise :class:`TypeError`)."""
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The parameters as the dict the compiled core takes."""
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        d["radii"] = tuple(float(r) for r in self.radii)
+        return d
+
+
+def _params(params: Params | None, overrides: dict[str, Any]) -> dict[str, Any]:
+    if params is not None and not isinstance(params, Params):
+        raise TypeError(f"params must be a recontour.Params, got {type(params).__name__}")
+    p = params or Params()
+    if overrides:
+        unknown = sorted(set(overrides) - {f.name for f in dataclasses.fields(Params)})
+        if unknown:
+            raise TypeError(f"unknown parameter(s) {', '.join(unknown)}; see recontour.Params")
+        p = p.replace(**overrides)
+    return p.as_dict()
+
+
+def as_contour(contour: ArrayLike, *, name: str = "contour") -> FloatArray:
+    """Coerce a closed contour to a C-contiguous ``float64`` array of shape ``(N, 2)``.
+
+    Accepts any array-like of ``(x, y)`` pairs: shape ``(N, 2)``, or OpenCV's ``(N, 1, 2)``
+    (``int32`` from ``cv2.findContours``, or float). Validation of the values (finite, at least 3
+    distinct points, non-zero area) happens in the core, which raises :class:`ContourError`.
+
+    Raises
+    ------
+    TypeError
+        If it is not numeric (e.g. strings, objects, complex numbers) or not of shape (N, 2) or
+        (N, 1, 2).
+    ContourError
+        If it is empty.
+    """
+    if hasattr(contour, "points") and not isinstance(contour, np.ndarray):
+        contour = contour.points  # a model object (recontour.models.PedestrianModel)
+    try:
+        a = np.asarray(contour)
+    except (ValueError, TypeError) as exc:  # ragged nested sequences
+        raise TypeError(f"{name} must be an array of (x, y) points: {exc}") from None
+    if a.dtype == np.bool_ or not (
+        np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)
+    ):
+        raise TypeError(f"{name} must hold real numbers, got dtype {a.dtype}")
+    if a.ndim == 3 and a.shape[1:] == (1, 2):
+        a = a.reshape(-1, 2)
+    if a.size == 0:
+        raise ContourError(f"{name} is empty; a closed contour needs at least 3 distinct points")
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise TypeError(f"{name} must have shape (N, 2) or (N, 1, 2), got {a.shape}")
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+@dataclass(frozen=True, slots=True)
+class Match:
+    """The LAII match of a model to a target.
+
+    Attributes
+    ----------
+    dissimilarity : float
+        Mean absolute LAII difference along the best alignment, in [0, 1].
+    correspondence : ndarray of shape (n,), int64
+        For each model point, the index of its point in ``target_points``.
+    mirrored : bool
+        Whether the target matched the model's mirror image.
+    model_points, target_points : ndarray of shape (n, 2) and (m, 2)
+        The resampled contours the correspondence refers to.
+    """
+
+    dissimilarity: float
+    correspondence: NDArray[np.int64]
+    mirrored: bool
+    model_points: FloatArray
+    target_points: FloatArray
+
+
+@dataclass(frozen=True, slots=True)
+class Detection:
+    """What :func:`detect` finds.
+
+    Attributes
+    ----------
+    model_points : ndarray of shape (n, 2)
+        The resampled model, in the model's frame.
+    target_points : ndarray of shape (m, 2)
+        The resampled target: the points ``target_occluded`` refers to.
+    aligned_model : ndarray of shape (n, 2)
+        The model similarity-aligned onto the target: where the morph starts.
+    correspondence : ndarray of shape (n,), int64
+        Each model point's target point after refinement.
+    dissimilarity : float
+        LAII dissimilarity of model and target, in [0, 1].
+    mirrored : bool
+        Whether the target matched the mirrored model.
+    stiffness : ndarray of shape (n,)
+        Spring stiffness of each model segment (eqs. 1–3).
+    evidence : ndarray of shape (n,)
+        Accumulated abrupt-change evidence v_i per model point (eq. 10).
+    model_occluded : ndarray of shape (n,), bool
+        Model points inside an occluded region.
+    target_occluded : ndarray of shape (m,), bool
+        Target points on the occluded part (its pseudo-contour or cut edge).
+    regions : list of (int, int)
+        Occluded regions on ``model_points``, half-open and cyclic: ``(95, 5)`` wraps past the end.
+    recovered : ndarray of shape (k, 2)
+        The recovered closed contour, in target coordinates.
+    intermediate : ndarray of shape (h, n, 2)
+        The morphing path.
+    """
+
+    model_points: FloatArray
+    target_points: FloatArray
+    aligned_model: FloatArray
+    correspondence: NDArray[np.int64]
+    dissimilarity: float
+    mirrored: bool
+    stiffness: FloatArray
+    evidence: FloatArray
+    model_occluded: NDArray[np.bool_]
+    target_occluded: NDArray[np.bool_]
+    regions: list[tuple[int, int]] = field(default_factory=list)
+    recovered: FloatArray = field(default_factory=lambda: np.empty((0, 2)))
+    intermediate: FloatArray = field(default_factory=lambda: np.empty((0, 0, 2)))
+
+    @property
+    def occluded(self) -> bool:
+        """Whether at least one occluded region was found."""
+        return bool(self.regions)
+
+
+def _detection(d: dict[str, Any]) -> Detection:
+    d["regions"] = [(int(a), int(b)) for a, b in d["regions"]]
+    return Detection(**d)
+
+
+def resample(contour: ArrayLike, n: int) -> FloatArray:
+    """Resample a closed contour to ``n`` points equally spaced along its perimeter.
+
+    Parameters
+    ----------
+    contour : array-like of shape (N, 2) or (N, 1, 2)
+        A closed contour, either orientation, with or without a repeated closing point.
+    n : int
+        Number of output points (at least 3).
+
+    Returns
+    -------
+    ndarray of shape (n, 2)
+        The points, starting at the first input point (or the last, for a clockwise contour,
+        which is reversed to positive orientation first); no closing point.
+
+    Examples
+    --------
+    >>> import recontour
+    >>> recontour.resample([[0, 0], [4, 0], [4, 4], [0, 4]], 8)[:3]
+    array([[0., 0.],
+           [2., 0.],
+           [4., 0.]])
+    """
+    if isinstance(n, bool) or not isinstance(n, int | np.integer):
+        raise TypeError(f"n must be an int, got {type(n).__name__}")
+    if n < 3:
+        raise ContourError(f"n must be at least 3, got {n}")
+    return _core.resample(as_contour(contour), int(n))
+
+
+def laii(contour: ArrayLike, radii: ArrayLike, *, relative: bool = True) -> FloatArray:
+    """Local area integral invariants of a closed contour, computed exactly on the polygon.
+
+    The LAII of a contour point p at radius r is the area of the disk B(p, r) inside the shape,
+    divided by pi r^2 (Manay et al. 2006): 0.5 on a straight edge, less on a convex part, more on a
+    concave one.
+
+    Parameters
+    ----------
+    contour : array-like of shape (N, 2) or (N, 1, 2)
+        A closed contour.
+    radii : array-like of shape (K,)
+        The radii, positive.
+    relative : bool, optional
+        Radii relative to the shape's scale sqrt(area) (default; scale invariant), or absolute.
+
+    Returns
+    -------
+    ndarray of shape (N, K)
+        Values in [0, 1], one row per input point, in the input's order.
+
+    Examples
+    --------
+    >>> import recontour
+    >>> square = [[0, 0], [10, 0], [10, 10], [0, 10]]
+    >>> recontour.laii(square, [1.0], relative=False).ravel()
+    array([0.25, 0.25, 0.25, 0.25])
+    """
+    r = np.asarray(radii, dtype=np.float64).ravel()
+    if r.size == 0 or not np.all(np.isfinite(r)) or np.any(r <= 0):
+        raise ContourError(f"radii must be finite and positive, got {r.tolist()}")
+    return _core.laii(as_contour(contour), r.tolist(), relative=bool(relative))
+
+
+def match(
+    model: ArrayLike, target: ArrayLike, *, params: Params | None = None, **overrides: Any
+) -> Match:
+    """Match two closed contours by their LAII signatures.
+
+    Every cyclic start point and both orientations of the target are tried, so the result does
+    not depend on where either contour starts or which way it runs.
+
+    Parameters
+    ----------
+    model, target : array-like of shape (N, 2) or (N, 1, 2)
+        Closed contours.
+    params : Params, optional
+        Parameters (``n``, ``target_n``, ``radii``, ``allow_mirror``, ``match_candidates`` matter).
+    **overrides
+        Fields of :class:`Params` to change.
+
+    Returns
+    -------
+    Match
+    """
+    d = _core.match_(
+        as_contour(model, name="model"), as_contour(target, name="target"), _params(params, overrides)
+    )
+    return Match(
+        dissimilarity=float(d["dissimilarity"]),
+        correspondence=d["correspondence"],
+        mirrored=bool(d["mirrored"]),
+        model_points=d["model_points"],
+        target_points=d["target_points"],
+    )
+
+
+def detect(
+    model: ArrayLike, target: ArrayLike, *, params: Params | None = None, **overrides: Any
+) -> Detection:
+    """Detect where ``target`` is occluded, relative to ``model``, and recover it.
+
+    The model is matched to the target by LAII, aligned, and morphed into it by a spring-mass
+    model; the points that change abruptly again and again along the way are occluded (Zhang et
+    al. 2012, §3). The occluded part is recovered by a thin plate spline of the model on the
+    visible anchors (§3.4).
+
+    Parameters
+    ----------
+    model : array-like of shape (N, 2) or (N, 1, 2), or a model object with ``.points``
+        The unoccluded model contour.
+    target : array-like of shape (M, 2) or (M, 1, 2)
+        The possibly occluded target contour (e.g. from ``cv2.findContours``).
+    params : Params, optional
+        Parameters; defaults are the paper's.
+    **overrides
+        Fields of :class:`Params` to change, e.g. ``n=128``.
+
+    Returns
+    -------
+    Detection
+
+    Raises
+    ------
+    ContourError
+        For a contour with fewer than 3 distinct points, a non-finite coordinate or zero area,
+        or a parameter out of range.
+    TypeError
+        For a non-numeric array, a wrong shape, or an unknown parameter.
+
+    Examples
+    --------
+    >>> import numpy as np, recontour
+    >>> t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    >>> blob = np.c_[(1 + 0.3 * np.cos(3 * t)) * np.cos(t), (1 + 0.3 * np.cos(3 * t)) * np.sin(t)]
+    >>> recontour.detect(blob, 2 * blob + 5).occluded
+    False
+    """
+    d = _core.detect(
+        as_contour(model, name="model"), as_contour(target, name="target"), _params(params, overrides)
+    )
+    return _detection(d)
+
+
+def detect_many(
+    models: ArrayLike | Sequence[ArrayLike],
+    targets: Sequence[ArrayLike],
+    *,
+    params: Params | None = None,
+    threads: int | None = None,
+    **overrides: Any,
+) -> list[Detection]:
+    """:func:`detect` over many targets in parallel (Rust threads, the GIL released).
+
+    Parameters
+    ----------
+    models : array-like of shape (N, 2), or a sequence of them
+        One model for every target, or one model per target.
+    targets : sequence of array-like
+        The targets.
+    params : Params, optional
+        Parameters, shared by every pair.
+    threads : int, optional
+        Worker threads (default: one per core).
+    **overrides
+        Fields of :class:`Params` to change.
+
+    Returns
+    -------
+    list of Detection
+        In the order of ``targets``.
+    """
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+        raise ContourError(f"threads must be a positive int or None, got {threads!r}")
+    if hasattr(models, "points") or _is_single_contour(models):
+        model_list = [as_contour(models, name="model")]
+    else:
+        model_list = [as_contour(m, name=f"models[{i}]") for i, m in enumerate(models)]  # type: ignore[union-attr]
+    target_list = [as_contour(t, name=f"targets[{i}]") for i, t in enumerate(targets)]
+    if not target_list:
+        return []
+    out = _core.detect_many(model_list, target_list, _params(params, overrides), threads=threads)
+    return [_detection(d) for d in out]
+
+
+def _is_single_contour(x: Any) -> bool:
+    if isinstance(x, np.ndarray):
+        return x.ndim in (2, 3) and x.dtype != object
+    try:
+        first = x[0]
+        return np.ndim(first) == 1  # a list of (x, y) pairs
+    except (TypeError, IndexError, KeyError):
+        return False

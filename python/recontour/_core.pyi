@@ -1,0 +1,33 @@
+"""Type stubs of the compiled core (rust/python.rs)."""
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__version__: str
+
+class ContourError(ValueError):
+    """A contour or parameter that recontour cannot work with; the message says what and why."""
+
+def default_params() -> dict[str, Any]: ...
+def resample(contour: NDArray[np.float64], n: int) -> NDArray[np.float64]: ...
+def laii(
+    contour: NDArray[np.float64], radii: list[float], *, relative: bool = True
+) -> NDArray[np.float64]: ...
+def match_(
+    model: NDArray[np.float64], target: NDArray[np.float64], params: dict[str, Any]
+) -> dict[str, Any]: ...
+def detect(
+    model: NDArray[np.float64], target: NDArray[np.float64], params: dict[str, Any]
+) -> dict[str, Any]: ...
+def detect_many(
+    models: list[NDArray[np.float64]],
+    targets: list[NDArray[np.float64]],
+    params: dict[str, Any],
+    *,
+    threads: int | None = None,
+) -> list[dict[str, Any]]: ...
+def dissimilarities(
+    models: list[NDArray[np.float64]], target: NDArray[np.float64], params: dict[str, Any]
+) -> NDArray[np.float64]: ...

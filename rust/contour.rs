@@ -1,0 +1,227 @@
+//! Closed contours: validation and normalisation (the input side of paper §3.1).
+//!
+//! A contour is a closed polygon given as a sequence of `(x, y)` points. [`Contour::new`] accepts
+//! either orientation and an optional repeated closing point, and produces the canonical form every
+//! other module assumes:
+//!
+//! - consecutive exact repeats and the closing point (last == first) are dropped;
+//! - at least 3 distinct points remain ([`ContourError::TooFewPoints`] otherwise);
+//! - every coordinate is finite ([`ContourError::NonFiniteCoordinate`] otherwise);
+//! - the signed (shoelace) area is non-zero ([`ContourError::ZeroArea`] otherwise), and the points are
+//!   ordered so that it is positive (counter-clockwise in a y-up frame, i.e. clockwise on screen in
+//!   image coordinates). [`Contour::reversed`] records whether the input order was flipped, so
+//!   results can be mapped back to the caller's order.
+//!
+//! **Self-intersecting contours** (a figure eight, or the zero-width spurs that `cv2.findContours`
+//! produces on one-pixel-wide parts) are accepted, not rejected: areas are winding-number weighted
+//! (Green's theorem), so a spur that is traced out and back encloses nothing and changes nothing, and
+//! a figure eight counts its lobes with opposite signs. LAII values stay within `[0, 1]` by clamping.
+//! Results on a genuinely self-crossing outline are defined but carry no geometric meaning.
+//!
+//! Complexity: O(N) time and memory in the number of input points.
+
+use crate::error::{ContourError, Result};
+
+/// A 2-D point `[x, y]`.
+pub type Point = [f64; 2];
+
+/// A validated closed contour in canonical (positive-area) orientation, without a closing point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contour {
+    points: Vec<Point>,
+    area: f64,
+    reversed: bool,
+}
+
+impl Contour {
+    /// Validates and normalises `points` (see the module documentation).
+    ///
+    /// # Errors
+    /// [`ContourError::NonFiniteCoordinate`], [`ContourError::TooFewPoints`] or
+    /// [`ContourError::ZeroArea`].
+    pub fn new(points: &[Point]) -> Result<Self> {
+        if let Some((index, p)) = points
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(ContourError::NonFiniteCoordinate {
+                index,
+                x: p[0],
+                y: p[1],
+            });
+        }
+        let mut pts: Vec<Point> = Vec::with_capacity(points.len());
+        for &p in points {
+            if pts.last() != Some(&p) {
+                pts.push(p);
+            }
+        }
+        while pts.len() > 1 && pts.first() == pts.last() {
+            pts.pop();
+        }
+        if pts.len() < 3 {
+            return Err(ContourError::TooFewPoints { found: pts.len() });
+        }
+        let area = signed_area(&pts);
+        let (lo, hi) = bounding_box(&pts);
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        // Relative to the bounding box: a sliver thinner than 1e-12 of its length is no area.
+        if !(area.abs() > 1e-12 * extent * extent) {
+            return Err(ContourError::ZeroArea);
+        }
+        let reversed = area < 0.0;
+        if reversed {
+            pts.reverse();
+        }
+        Ok(Self {
+            points: pts,
+            area: area.abs(),
+            reversed,
+        })
+    }
+
+    /// The points, positive orientation, no closing point.
+    pub fn points(&self) -> &[Point] {
+        &self.points
+    }
+
+    /// Consumes the contour and returns its points.
+    pub fn into_points(self) -> Vec<Point> {
+        self.points
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Always false: a valid contour has at least 3 points.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// Enclosed area (positive).
+    pub fn area(&self) -> f64 {
+        self.area
+    }
+
+    /// The shape's scale, `sqrt(area)`: the unit in which LAII radii are given.
+    pub fn scale(&self) -> f64 {
+        self.area.sqrt()
+    }
+
+    /// Whether the input was clockwise (negative area) and so was reversed.
+    pub fn reversed(&self) -> bool {
+        self.reversed
+    }
+}
+
+/// Signed shoelace area of a closed polygon (no closing point needed); positive when
+/// counter-clockwise in a y-up frame.
+pub fn signed_area(points: &[Point]) -> f64 {
+    let n = points.len();
+    if n < 3 {
+        return 0.0;
+    }
+    // Centre on the first point to keep the sum well conditioned for large coordinates.
+    let o = points[0];
+    let mut s = 0.0;
+    for i in 1..n - 1 {
+        let a = points[i];
+        let b = points[i + 1];
+        s += (a[0] - o[0]) * (b[1] - o[1]) - (b[0] - o[0]) * (a[1] - o[1]);
+    }
+    0.5 * s
+}
+
+/// Perimeter of the closed polygon.
+pub fn perimeter(points: &[Point]) -> f64 {
+    let n = points.len();
+    (0..n).map(|i| dist(points[i], points[(i + 1) % n])).sum()
+}
+
+/// Axis-aligned bounding box `(min, max)`. `points` must be non-empty.
+pub fn bounding_box(points: &[Point]) -> (Point, Point) {
+    let mut lo = points[0];
+    let mut hi = points[0];
+    for p in points {
+        lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+        hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+    }
+    (lo, hi)
+}
+
+/// Euclidean distance.
+#[inline]
+pub fn dist(a: Point, b: Point) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// Mean of the points.
+pub fn mean_point(points: &[Point]) -> Point {
+    let n = points.len().max(1) as f64;
+    let (sx, sy) = points
+        .iter()
+        .fold((0.0, 0.0), |(sx, sy), p| (sx + p[0], sy + p[1]));
+    [sx / n, sy / n]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    const SQUARE: [Point; 4] = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+
+    #[test]
+    fn accepts_either_orientation_and_a_closing_point() {
+        let ccw = Contour::new(&SQUARE).unwrap();
+        assert!(!ccw.reversed());
+        assert_relative_eq!(ccw.area(), 4.0);
+        let mut cw: Vec<Point> = SQUARE.iter().rev().copied().collect();
+        cw.push(cw[0]);
+        let c = Contour::new(&cw).unwrap();
+        assert!(c.reversed());
+        assert_eq!(c.len(), 4);
+        assert_relative_eq!(signed_area(c.points()), 4.0);
+    }
+
+    #[test]
+    fn drops_consecutive_repeats() {
+        let pts = [
+            [0.0, 0.0],
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 1.0],
+            [1.0, 1.0],
+            [0.0, 0.0],
+        ];
+        assert_eq!(Contour::new(&pts).unwrap().len(), 3);
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        assert_eq!(
+            Contour::new(&[[0.0, 0.0], [1.0, 1.0], [0.0, 0.0]]),
+            Err(ContourError::TooFewPoints { found: 2 })
+        );
+        assert_eq!(
+            Contour::new(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]),
+            Err(ContourError::ZeroArea)
+        );
+        assert!(matches!(
+            Contour::new(&[[0.0, 0.0], [1.0, f64::NAN], [2.0, 0.0]]),
+            Err(ContourError::NonFiniteCoordinate { index: 1, .. })
+        ));
+        assert_eq!(
+            Contour::new(&[]),
+            Err(ContourError::TooFewPoints { found: 0 })
+        );
+    }
+
+    #[test]
+    fn perimeter_of_square() {
+        assert_relative_eq!(perimeter(&SQUARE), 8.0);
+    }
+}

@@ -1,0 +1,440 @@
+//! The whole method: occlusion detection and recovery of one target against one model (paper
+//! §3, Figures 6–7).
+//!
+//! 1. Both contours are validated ([`crate::contour`]), resampled to `n` and `m` points
+//!    ([`crate::resample`]) and described by their LAII at radii relative to their own scale
+//!    ([`crate::laii`]). A [`Prepared`] shape keeps this, so a model set is described once.
+//! 2. LAII matching gives the initial correspondence ([`crate::matching`]); a robust similarity
+//!    aligns the model onto the target ([`crate::align`]), with a reflection when the match is
+//!    mirrored.
+//! 3. The correspondence is refined (§3.2): a thin plate spline on it warps the aligned model, and
+//!    each point's target becomes the target point nearest its warped position.
+//! 4. The aligned model morphs into those targets ([`crate::stiffness`], [`crate::morph`]); the
+//!    abrupt changes between consecutive contours of (aligned model, intermediates, targets)
+//!    accumulate into evidence ([`crate::changes`]), which marks the occluded regions.
+//! 5. The occluded part is recovered ([`crate::recover`]).
+//!
+//! [`Method::Crude`] replaces 4 by the paper's "crude method": the evidence is each point's
+//! distance to its refined target. `morph = false` keeps 4 but with the single pair (aligned
+//! model, targets).
+//!
+//! Edge cases: every input error of the steps above is returned, never a panic. A target may
+//! have any number of points (10^6 costs one O(N) pass before resampling).
+//!
+//! Complexity: O(N + M) for validation and resampling, then O(n^2 K) LAII, O(c n m K) matching,
+//! O(c^3) splines on c controls, O(h n) morphing and evidence; n = m = 100 is well under a
+//! millisecond.
+
+use crate::align::fit_similarity_robust;
+use crate::changes::{above_threshold, accumulate, in_run, occluded_runs, ChangeOptions};
+use crate::contour::{signed_area, Contour, Point};
+use crate::error::{ContourError, Result};
+use crate::laii::laii_at_vertices;
+use crate::matching::{match_signatures, Match, MatchOptions};
+use crate::morph::{morph, MorphOptions};
+use crate::params::{Method, Params, StiffnessMode};
+use crate::recover::{recover, splice, RecoveryInput};
+use crate::register::{distances_to_polygon, register, RegisterOptions};
+use crate::residual::hysteresis_runs;
+use crate::stiffness::stiffness;
+use crate::tps::Tps;
+
+/// Robust re-weightings of the similarity alignment.
+const ALIGN_ITERATIONS: usize = 6;
+
+/// A contour validated, resampled and described, ready to be matched.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prepared {
+    /// The resampled points, positive orientation.
+    pub points: Vec<Point>,
+    /// sqrt(area) of the resampled polygon: the unit of the LAII radii.
+    pub scale: f64,
+    /// LAII, `points.len()` x `radii.len()`, row-major.
+    pub laii: Vec<f64>,
+    /// The relative radii it was described with.
+    pub radii: Vec<f64>,
+    /// Whether the input's order was reversed to make it positive.
+    pub reversed: bool,
+}
+
+impl Prepared {
+    /// Validates `contour`, resamples it to `n` points and computes its LAII at `radii` (relative
+    /// to sqrt(area)).
+    ///
+    /// # Errors
+    /// Any [`ContourError`] of validation, resampling or the LAII.
+    pub fn new(contour: &[Point], n: usize, radii: &[f64]) -> Result<Self> {
+        let c = Contour::new(contour)?;
+        let reversed = c.reversed();
+        let points = crate::resample::resample(c.points(), n)?;
+        let area = signed_area(&points);
+        if !(area > 0.0) {
+            // Only a self-crossing outline can lose all its area in resampling.
+            return Err(ContourError::ZeroArea);
+        }
+        let scale = area.sqrt();
+        let abs: Vec<f64> = radii.iter().map(|r| r * scale).collect();
+        let laii = laii_at_vertices(&points, &abs)?;
+        Ok(Self {
+            points,
+            scale,
+            laii,
+            radii: radii.to_vec(),
+            reversed,
+        })
+    }
+
+    /// Number of radii (K).
+    pub fn k(&self) -> usize {
+        self.radii.len()
+    }
+}
+
+/// What [`detect()`] finds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Detection {
+    /// The resampled model (model frame, positive orientation), n points.
+    pub model_points: Vec<Point>,
+    /// The resampled target (positive orientation), m points: what `target_occluded` refers to.
+    pub target_points: Vec<Point>,
+    /// The model aligned onto the target (target frame), where the morph starts.
+    pub aligned_model: Vec<Point>,
+    /// Each model point's target point after refinement (indices into `target_points`).
+    pub correspondence: Vec<usize>,
+    /// LAII dissimilarity of model and target, in [0, 1].
+    pub dissimilarity: f64,
+    /// Whether the target matched the model mirrored.
+    pub mirrored: bool,
+    /// Spring stiffness, one per model segment.
+    pub stiffness: Vec<f64>,
+    /// Evidence v_i per model point.
+    pub evidence: Vec<f64>,
+    /// Model points in an occluded region.
+    pub model_occluded: Vec<bool>,
+    /// Target points on an occluded span.
+    pub target_occluded: Vec<bool>,
+    /// Occluded regions on the model points, half-open cyclic `(start, stop)`.
+    pub regions: Vec<(usize, usize)>,
+    /// The recovered closed contour (target frame).
+    pub recovered: Vec<Point>,
+    /// The morphing path: h contours of n points.
+    pub intermediate: Vec<Vec<Point>>,
+}
+
+impl Detection {
+    /// Whether at least one occluded region was found.
+    pub fn is_occluded(&self) -> bool {
+        !self.regions.is_empty()
+    }
+}
+
+/// Matches two prepared shapes.
+///
+/// # Errors
+/// [`ContourError::Mismatch`] when they were described with different radii.
+pub fn match_prepared(model: &Prepared, target: &Prepared, params: &Params) -> Result<Match> {
+    if model.radii != target.radii {
+        return Err(ContourError::Mismatch {
+            what: "prepared shapes",
+            reason: "model and target were described with different LAII radii".into(),
+        });
+    }
+    let opts = MatchOptions {
+        allow_mirror: params.allow_mirror,
+        candidates: params.match_candidates,
+    };
+    match_signatures(&model.laii, &target.laii, model.k(), &opts)
+}
+
+/// Detects occlusion of `target` against `model` and recovers it (see the module docs).
+///
+/// # Errors
+/// Any [`ContourError`] of the inputs or parameters.
+pub fn detect(model: &[Point], target: &[Point], params: &Params) -> Result<Detection> {
+    params.validate()?;
+    let model = Prepared::new(model, params.n, &params.radii)?;
+    let target = Prepared::new(target, params.target_points(), &params.radii)?;
+    detect_prepared(&model, &target, params)
+}
+
+/// [`detect()`] on shapes already prepared with `params.n`, `params.target_points()` and
+/// `params.radii`.
+///
+/// # Errors
+/// [`ContourError::Mismatch`] when the shapes do not fit `params`, or any error of the steps.
+pub fn detect_prepared(model: &Prepared, target: &Prepared, params: &Params) -> Result<Detection> {
+    params.validate()?;
+    if model.points.len() != params.n || model.radii != params.radii {
+        return Err(ContourError::Mismatch {
+            what: "prepared model",
+            reason: "it was prepared with another n or other radii than these parameters".into(),
+        });
+    }
+    let n = model.points.len();
+    let tp = &target.points;
+    let mt = match_prepared(model, target, params)?;
+
+    // Initial alignment from the LAII correspondence.
+    let initial: Vec<Point> = mt.correspondence.iter().map(|&j| tp[j]).collect();
+    let sim = fit_similarity_robust(&model.points, &initial, mt.mirrored, ALIGN_ITERATIONS)?;
+    let aligned = sim.apply_all(&model.points);
+
+    // Refinement (§3.2): warp by a spline on the correspondence, then snap to the nearest target.
+    let refine = Tps::fit_subsampled(
+        &aligned,
+        &initial,
+        params.refine_lambda,
+        params.tps_max_controls,
+    )?;
+    let correspondence: Vec<usize> = refine
+        .warp_all(&aligned)
+        .iter()
+        .map(|&p| nearest(tp, p))
+        .collect();
+    let goal: Vec<Point> = correspondence.iter().map(|&j| tp[j]).collect();
+
+    let springs = match params.stiffness {
+        StiffnessMode::SelfSimilarity => stiffness(&model.laii, model.k(), params.alpha, params.t)?,
+        StiffnessMode::Uniform => vec![params.alpha; n],
+    };
+
+    let (evidence, intermediate) = match params.method {
+        Method::Paper => {
+            let path = if params.morph {
+                let opts = MorphOptions {
+                    beta: params.beta,
+                    mass: params.mass,
+                    friction: params.friction,
+                    dt: params.dt,
+                    max_steps: params.max_steps,
+                    smooth_sigma: params.smooth_sigma,
+                };
+                morph(&aligned, &goal, &springs, &opts)?.path
+            } else {
+                Vec::new()
+            };
+            let opts = ChangeOptions {
+                k: params.k,
+                robust: params.robust_change,
+                ts_sigmas: params.ts_sigmas,
+            };
+            let sequence = std::iter::once(aligned.as_slice())
+                .chain(path.iter().map(Vec::as_slice))
+                .chain(std::iter::once(goal.as_slice()));
+            (accumulate(sequence, &opts), path)
+        }
+        Method::Ours => (Vec::new(), Vec::new()),
+        Method::Crude => {
+            let d = aligned
+                .iter()
+                .zip(&goal)
+                .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]) / target.scale)
+                .collect();
+            (d, Vec::new())
+        }
+    };
+
+    if params.method == Method::Ours {
+        return Ok(detect_ours(
+            model,
+            target,
+            params,
+            mt,
+            aligned,
+            correspondence,
+            springs,
+        ));
+    }
+    let regions = occluded_runs(
+        &above_threshold(&evidence, params.tv_factor),
+        params.min_run(),
+    );
+    let model_occluded: Vec<bool> = (0..n)
+        .map(|i| regions.iter().any(|&r| in_run(i, r, n)))
+        .collect();
+    let rec = recover(
+        &RecoveryInput {
+            model: &aligned,
+            target: tp,
+            anchors: &goal,
+            position: &mt.position,
+            mirrored: mt.mirrored,
+            regions: &regions,
+        },
+        params.recover_lambda,
+        params.tps_max_controls,
+    )?;
+    Ok(Detection {
+        model_points: model.points.clone(),
+        target_points: tp.clone(),
+        aligned_model: aligned,
+        correspondence,
+        dissimilarity: mt.dissimilarity,
+        mirrored: mt.mirrored,
+        stiffness: springs,
+        evidence,
+        model_occluded,
+        target_occluded: rec.target_occluded,
+        regions,
+        recovered: rec.recovered,
+        intermediate,
+    })
+}
+
+/// The rest of [`detect_prepared`] for [`Method::Ours`]: registration residuals instead of
+/// morphing evidence, splice recovery.
+fn detect_ours(
+    model: &Prepared,
+    target: &Prepared,
+    params: &Params,
+    mt: Match,
+    aligned: Vec<Point>,
+    correspondence: Vec<usize>,
+    springs: Vec<f64>,
+) -> Detection {
+    let n = model.points.len();
+    let m = target.points.len();
+    let tp = &target.points;
+    let opts = RegisterOptions {
+        iterations: params.register_iterations,
+        lambda: params.register_lambda,
+        inlier_sigmas: params.inlier_sigmas,
+        max_residual: params.residual_high,
+        max_controls: params.tps_max_controls,
+    };
+    let reg = match register(&aligned, tp, target.scale, &opts) {
+        Ok(r) => r.warped,
+        Err(_) => aligned.clone(),
+    };
+    let unit = target.scale;
+    let model_res: Vec<f64> = distances_to_polygon(&reg, tp)
+        .iter()
+        .map(|d| d / unit)
+        .collect();
+    let target_res: Vec<f64> = distances_to_polygon(tp, &reg)
+        .iter()
+        .map(|d| d / unit)
+        .collect();
+    let (high, low) = (params.residual_high, params.residual_low);
+    let (model_occluded, regions) = hysteresis_runs(&model_res, high, low, params.min_run());
+    let target_min = ((params.tn_fraction * m as f64).ceil() as usize).max(1);
+    let (target_occluded, target_runs) = hysteresis_runs(&target_res, high, low, target_min);
+    // Both contours must agree that something is hidden.
+    let (model_occluded, regions, target_occluded) = if regions.is_empty() || target_runs.is_empty()
+    {
+        (vec![false; n], Vec::new(), vec![false; m])
+    } else {
+        (model_occluded, regions, target_occluded)
+    };
+    let recovered = splice(tp, &target_occluded, &reg, mt.mirrored);
+    Detection {
+        model_points: model.points.clone(),
+        target_points: tp.clone(),
+        aligned_model: aligned,
+        correspondence,
+        dissimilarity: mt.dissimilarity,
+        mirrored: mt.mirrored,
+        stiffness: springs,
+        evidence: model_res,
+        model_occluded,
+        target_occluded,
+        regions,
+        recovered,
+        intermediate: vec![reg],
+    }
+}
+
+/// Index of the point of `points` nearest to `p` (the first on ties).
+fn nearest(points: &[Point], p: Point) -> usize {
+    let mut best = (f64::INFINITY, 0);
+    for (j, q) in points.iter().enumerate() {
+        let d = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]);
+        if d < best.0 {
+            best = (d, j);
+        }
+    }
+    best.1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A blobby star: distinctive enough for LAII matching to lock on.
+    fn star(n: usize, phase: f64) -> Vec<Point> {
+        (0..n)
+            .map(|i| {
+                let a = i as f64 / n as f64 * std::f64::consts::TAU + phase;
+                let r = 50.0 * (1.0 + 0.3 * (3.0 * a).cos() + 0.1 * (5.0 * a).sin());
+                [r * a.cos(), r * a.sin()]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn identical_shapes_are_not_occluded() {
+        let s = star(300, 0.0);
+        let det = detect(&s, &s, &Params::default()).unwrap();
+        assert!(det.regions.is_empty(), "{:?}", det.regions);
+        assert!(det.dissimilarity < 1e-9);
+        assert_eq!(det.recovered, det.target_points);
+    }
+
+    #[test]
+    fn similarity_transformed_copy_is_not_occluded() {
+        let s = star(300, 0.0);
+        let t: Vec<Point> = s
+            .iter()
+            .rev()
+            .map(|p| {
+                [
+                    0.5 * (0.6 * p[0] - 0.8 * p[1]) + 300.0,
+                    0.5 * (0.8 * p[0] + 0.6 * p[1]) - 20.0,
+                ]
+            })
+            .collect();
+        let det = detect(&s, &t, &Params::default()).unwrap();
+        assert!(det.regions.is_empty(), "{:?}", det.regions);
+        assert!(det.dissimilarity < 0.01, "{}", det.dissimilarity);
+    }
+
+    #[test]
+    fn a_big_bite_is_found() {
+        // Cut a third of the star away with a straight chord.
+        let s = star(600, 0.0);
+        let t: Vec<Point> = s
+            .iter()
+            .map(|&p| {
+                if p[0] > 30.0 {
+                    [30.0, p[1].clamp(-40.0, 40.0)]
+                } else {
+                    p
+                }
+            })
+            .collect();
+        let det = detect(&s, &t, &Params::default()).unwrap();
+        assert!(det.is_occluded(), "no region; evidence {:?}", det.evidence);
+    }
+
+    #[test]
+    fn bad_params_and_inputs_are_errors() {
+        let s = star(100, 0.0);
+        let p = Params {
+            n: 3,
+            ..Params::default()
+        };
+        assert!(detect(&s, &s, &p).is_err());
+        assert!(detect(&s[..2], &s, &Params::default()).is_err());
+        let nan = vec![[f64::NAN, 0.0]; 10];
+        assert!(detect(&s, &nan, &Params::default()).is_err());
+    }
+
+    #[test]
+    fn huge_target_is_fine() {
+        let s = star(200, 0.0);
+        let big = star(1_000_000, 0.0);
+        let det = detect(&s, &big, &Params::default()).unwrap();
+        assert_eq!(det.target_points.len(), 100);
+        assert!(det.regions.is_empty());
+    }
+}

@@ -1,0 +1,381 @@
+//! Order-preserving matching of two closed contours by their LAII signatures (paper §2, model
+//! selection, and §3.2, the initial correspondence; Manay et al. 2006, §5).
+//!
+//! Each contour is a cyclic sequence of K-vectors (its LAII at K radii, [`crate::laii`]). A match is
+//! a monotone alignment of the model's sequence against the target's, read from some cyclic start
+//! point and in either direction. It is found in two stages:
+//!
+//! 1. **Start points** — for every cyclic shift `s` of the target (and, with `allow_mirror`, of the
+//!    reversed target) the cost `sum_i |A_i - B_(s + i m / n)|^2` of the rigid, uniformly stretched
+//!    alignment; the `candidates` best local minima (per direction) are kept.
+//! 2. **Dynamic programming** — for each kept start, dynamic time warping over the unrolled target
+//!    with the start pinned (model 0 <-> target s, model n-1 <-> target s + m - 1), steps (1,0),
+//!    (0,1), (1,1), cell cost the L1 distance of the two K-vectors. The best path wins.
+//!
+//! The **dissimilarity** is the mean cell cost along the best path divided by K: the mean absolute
+//! LAII difference, in [0, 1], 0 for identical shapes, invariant to similarity transforms and to
+//! the start point and orientation of either contour.
+//!
+//! A mirrored target (reflected in a line) has the same LAII values in the reverse order, so the
+//! reverse direction finds it; [`Match::mirrored`] reports it, and the caller must then allow a
+//! reflection in the alignment ([`crate::align`]).
+//!
+//! The **correspondence** gives each model point the middle target cell its row of the path visits;
+//! [`Match::position`] is the same on the unrolled, monotone axis (`s <= position[i] < s + m`), which
+//! is what spans of the target between two model points are measured on.
+//!
+//! Edge cases: `n` or `m` below 3, or signatures of different K, are errors; ties between start
+//! points resolve to the smallest shift, forward before mirrored.
+//!
+//! Complexity: O(n m K) for the start-point pass, O(c n m K) time and O(n m) memory for `c`
+//! dynamic programs; n = m = 100, K = 6, c = 3 is about 0.3 M cell updates.
+
+use crate::error::{ContourError, Result};
+
+/// Options of [`match_signatures`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MatchOptions {
+    /// Also match the target traversed backwards (a mirrored shape).
+    pub allow_mirror: bool,
+    /// Start points per direction given a full dynamic program.
+    pub candidates: usize,
+}
+
+impl Default for MatchOptions {
+    fn default() -> Self {
+        Self {
+            allow_mirror: true,
+            candidates: 3,
+        }
+    }
+}
+
+/// The result of matching a model signature against a target signature.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Match {
+    /// Mean absolute LAII difference along the best alignment, in [0, 1].
+    pub dissimilarity: f64,
+    /// For each model point, the index of its target point (in the target's own order).
+    pub correspondence: Vec<usize>,
+    /// For each model point, its position on the unrolled target axis (matching direction):
+    /// non-decreasing, within `[shift, shift + m)`.
+    pub position: Vec<f64>,
+    /// Whether the target matched in reverse order (it is a mirror image of the model).
+    pub mirrored: bool,
+    /// The target index (in matching direction) that model point 0 starts at.
+    pub shift: usize,
+    /// Number of target points.
+    pub m: usize,
+}
+
+impl Match {
+    /// The target index (in the target's own order) of unrolled position `u` in the matching
+    /// direction.
+    pub fn target_index(&self, u: isize) -> usize {
+        directed_index(u, self.m, self.mirrored)
+    }
+}
+
+/// Target index of unrolled position `u` when read forwards or backwards from index 0.
+#[inline]
+pub fn directed_index(u: isize, m: usize, reverse: bool) -> usize {
+    let w = u.rem_euclid(m as isize) as usize;
+    if reverse {
+        (m - w) % m
+    } else {
+        w
+    }
+}
+
+#[inline]
+fn l1(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum()
+}
+
+#[inline]
+fn l2sq(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// Cost of each cyclic shift of the rigid alignment (stage 1).
+fn shift_costs(a: &[f64], b: &[f64], k: usize, reverse: bool) -> Vec<f64> {
+    let n = a.len() / k;
+    let m = b.len() / k;
+    let offsets: Vec<usize> = (0..n).map(|i| (i * m + n / 2) / n).collect();
+    (0..m)
+        .map(|s| {
+            offsets
+                .iter()
+                .enumerate()
+                .map(|(i, &o)| {
+                    let j = directed_index((s + o) as isize, m, reverse);
+                    l2sq(&a[i * k..(i + 1) * k], &b[j * k..(j + 1) * k])
+                })
+                .sum()
+        })
+        .collect()
+}
+
+/// The `c` best cyclic local minima of `costs` (smallest first).
+fn best_minima(costs: &[f64], c: usize) -> Vec<usize> {
+    let m = costs.len();
+    let mut minima: Vec<usize> = (0..m)
+        .filter(|&s| {
+            let prev = costs[(s + m - 1) % m];
+            let next = costs[(s + 1) % m];
+            costs[s] <= prev && costs[s] <= next
+        })
+        .collect();
+    if minima.is_empty() {
+        minima.push(0);
+    }
+    minima.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]).then(x.cmp(&y)));
+    minima.truncate(c);
+    minima
+}
+
+/// Reusable buffers of the dynamic program.
+#[derive(Default)]
+struct Dtw {
+    acc: Vec<f64>,
+    len: Vec<u32>,
+}
+
+struct Path {
+    mean_cost: f64,
+    /// For each model row, the first and last column visited.
+    rows: Vec<(usize, usize)>,
+}
+
+impl Dtw {
+    fn run(&mut self, a: &[f64], b: &[f64], k: usize, shift: usize, reverse: bool) -> Path {
+        let n = a.len() / k;
+        let m = b.len() / k;
+        self.acc.clear();
+        self.acc.resize(n * m, f64::INFINITY);
+        self.len.clear();
+        self.len.resize(n * m, 0);
+        let cols: Vec<usize> = (0..m)
+            .map(|j| directed_index((shift + j) as isize, m, reverse))
+            .collect();
+        for i in 0..n {
+            let ai = &a[i * k..(i + 1) * k];
+            for j in 0..m {
+                let t = cols[j];
+                let c = l1(ai, &b[t * k..(t + 1) * k]);
+                let idx = i * m + j;
+                if i == 0 && j == 0 {
+                    self.acc[idx] = c;
+                    self.len[idx] = 1;
+                    continue;
+                }
+                // Predecessors: diagonal first so ties prefer it.
+                let mut best = f64::INFINITY;
+                let mut blen = 0;
+                if i > 0 && j > 0 {
+                    best = self.acc[idx - m - 1];
+                    blen = self.len[idx - m - 1];
+                }
+                if i > 0 && self.acc[idx - m] < best {
+                    best = self.acc[idx - m];
+                    blen = self.len[idx - m];
+                }
+                if j > 0 && self.acc[idx - 1] < best {
+                    best = self.acc[idx - 1];
+                    blen = self.len[idx - 1];
+                }
+                self.acc[idx] = best + c;
+                self.len[idx] = blen + 1;
+            }
+        }
+        // Backtrack from the end cell.
+        let mut rows = vec![(usize::MAX, 0usize); n];
+        let (mut i, mut j) = (n - 1, m - 1);
+        loop {
+            let r = &mut rows[i];
+            r.0 = r.0.min(j);
+            r.1 = r.1.max(j);
+            if i == 0 && j == 0 {
+                break;
+            }
+            let idx = i * m + j;
+            let mut best = (f64::INFINITY, i, j);
+            if i > 0 && j > 0 {
+                best = (self.acc[idx - m - 1], i - 1, j - 1);
+            }
+            if i > 0 && self.acc[idx - m] < best.0 {
+                best = (self.acc[idx - m], i - 1, j);
+            }
+            if j > 0 && self.acc[idx - 1] < best.0 {
+                best = (self.acc[idx - 1], i, j - 1);
+            }
+            (i, j) = (best.1, best.2);
+        }
+        let end = n * m - 1;
+        Path {
+            mean_cost: self.acc[end] / f64::from(self.len[end].max(1)),
+            rows,
+        }
+    }
+}
+
+/// Matches model signature `a` (n x K, row-major) against target signature `b` (m x K).
+///
+/// # Errors
+/// [`ContourError::Mismatch`] when `k == 0`, a length is not a multiple of `k`, or either side
+/// has fewer than 3 points.
+pub fn match_signatures(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Result<Match> {
+    if k == 0 || !a.len().is_multiple_of(k) || !b.len().is_multiple_of(k) {
+        return Err(ContourError::Mismatch {
+            what: "LAII signatures",
+            reason: format!(
+                "lengths {} and {} are not multiples of K = {k}",
+                a.len(),
+                b.len()
+            ),
+        });
+    }
+    let n = a.len() / k;
+    let m = b.len() / k;
+    if n < 3 || m < 3 {
+        return Err(ContourError::Mismatch {
+            what: "LAII signatures",
+            reason: format!("need at least 3 points each, got {n} and {m}"),
+        });
+    }
+    let mut dtw = Dtw::default();
+    let mut best: Option<(f64, Path, usize, bool)> = None;
+    let directions: &[bool] = if opts.allow_mirror {
+        &[false, true]
+    } else {
+        &[false]
+    };
+    for &reverse in directions {
+        let costs = shift_costs(a, b, k, reverse);
+        for s in best_minima(&costs, opts.candidates.max(1)) {
+            let path = dtw.run(a, b, k, s, reverse);
+            if best.as_ref().is_none_or(|(c, ..)| path.mean_cost < *c) {
+                best = Some((path.mean_cost, path, s, reverse));
+            }
+        }
+    }
+    let Some((cost, path, shift, mirrored)) = best else {
+        unreachable!("at least one direction and one start point are always tried");
+    };
+    let position: Vec<f64> = path
+        .rows
+        .iter()
+        .map(|&(lo, hi)| shift as f64 + 0.5 * (lo + hi) as f64)
+        .collect();
+    let correspondence = position
+        .iter()
+        .map(|&u| directed_index(u.round() as isize, m, mirrored))
+        .collect();
+    Ok(Match {
+        dissimilarity: cost / k as f64,
+        correspondence,
+        position,
+        mirrored,
+        shift,
+        m,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A synthetic signature: K smooth, distinct channels of an aperiodic-looking profile.
+    fn signature(n: usize, k: usize, phase: f64) -> Vec<f64> {
+        let mut out = Vec::with_capacity(n * k);
+        for i in 0..n {
+            let x = i as f64 / n as f64 * std::f64::consts::TAU;
+            for j in 0..k {
+                let r = j as f64 + 1.0;
+                out.push(
+                    0.5 + 0.2 * (x + phase).sin() / r
+                        + 0.1 * (2.0 * x + r).cos()
+                        + 0.05 * (3.0 * x).sin(),
+                );
+            }
+        }
+        out
+    }
+
+    fn rotate_rows(a: &[f64], k: usize, s: usize) -> Vec<f64> {
+        let n = a.len() / k;
+        (0..n)
+            .flat_map(|i| a[((i + s) % n) * k..((i + s) % n + 1) * k].to_vec())
+            .collect()
+    }
+
+    fn reverse_rows(a: &[f64], k: usize) -> Vec<f64> {
+        let n = a.len() / k;
+        (0..n)
+            .flat_map(|i| a[((n - i) % n) * k..((n - i) % n + 1) * k].to_vec())
+            .collect()
+    }
+
+    #[test]
+    fn identical_signatures_match_at_zero() {
+        let a = signature(60, 4, 0.0);
+        let m = match_signatures(&a, &a, 4, &MatchOptions::default()).unwrap();
+        assert_eq!(m.dissimilarity, 0.0);
+        assert!(!m.mirrored);
+        assert_eq!(m.correspondence, (0..60).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn finds_the_cyclic_shift() {
+        let a = signature(60, 4, 0.0);
+        let b = rotate_rows(&a, 4, 17); // b[i] = a[i + 17], so a[i] = b[i - 17]
+        let m = match_signatures(&a, &b, 4, &MatchOptions::default()).unwrap();
+        assert!(m.dissimilarity < 1e-12);
+        for i in 0..60 {
+            assert_eq!(m.correspondence[i], (i + 60 - 17) % 60);
+        }
+    }
+
+    #[test]
+    fn finds_the_mirror() {
+        let a = signature(50, 3, 0.3);
+        let b = reverse_rows(&rotate_rows(&a, 3, 7), 3);
+        let m = match_signatures(&a, &b, 3, &MatchOptions::default()).unwrap();
+        assert!(m.mirrored);
+        assert!(m.dissimilarity < 1e-12);
+        let no_mirror = MatchOptions {
+            allow_mirror: false,
+            ..MatchOptions::default()
+        };
+        let f = match_signatures(&a, &b, 3, &no_mirror).unwrap();
+        assert!(!f.mirrored && f.dissimilarity > m.dissimilarity);
+    }
+
+    #[test]
+    fn different_lengths_and_monotone_positions() {
+        let a = signature(40, 2, 0.0);
+        let b = signature(70, 2, 0.0);
+        let m = match_signatures(&a, &b, 2, &MatchOptions::default()).unwrap();
+        assert!(m.dissimilarity < 0.01, "{}", m.dissimilarity);
+        assert!(m.position.windows(2).all(|w| w[0] <= w[1]));
+        assert!(m.position[0] >= m.shift as f64);
+        assert!(m.position[39] < (m.shift + 70) as f64);
+    }
+
+    #[test]
+    fn errors() {
+        let opts = MatchOptions::default();
+        assert!(match_signatures(&[0.0; 6], &[0.0; 6], 0, &opts).is_err());
+        assert!(match_signatures(&[0.0; 7], &[0.0; 6], 2, &opts).is_err());
+        assert!(match_signatures(&[0.0; 4], &[0.0; 6], 2, &opts).is_err());
+    }
+
+    #[test]
+    fn directed_index_wraps_both_ways() {
+        assert_eq!(directed_index(-1, 10, false), 9);
+        assert_eq!(directed_index(12, 10, false), 2);
+        assert_eq!(directed_index(0, 10, true), 0);
+        assert_eq!(directed_index(1, 10, true), 9);
+        assert_eq!(directed_index(13, 10, true), 7);
+    }
+}

@@ -1,0 +1,344 @@
+//! Every constant of the method, named, with the paper's value as its default.
+//!
+//! The paper's constants (Zhang et al. 2012): `n` = 100 points (§3.1, the plots), `alpha` = 1
+//! (eq. 2), `t` = 1.1 (eq. 3), `beta` = 0.1 (eq. 4), `ts_sigmas` = 2 (T_s = mu + 2 sigma, eq. 11),
+//! `tv_factor` = 2 (T_v = 2 mean(v)), `tn_fraction` = 0.1 (T_n = n / 10). Every value the paper
+//! leaves open (METHOD.md lists them) is a parameter too, with the choice documented on its field.
+//!
+//! [`Params::validate`] checks every range and names the offending field in its error.
+
+use crate::error::{ContourError, Result};
+
+/// How spring stiffness is assigned (eqs. 1–3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StiffnessMode {
+    /// Eqs. 1–3 with C_i read as self-similarity (the paper's intent; see [`crate::stiffness`]).
+    SelfSimilarity,
+    /// Every spring `alpha` (an ablation).
+    Uniform,
+}
+
+/// Which detector runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// The paper's method: morphing, abrupt changes, accumulated evidence (§3.2–3.3).
+    Paper,
+    /// recontour's own detector: robust non-rigid registration of the model on the visible
+    /// outline ([`crate::register`]), then long runs of large residuals on both contours
+    /// ([`crate::residual`]), recovered by splicing the registered model in.
+    Ours,
+    /// The paper's "crude method" (§3): match, then threshold each point's displacement to its
+    /// correspondent directly, with no morphing. A baseline.
+    Crude,
+}
+
+/// Parameters of [`crate::detect()`]. `Params::default()` is the paper's configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Params {
+    /// Points the model is resampled to (paper: 100).
+    pub n: usize,
+    /// Points the target is resampled to; 0 means "same as `n`".
+    pub target_n: usize,
+    /// LAII radii, relative to the shape's scale sqrt(area) (the paper gives none; Manay et al.
+    /// use a few radii from small to a sizeable fraction of the shape). Ascending, each in (0, 2].
+    pub radii: Vec<f64>,
+    /// Also try the target mirrored (reversed traversal), so a mirrored target matches the model.
+    pub allow_mirror: bool,
+    /// Cyclic start points kept (per orientation) from the correlation pre-pass for the full
+    /// dynamic-programming match.
+    pub match_candidates: usize,
+    /// Thin-plate-spline regularisation of the correspondence refinement (§3.2), dimensionless
+    /// (scaled by the squared mean control spacing).
+    pub refine_lambda: f64,
+    /// Thin-plate-spline regularisation of the recovery warp (§3.4).
+    pub recover_lambda: f64,
+    /// At most this many control points per TPS fit (evenly subsampled); bounds its O(c^3) cost.
+    pub tps_max_controls: usize,
+    /// Stiffness assignment (eqs. 1–3).
+    pub stiffness: StiffnessMode,
+    /// Stiffness scale alpha (eq. 2; paper: 1).
+    pub alpha: f64,
+    /// Bound on neighbouring stiffness ratios (eq. 3; paper: 1.1). At least 1.
+    pub t: f64,
+    /// External force gain beta (eq. 4; paper: 0.1).
+    pub beta: f64,
+    /// Point mass m (eq. 5; the paper is silent): 1.
+    pub mass: f64,
+    /// Friction coefficient c (eq. 5; silent). The default damps the external-force oscillator
+    /// critically for `beta` = 0.1, `mass` = 1: c = 2 sqrt(beta m) ~= 0.63.
+    pub friction: f64,
+    /// Integration time step (semi-implicit Euler; silent).
+    pub dt: f64,
+    /// Upper bound on integration steps (the morph normally stops earlier, at its minimal
+    /// distance to the target).
+    pub max_steps: usize,
+    /// Standard deviation, in points along the contour, of the Gaussian that smooths the
+    /// displacement after every step (§3.2; silent). 0 disables smoothing.
+    pub smooth_sigma: f64,
+    /// Without morphing: the abrupt changes are computed from the single pair (aligned model,
+    /// target), an ablation of §3.2.
+    pub morph: bool,
+    /// Half-width k of the robust window of eq. 9 (silent; 2 gives five points).
+    pub k: usize,
+    /// Use eq. 9's exponential weighting; `false` uses eq. 8's raw e_i (an ablation).
+    pub robust_change: bool,
+    /// T_s = mean + `ts_sigmas` * std of each pair's changes (eq. 11; paper: 2).
+    pub ts_sigmas: f64,
+    /// T_v = `tv_factor` * mean(v) (paper: 2).
+    pub tv_factor: f64,
+    /// T_n = `tn_fraction` * n, the shortest occluded run (paper: 1/10).
+    pub tn_fraction: f64,
+    /// The detector.
+    pub method: Method,
+    /// `Ours`: closest-point + spline iterations of the registration.
+    pub register_iterations: usize,
+    /// `Ours`: regularisation of the registration spline (larger: smoother, more rigid).
+    pub register_lambda: f64,
+    /// `Ours`: inlier cut-off of the registration, in robust standard deviations.
+    pub inlier_sigmas: f64,
+    /// `Ours`: a residual above this (relative to sqrt(area)) seeds an occluded run.
+    pub residual_high: f64,
+    /// `Ours`: an occluded run extends while the residual stays above this.
+    pub residual_low: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            n: 100,
+            target_n: 0,
+            radii: vec![0.05, 0.1, 0.15, 0.2, 0.3, 0.4],
+            allow_mirror: true,
+            match_candidates: 3,
+            refine_lambda: 0.05,
+            recover_lambda: 0.01,
+            tps_max_controls: 50,
+            stiffness: StiffnessMode::SelfSimilarity,
+            alpha: 1.0,
+            t: 1.1,
+            beta: 0.1,
+            mass: 1.0,
+            friction: 0.63,
+            dt: 0.5,
+            max_steps: 400,
+            smooth_sigma: 1.0,
+            morph: true,
+            k: 2,
+            robust_change: true,
+            ts_sigmas: 2.0,
+            tv_factor: 2.0,
+            tn_fraction: 0.1,
+            method: Method::Paper,
+            register_iterations: 6,
+            register_lambda: 0.1,
+            inlier_sigmas: 3.0,
+            residual_high: 0.05,
+            residual_low: 0.015,
+        }
+    }
+}
+
+fn invalid(name: &'static str, reason: impl Into<String>) -> ContourError {
+    ContourError::InvalidParameter {
+        name,
+        reason: reason.into(),
+    }
+}
+
+fn finite_at_least(name: &'static str, v: f64, lo: f64, inclusive: bool) -> Result<()> {
+    let ok = v.is_finite() && if inclusive { v >= lo } else { v > lo };
+    if ok {
+        Ok(())
+    } else {
+        let op = if inclusive { ">=" } else { ">" };
+        Err(invalid(
+            name,
+            format!("must be finite and {op} {lo}, got {v}"),
+        ))
+    }
+}
+
+impl Params {
+    /// Points the target is resampled to.
+    pub fn target_points(&self) -> usize {
+        if self.target_n == 0 {
+            self.n
+        } else {
+            self.target_n
+        }
+    }
+
+    /// The shortest occluded run T_n, in points (at least 1).
+    pub fn min_run(&self) -> usize {
+        ((self.tn_fraction * self.n as f64).ceil() as usize).max(1)
+    }
+
+    /// Checks every field's range.
+    ///
+    /// # Errors
+    /// [`ContourError::InvalidParameter`] naming the first offending field.
+    pub fn validate(&self) -> Result<()> {
+        const MAX_POINTS: usize = 1 << 16;
+        if !(8..=MAX_POINTS).contains(&self.n) {
+            return Err(invalid(
+                "n",
+                format!("must be in 8..={MAX_POINTS}, got {}", self.n),
+            ));
+        }
+        if self.target_n != 0 && !(8..=MAX_POINTS).contains(&self.target_n) {
+            return Err(invalid(
+                "target_n",
+                format!(
+                    "must be 0 (same as n) or in 8..={MAX_POINTS}, got {}",
+                    self.target_n
+                ),
+            ));
+        }
+        if self.radii.is_empty() || self.radii.len() > 64 {
+            return Err(invalid("radii", "give between 1 and 64 radii"));
+        }
+        if self
+            .radii
+            .iter()
+            .any(|&r| !(r.is_finite() && r > 0.0 && r <= 2.0))
+        {
+            return Err(invalid(
+                "radii",
+                format!(
+                    "each radius is relative to sqrt(area) and must be in (0, 2], got {:?}",
+                    self.radii
+                ),
+            ));
+        }
+        if self.radii.windows(2).any(|w| w[0] >= w[1]) {
+            return Err(invalid(
+                "radii",
+                format!("must be strictly ascending, got {:?}", self.radii),
+            ));
+        }
+        if self.match_candidates == 0 {
+            return Err(invalid("match_candidates", "must be at least 1"));
+        }
+        finite_at_least("refine_lambda", self.refine_lambda, 0.0, true)?;
+        finite_at_least("recover_lambda", self.recover_lambda, 0.0, true)?;
+        if self.tps_max_controls < 3 {
+            return Err(invalid("tps_max_controls", "must be at least 3"));
+        }
+        finite_at_least("alpha", self.alpha, 0.0, false)?;
+        finite_at_least("t", self.t, 1.0, true)?;
+        finite_at_least("beta", self.beta, 0.0, false)?;
+        finite_at_least("mass", self.mass, 0.0, false)?;
+        finite_at_least("friction", self.friction, 0.0, true)?;
+        finite_at_least("dt", self.dt, 0.0, false)?;
+        if self.max_steps == 0 || self.max_steps > 100_000 {
+            return Err(invalid(
+                "max_steps",
+                format!("must be in 1..=100000, got {}", self.max_steps),
+            ));
+        }
+        finite_at_least("smooth_sigma", self.smooth_sigma, 0.0, true)?;
+        if self.k > self.n / 2 {
+            return Err(invalid(
+                "k",
+                format!("must be at most n/2 = {}, got {}", self.n / 2, self.k),
+            ));
+        }
+        finite_at_least("ts_sigmas", self.ts_sigmas, 0.0, true)?;
+        finite_at_least("tv_factor", self.tv_factor, 0.0, true)?;
+        if !(self.tn_fraction.is_finite() && self.tn_fraction > 0.0 && self.tn_fraction <= 1.0) {
+            return Err(invalid(
+                "tn_fraction",
+                format!("must be in (0, 1], got {}", self.tn_fraction),
+            ));
+        }
+        if self.register_iterations == 0 || self.register_iterations > 100 {
+            return Err(invalid(
+                "register_iterations",
+                format!("must be in 1..=100, got {}", self.register_iterations),
+            ));
+        }
+        finite_at_least("register_lambda", self.register_lambda, 0.0, true)?;
+        finite_at_least("inlier_sigmas", self.inlier_sigmas, 0.0, false)?;
+        finite_at_least("residual_high", self.residual_high, 0.0, false)?;
+        finite_at_least("residual_low", self.residual_low, 0.0, true)?;
+        if self.residual_low > self.residual_high {
+            return Err(invalid(
+                "residual_low",
+                format!(
+                    "must not exceed residual_high = {}, got {}",
+                    self.residual_high, self.residual_low
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_papers_and_valid() {
+        let p = Params::default();
+        p.validate().unwrap();
+        assert_eq!((p.n, p.alpha, p.t, p.beta), (100, 1.0, 1.1, 0.1));
+        assert_eq!((p.ts_sigmas, p.tv_factor, p.tn_fraction), (2.0, 2.0, 0.1));
+        assert_eq!(p.min_run(), 10);
+        assert_eq!(p.target_points(), 100);
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        let cases: Vec<(Params, &str)> = vec![
+            (
+                Params {
+                    n: 2,
+                    ..Params::default()
+                },
+                "n",
+            ),
+            (
+                Params {
+                    radii: vec![],
+                    ..Params::default()
+                },
+                "radii",
+            ),
+            (
+                Params {
+                    radii: vec![0.2, 0.1],
+                    ..Params::default()
+                },
+                "radii",
+            ),
+            (
+                Params {
+                    beta: f64::NAN,
+                    ..Params::default()
+                },
+                "beta",
+            ),
+            (
+                Params {
+                    t: 0.9,
+                    ..Params::default()
+                },
+                "t",
+            ),
+            (
+                Params {
+                    tn_fraction: 0.0,
+                    ..Params::default()
+                },
+                "tn_fraction",
+            ),
+        ];
+        for (p, field) in cases {
+            match p.validate() {
+                Err(ContourError::InvalidParameter { name, .. }) => assert_eq!(name, field),
+                other => panic!("{field}: expected an error, got {other:?}"),
+            }
+        }
+    }
+}

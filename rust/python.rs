@@ -1,0 +1,425 @@
+//! Python bindings (the `python` feature): conversion only, no algorithm.
+//!
+//! Arrays arrive as `float64` numpy arrays of shape `(N, 2)` (the Python layer coerces
+//! array-likes), are copied into owned Rust values under the GIL, and every computation runs
+//! with the GIL released (`Python::detach`). Every [`ContourError`] becomes a
+//! `recontour.ContourError` (a `ValueError` subclass) with the same message; a wrong type or
+//! shape is a `TypeError`.
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+use rayon::prelude::*;
+
+use crate::contour::{Contour, Point};
+use crate::detect::{detect_prepared, match_prepared, Detection, Prepared};
+use crate::error::ContourError as CoreError;
+use crate::matching::Match;
+use crate::params::{Method, Params, StiffnessMode};
+
+create_exception!(
+    _core,
+    ContourError,
+    PyValueError,
+    "A contour or parameter that recontour cannot work with; the message says what and why."
+);
+
+fn err(e: CoreError) -> PyErr {
+    ContourError::new_err(e.to_string())
+}
+
+fn points(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Point>> {
+    let shape = a.shape();
+    if shape[1] != 2 {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must have shape (N, 2), got ({}, {})",
+            shape[0], shape[1]
+        )));
+    }
+    let view = a.as_array();
+    Ok(view.outer_iter().map(|r| [r[0], r[1]]).collect())
+}
+
+fn to_array2<'py>(py: Python<'py>, pts: &[Point]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = pts.iter().flat_map(|p| [p[0], p[1]]).collect();
+    PyArray1::from_vec(py, flat).reshape([pts.len(), 2])
+}
+
+fn to_table<'py>(
+    py: Python<'py>,
+    v: Vec<f64>,
+    rows: usize,
+    cols: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    PyArray1::from_vec(py, v).reshape([rows, cols])
+}
+
+fn params_from(d: &Bound<'_, PyDict>) -> PyResult<Params> {
+    let mut p = Params::default();
+    for (key, value) in d.iter() {
+        let key: String = key.extract()?;
+        let bad = |what: &str| PyTypeError::new_err(format!("parameter {key} must be {what}"));
+        macro_rules! get {
+            ($t:ty, $what:expr) => {
+                value.extract::<$t>().map_err(|_| bad($what))?
+            };
+        }
+        match key.as_str() {
+            "n" => p.n = get!(usize, "a non-negative int"),
+            "target_n" => p.target_n = get!(Option<usize>, "None or a non-negative int").unwrap_or(0),
+            "radii" => p.radii = get!(Vec<f64>, "a sequence of floats"),
+            "allow_mirror" => p.allow_mirror = get!(bool, "a bool"),
+            "match_candidates" => p.match_candidates = get!(usize, "a positive int"),
+            "refine_lambda" => p.refine_lambda = get!(f64, "a float"),
+            "recover_lambda" => p.recover_lambda = get!(f64, "a float"),
+            "tps_max_controls" => p.tps_max_controls = get!(usize, "a positive int"),
+            "stiffness" => {
+                p.stiffness = match get!(String, "a str").as_str() {
+                    "self-similarity" => StiffnessMode::SelfSimilarity,
+                    "uniform" => StiffnessMode::Uniform,
+                    other => {
+                        return Err(ContourError::new_err(format!(
+                            "invalid parameter `stiffness`: must be 'self-similarity' or 'uniform', got {other:?}"
+                        )))
+                    }
+                }
+            }
+            "alpha" => p.alpha = get!(f64, "a float"),
+            "t" => p.t = get!(f64, "a float"),
+            "beta" => p.beta = get!(f64, "a float"),
+            "mass" => p.mass = get!(f64, "a float"),
+            "friction" => p.friction = get!(f64, "a float"),
+            "dt" => p.dt = get!(f64, "a float"),
+            "max_steps" => p.max_steps = get!(usize, "a positive int"),
+            "smooth_sigma" => p.smooth_sigma = get!(f64, "a float"),
+            "morph" => p.morph = get!(bool, "a bool"),
+            "k" => p.k = get!(usize, "a non-negative int"),
+            "robust_change" => p.robust_change = get!(bool, "a bool"),
+            "ts_sigmas" => p.ts_sigmas = get!(f64, "a float"),
+            "tv_factor" => p.tv_factor = get!(f64, "a float"),
+            "tn_fraction" => p.tn_fraction = get!(f64, "a float"),
+            "method" => {
+                p.method = match get!(String, "a str").as_str() {
+                    "paper" => Method::Paper,
+                    "crude" => Method::Crude,
+                    "ours" => Method::Ours,
+                    other => {
+                        return Err(ContourError::new_err(format!(
+                            "invalid parameter `method`: must be 'ours', 'paper' or 'crude', got {other:?}"
+                        )))
+                    }
+                }
+            }
+            "register_iterations" => p.register_iterations = get!(usize, "a positive int"),
+            "register_lambda" => p.register_lambda = get!(f64, "a float"),
+            "inlier_sigmas" => p.inlier_sigmas = get!(f64, "a float"),
+            "residual_high" => p.residual_high = get!(f64, "a float"),
+            "residual_low" => p.residual_low = get!(f64, "a float"),
+            _ => return Err(PyTypeError::new_err(format!("unknown parameter {key:?}"))),
+        }
+    }
+    p.validate().map_err(err)?;
+    Ok(p)
+}
+
+/// The default parameters, as a dict.
+#[pyfunction]
+fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let p = Params::default();
+    let d = PyDict::new(py);
+    d.set_item("n", p.n)?;
+    d.set_item("target_n", py.None())?;
+    d.set_item("radii", PyTuple::new(py, &p.radii)?)?;
+    d.set_item("allow_mirror", p.allow_mirror)?;
+    d.set_item("match_candidates", p.match_candidates)?;
+    d.set_item("refine_lambda", p.refine_lambda)?;
+    d.set_item("recover_lambda", p.recover_lambda)?;
+    d.set_item("tps_max_controls", p.tps_max_controls)?;
+    d.set_item("stiffness", "self-similarity")?;
+    d.set_item("alpha", p.alpha)?;
+    d.set_item("t", p.t)?;
+    d.set_item("beta", p.beta)?;
+    d.set_item("mass", p.mass)?;
+    d.set_item("friction", p.friction)?;
+    d.set_item("dt", p.dt)?;
+    d.set_item("max_steps", p.max_steps)?;
+    d.set_item("smooth_sigma", p.smooth_sigma)?;
+    d.set_item("morph", p.morph)?;
+    d.set_item("k", p.k)?;
+    d.set_item("robust_change", p.robust_change)?;
+    d.set_item("ts_sigmas", p.ts_sigmas)?;
+    d.set_item("tv_factor", p.tv_factor)?;
+    d.set_item("tn_fraction", p.tn_fraction)?;
+    d.set_item(
+        "method",
+        match p.method {
+            Method::Paper => "paper",
+            Method::Crude => "crude",
+            Method::Ours => "ours",
+        },
+    )?;
+    d.set_item("register_iterations", p.register_iterations)?;
+    d.set_item("register_lambda", p.register_lambda)?;
+    d.set_item("inlier_sigmas", p.inlier_sigmas)?;
+    d.set_item("residual_high", p.residual_high)?;
+    d.set_item("residual_low", p.residual_low)?;
+    Ok(d)
+}
+
+/// Equal-arc-length resampling of a closed contour to `n` points.
+#[pyfunction]
+fn resample<'py>(
+    py: Python<'py>,
+    contour: PyReadonlyArray2<'py, f64>,
+    n: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let pts = points("contour", &contour)?;
+    let out = py
+        .detach(|| Contour::new(&pts).and_then(|c| crate::resample::resample(c.points(), n)))
+        .map_err(err)?;
+    to_array2(py, &out)
+}
+
+/// LAII of a closed contour at each of its points, `(N, K)`.
+#[pyfunction]
+#[pyo3(signature = (contour, radii, *, relative = true))]
+fn laii<'py>(
+    py: Python<'py>,
+    contour: PyReadonlyArray2<'py, f64>,
+    radii: Vec<f64>,
+    relative: bool,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let pts = points("contour", &contour)?;
+    let k = radii.len();
+    let out = py
+        .detach(|| {
+            let c = Contour::new(&pts)?;
+            let unit = if relative { c.scale() } else { 1.0 };
+            let abs: Vec<f64> = radii.iter().map(|r| r * unit).collect();
+            crate::laii::laii(c.points(), &pts, &abs)
+        })
+        .map_err(err)?;
+    to_table(py, out, pts.len(), k)
+}
+
+fn match_dict<'py>(
+    py: Python<'py>,
+    m: &Match,
+    model: &Prepared,
+    target: &Prepared,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("dissimilarity", m.dissimilarity)?;
+    d.set_item("mirrored", m.mirrored)?;
+    d.set_item(
+        "correspondence",
+        PyArray1::from_vec(py, m.correspondence.iter().map(|&j| j as i64).collect()),
+    )?;
+    d.set_item("position", PyArray1::from_vec(py, m.position.clone()))?;
+    d.set_item("model_points", to_array2(py, &model.points)?)?;
+    d.set_item("target_points", to_array2(py, &target.points)?)?;
+    Ok(d)
+}
+
+fn prepare_pair(
+    model: &[Point],
+    target: &[Point],
+    p: &Params,
+) -> crate::Result<(Prepared, Prepared)> {
+    Ok((
+        Prepared::new(model, p.n, &p.radii)?,
+        Prepared::new(target, p.target_points(), &p.radii)?,
+    ))
+}
+
+/// LAII matching of two contours.
+#[pyfunction]
+#[pyo3(name = "match_")]
+fn match_py<'py>(
+    py: Python<'py>,
+    model: PyReadonlyArray2<'py, f64>,
+    target: PyReadonlyArray2<'py, f64>,
+    params: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = params_from(params)?;
+    let (a, b) = (points("model", &model)?, points("target", &target)?);
+    let (m, pm, pt) = py
+        .detach(|| {
+            let (pm, pt) = prepare_pair(&a, &b, &p)?;
+            let m = match_prepared(&pm, &pt, &p)?;
+            Ok((m, pm, pt))
+        })
+        .map_err(err)?;
+    match_dict(py, &m, &pm, &pt)
+}
+
+fn detection_dict<'py>(py: Python<'py>, det: &Detection) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let n = det.model_points.len();
+    d.set_item("model_points", to_array2(py, &det.model_points)?)?;
+    d.set_item("target_points", to_array2(py, &det.target_points)?)?;
+    d.set_item("aligned_model", to_array2(py, &det.aligned_model)?)?;
+    d.set_item(
+        "correspondence",
+        PyArray1::from_vec(py, det.correspondence.iter().map(|&j| j as i64).collect()),
+    )?;
+    d.set_item("dissimilarity", det.dissimilarity)?;
+    d.set_item("mirrored", det.mirrored)?;
+    d.set_item("stiffness", PyArray1::from_vec(py, det.stiffness.clone()))?;
+    d.set_item("evidence", PyArray1::from_vec(py, det.evidence.clone()))?;
+    d.set_item(
+        "model_occluded",
+        PyArray1::from_vec(py, det.model_occluded.clone()),
+    )?;
+    d.set_item(
+        "target_occluded",
+        PyArray1::from_vec(py, det.target_occluded.clone()),
+    )?;
+    d.set_item(
+        "regions",
+        PyList::new(py, det.regions.iter().map(|&(a, b)| (a, b)))?,
+    )?;
+    d.set_item("recovered", to_array2(py, &det.recovered)?)?;
+    let flat: Vec<f64> = det
+        .intermediate
+        .iter()
+        .flatten()
+        .flat_map(|p| [p[0], p[1]])
+        .collect();
+    d.set_item(
+        "intermediate",
+        PyArray1::from_vec(py, flat).reshape([det.intermediate.len(), n, 2])?,
+    )?;
+    Ok(d)
+}
+
+/// Occlusion detection and recovery of one target against one model.
+#[pyfunction]
+fn detect<'py>(
+    py: Python<'py>,
+    model: PyReadonlyArray2<'py, f64>,
+    target: PyReadonlyArray2<'py, f64>,
+    params: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = params_from(params)?;
+    let (a, b) = (points("model", &model)?, points("target", &target)?);
+    let det = py
+        .detach(|| {
+            let (pm, pt) = prepare_pair(&a, &b, &p)?;
+            detect_prepared(&pm, &pt, &p)
+        })
+        .map_err(err)?;
+    detection_dict(py, &det)
+}
+
+fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| PyValueError::new_err(format!("cannot start {threads:?} threads: {e}")))
+}
+
+/// Detection over many (model, target) pairs in parallel; results in input order.
+#[pyfunction]
+#[pyo3(signature = (models, targets, params, *, threads = None))]
+fn detect_many<'py>(
+    py: Python<'py>,
+    models: Vec<PyReadonlyArray2<'py, f64>>,
+    targets: Vec<PyReadonlyArray2<'py, f64>>,
+    params: &Bound<'py, PyDict>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyList>> {
+    let p = params_from(params)?;
+    if models.len() != 1 && models.len() != targets.len() {
+        return Err(PyValueError::new_err(format!(
+            "give one model or one per target: {} models for {} targets",
+            models.len(),
+            targets.len()
+        )));
+    }
+    let models: Vec<Vec<Point>> = models
+        .iter()
+        .enumerate()
+        .map(|(i, m)| points(&format!("models[{i}]"), m))
+        .collect::<PyResult<_>>()?;
+    let targets: Vec<Vec<Point>> = targets
+        .iter()
+        .enumerate()
+        .map(|(i, t)| points(&format!("targets[{i}]"), t))
+        .collect::<PyResult<_>>()?;
+    let pool = pool(threads)?;
+    let results: Vec<crate::Result<Detection>> = py.detach(|| {
+        let prepared: Vec<crate::Result<Prepared>> = pool.install(|| {
+            models
+                .par_iter()
+                .map(|m| Prepared::new(m, p.n, &p.radii))
+                .collect()
+        });
+        pool.install(|| {
+            targets
+                .par_iter()
+                .enumerate()
+                .map(|(i, t)| {
+                    let model = prepared[if prepared.len() == 1 { 0 } else { i }]
+                        .as_ref()
+                        .map_err(Clone::clone)?;
+                    let target = Prepared::new(t, p.target_points(), &p.radii)?;
+                    detect_prepared(model, &target, &p)
+                })
+                .collect()
+        })
+    });
+    let out = PyList::empty(py);
+    for (i, r) in results.into_iter().enumerate() {
+        let det = r.map_err(|e| ContourError::new_err(format!("pair {i}: {e}")))?;
+        out.append(detection_dict(py, &det)?)?;
+    }
+    Ok(out)
+}
+
+/// Dissimilarity of one target to each of several models (the target described once).
+#[pyfunction]
+fn dissimilarities<'py>(
+    py: Python<'py>,
+    models: Vec<PyReadonlyArray2<'py, f64>>,
+    target: PyReadonlyArray2<'py, f64>,
+    params: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p = params_from(params)?;
+    let models: Vec<Vec<Point>> = models
+        .iter()
+        .enumerate()
+        .map(|(i, m)| points(&format!("models[{i}]"), m))
+        .collect::<PyResult<_>>()?;
+    let t = points("target", &target)?;
+    let d = py
+        .detach(|| {
+            let target = Prepared::new(&t, p.target_points(), &p.radii)?;
+            models
+                .iter()
+                .map(|m| {
+                    let model = Prepared::new(m, p.n, &p.radii)?;
+                    Ok(match_prepared(&model, &target, &p)?.dissimilarity)
+                })
+                .collect::<crate::Result<Vec<f64>>>()
+        })
+        .map_err(err)?;
+    Ok(PyArray1::from_vec(py, d))
+}
+
+/// The compiled core of recontour.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("ContourError", m.py().get_type::<ContourError>())?;
+    m.add_function(wrap_pyfunction!(default_params, m)?)?;
+    m.add_function(wrap_pyfunction!(resample, m)?)?;
+    m.add_function(wrap_pyfunction!(laii, m)?)?;
+    m.add_function(wrap_pyfunction!(match_py, m)?)?;
+    m.add_function(wrap_pyfunction!(detect, m)?)?;
+    m.add_function(wrap_pyfunction!(detect_many, m)?)?;
+    m.add_function(wrap_pyfunction!(dissimilarities, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,212 @@
+//! Robust non-rigid registration of the model onto the visible part of the target (recontour's
+//! own method, `Method::Ours`; it goes beyond the paper, whose §3.4 suggests better registration).
+//!
+//! Starting from the similarity-aligned model, each iteration finds every model point's closest
+//! point on the target polygon, estimates the residual scale robustly (1.4826 x median residual),
+//! keeps as inliers the points within `inlier_sigmas` of that scale (never less than
+//! [`MIN_INLIER_RESIDUAL`], never more than `max_residual` of the shape's scale), and fits a
+//! regularised thin plate spline from the aligned model to the inliers' closest points, its
+//! regularisation annealed from `lambda * ANNEAL^(iterations-1)` (nearly affine) down to `lambda`,
+//! so that the fit settles globally before it bends locally. Occluded model points lie far from the target (a
+//! cut removed them; an occluder's outline passes beside them), so they drop out of the fit and
+//! the spline follows only the visible outline: an iterated, trimmed TPS-ICP.
+//!
+//! [`closest_on_polygon`] and [`distances_to_polygon`] are the point-to-closed-polygon distance
+//! used here and for the occlusion residuals ([`crate::residual`]).
+//!
+//! Edge cases: fewer than 3 inliers ends the iteration with the last good warp; a failed spline
+//! fit (degenerate inliers) does the same.
+//!
+//! Complexity: O(I (n m + c^3)) for I iterations, n model points, m target points, c spline
+//! controls.
+
+use crate::contour::Point;
+use crate::error::Result;
+use crate::tps::Tps;
+
+/// Smallest inlier cut-off, relative to the shape's scale (sqrt(area)).
+pub const MIN_INLIER_RESIDUAL: f64 = 0.01;
+
+/// Factor by which the spline's regularisation falls at each iteration, down to `lambda`.
+pub const ANNEAL: f64 = 3.0;
+
+/// The closest point to `p` on the closed polygon `poly`, and its distance.
+pub fn closest_on_polygon(poly: &[Point], p: Point) -> (Point, f64) {
+    let n = poly.len();
+    let mut best = (poly[0], f64::INFINITY);
+    for i in 0..n {
+        let a = poly[i];
+        let b = poly[(i + 1) % n];
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len2 = d[0] * d[0] + d[1] * d[1];
+        let u = if len2 > 0.0 {
+            (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let c = [a[0] + u * d[0], a[1] + u * d[1]];
+        let dist2 = (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]);
+        if dist2 < best.1 {
+            best = (c, dist2);
+        }
+    }
+    (best.0, best.1.sqrt())
+}
+
+/// Distance of every point of `points` to the closed polygon `poly`.
+pub fn distances_to_polygon(points: &[Point], poly: &[Point]) -> Vec<f64> {
+    points
+        .iter()
+        .map(|&p| closest_on_polygon(poly, p).1)
+        .collect()
+}
+
+/// Options of [`register`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RegisterOptions {
+    /// Iterations of closest points + spline fit.
+    pub iterations: usize,
+    /// Spline regularisation (dimensionless, see [`crate::tps`]).
+    pub lambda: f64,
+    /// Inlier cut-off in robust standard deviations of the residual.
+    pub inlier_sigmas: f64,
+    /// Largest inlier cut-off, relative to the shape's scale: a point this far off is never
+    /// fitted (the occlusion threshold).
+    pub max_residual: f64,
+    /// At most this many spline controls.
+    pub max_controls: usize,
+}
+
+/// The registered model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Registration {
+    /// The model warped onto the target (n points).
+    pub warped: Vec<Point>,
+    /// Which model points were inliers of the last fit.
+    pub inliers: Vec<bool>,
+}
+
+/// Registers `model` (already similarity-aligned) onto the closed polygon `target`; `scale` is
+/// the target's sqrt(area).
+///
+/// # Errors
+/// None at present (a failed fit keeps the last warp); the `Result` leaves room for checks.
+pub fn register(
+    model: &[Point],
+    target: &[Point],
+    scale: f64,
+    opts: &RegisterOptions,
+) -> Result<Registration> {
+    let n = model.len();
+    let mut warped = model.to_vec();
+    let mut inliers = vec![true; n];
+    let mut closest = vec![[0.0, 0.0]; n];
+    let mut res = vec![0.0; n];
+    for it in 0..opts.iterations {
+        for i in 0..n {
+            let (c, d) = closest_on_polygon(target, warped[i]);
+            closest[i] = c;
+            res[i] = d;
+        }
+        let mut sorted = res.clone();
+        sorted.sort_by(f64::total_cmp);
+        let sigma = 1.4826 * sorted[n / 2];
+        let cutoff = (opts.inlier_sigmas * sigma)
+            .min(opts.max_residual * scale)
+            .max(MIN_INLIER_RESIDUAL * scale);
+        for i in 0..n {
+            inliers[i] = res[i] <= cutoff;
+        }
+        let (src, dst): (Vec<Point>, Vec<Point>) = (0..n)
+            .filter(|&i| inliers[i])
+            .map(|i| (model[i], closest[i]))
+            .unzip();
+        if src.len() < 3 {
+            break;
+        }
+        // Anneal: start nearly affine, relax to `lambda` by the last iteration.
+        let remaining = (opts.iterations - 1 - it) as f64;
+        let lambda = opts.lambda * ANNEAL.powf(remaining);
+        match Tps::fit_subsampled(&src, &dst, lambda, opts.max_controls) {
+            Ok(tps) => warped = tps.warp_all(model),
+            Err(_) => break,
+        }
+    }
+    Ok(Registration { warped, inliers })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn ellipse(n: usize, a: f64, b: f64) -> Vec<Point> {
+        (0..n)
+            .map(|i| {
+                let t = i as f64 / n as f64 * std::f64::consts::TAU;
+                [a * t.cos(), b * t.sin()]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn closest_point_on_a_square() {
+        let sq = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+        let (c, d) = closest_on_polygon(&sq, [1.0, -3.0]);
+        assert_eq!(c, [1.0, 0.0]);
+        assert_relative_eq!(d, 3.0);
+        let (c, d) = closest_on_polygon(&sq, [3.0, 3.0]);
+        assert_eq!(c, [2.0, 2.0]);
+        assert_relative_eq!(d, 2.0_f64.sqrt());
+        assert_relative_eq!(distances_to_polygon(&[[1.0, 1.0]], &sq)[0], 1.0);
+    }
+
+    #[test]
+    fn registers_a_smooth_deformation() {
+        let model = ellipse(80, 10.0, 10.0);
+        let target = ellipse(200, 12.0, 8.0);
+        let opts = RegisterOptions {
+            iterations: 6,
+            lambda: 0.01,
+            inlier_sigmas: 3.0,
+            max_residual: 0.1,
+            max_controls: 40,
+        };
+        let reg = register(&model, &target, 20.0, &opts).unwrap();
+        let d = distances_to_polygon(&reg.warped, &target);
+        assert!(
+            d.iter().all(|&x| x < 0.1),
+            "{:?}",
+            d.iter().copied().fold(0.0, f64::max)
+        );
+    }
+
+    #[test]
+    fn ignores_a_missing_part() {
+        // Target: the circle with a cap cut off by the chord x = 6.
+        let model = ellipse(100, 10.0, 10.0);
+        let target: Vec<Point> = ellipse(400, 10.0, 10.0)
+            .into_iter()
+            .map(|p| [p[0].min(6.0), p[1]])
+            .collect();
+        let opts = RegisterOptions {
+            iterations: 6,
+            lambda: 0.1,
+            inlier_sigmas: 3.0,
+            max_residual: 0.05,
+            max_controls: 50,
+        };
+        let reg = register(&model, &target, 17.7, &opts).unwrap();
+        // The cap's points stay on the circle (outliers), the rest lie on the target.
+        for (i, p) in reg.warped.iter().enumerate() {
+            let on_cap = model[i][0] > 7.0;
+            if on_cap {
+                assert!(!reg.inliers[i], "cap point {i} kept as inlier");
+                assert!(
+                    (p[0].hypot(p[1]) - 10.0).abs() < 0.5,
+                    "cap point {i} moved to {p:?}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,73 @@
+//! Occlusion from registration residuals (recontour's own method, `Method::Ours`).
+//!
+//! After [`crate::register`] fits the model to the visible outline, an occluded part shows as a
+//! long stretch of large residuals on both contours: model points far from the target (the hidden
+//! outline) and target points far from the registered model (the occluder's pseudo-contour, or
+//! the cut edge). [`hysteresis_runs`] marks a cyclic run where the residual exceeds `high`,
+//! extended on both sides while it stays above `low` (so a run reaches the junctions where the
+//! pseudo-contour leaves the outline at a shallow angle), and keeps runs at least `min_len` long.
+//!
+//! Complexity: O(n).
+
+use crate::changes::occluded_runs;
+
+/// Runs of `values` above `high`, grown while above `low`, at least `min_len` long; a mask of
+/// the points in them and the runs (half-open cyclic, as [`occluded_runs`]).
+pub fn hysteresis_runs(
+    values: &[f64],
+    high: f64,
+    low: f64,
+    min_len: usize,
+) -> (Vec<bool>, Vec<(usize, usize)>) {
+    let n = values.len();
+    let seeds: Vec<bool> = values.iter().map(|&v| v > high).collect();
+    let mut mask = seeds.clone();
+    if n > 0 && seeds.iter().any(|&s| s) {
+        // Grow each seed outwards through values above `low` (two cyclic sweeps suffice).
+        for _ in 0..2 {
+            for i in 0..n {
+                let prev = (i + n - 1) % n;
+                if mask[prev] && values[i] > low {
+                    mask[i] = true;
+                }
+            }
+            for i in (0..n).rev() {
+                let next = (i + 1) % n;
+                if mask[next] && values[i] > low {
+                    mask[i] = true;
+                }
+            }
+        }
+    }
+    let runs = occluded_runs(&mask, min_len);
+    let mut kept = vec![false; n];
+    for &r in &runs {
+        for i in 0..crate::changes::run_len(r, n) {
+            kept[(r.0 + i) % n] = true;
+        }
+    }
+    (kept, runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grows_seeds_through_low_values_only() {
+        let v = [0.0, 0.2, 0.6, 1.0, 0.6, 0.2, 0.0, 0.6, 0.0, 0.3];
+        let (mask, runs) = hysteresis_runs(&v, 0.8, 0.5, 2);
+        assert_eq!(runs, vec![(2, 5)]);
+        assert_eq!(mask.iter().filter(|&&b| b).count(), 3);
+        // The isolated 0.6 at 7 is not a seed; too short runs are dropped.
+        let (_, runs) = hysteresis_runs(&v, 0.8, 0.5, 4);
+        assert!(runs.is_empty());
+    }
+
+    #[test]
+    fn wraps_around() {
+        let v = [0.9, 0.6, 0.0, 0.0, 0.0, 0.7];
+        let (_, runs) = hysteresis_runs(&v, 0.8, 0.5, 3);
+        assert_eq!(runs, vec![(5, 2)]);
+    }
+}
