@@ -30,7 +30,7 @@ use crate::changes::{above_threshold, accumulate, in_run, occluded_runs, ChangeO
 use crate::contour::{signed_area, Contour, Point};
 use crate::error::{ContourError, Result};
 use crate::laii::laii_at_vertices;
-use crate::matching::{match_signatures, Match, MatchOptions};
+use crate::matching::{match_candidates, match_signatures, Match, MatchOptions};
 use crate::morph::{morph, MorphOptions};
 use crate::params::{Method, Params, StiffnessMode};
 use crate::recover::{recover, splice, RecoveryInput};
@@ -172,12 +172,9 @@ pub fn detect_prepared(model: &Prepared, target: &Prepared, params: &Params) -> 
     }
     let n = model.points.len();
     let tp = &target.points;
-    let mt = match_prepared(model, target, params)?;
-
-    // Initial alignment from the LAII correspondence.
+    // The LAII candidates, each aligned; the one whose alignment fits the target best wins.
+    let (mt, aligned) = best_aligned(model, target, params)?;
     let initial: Vec<Point> = mt.correspondence.iter().map(|&j| tp[j]).collect();
-    let sim = fit_similarity_robust(&model.points, &initial, mt.mirrored, ALIGN_ITERATIONS)?;
-    let aligned = sim.apply_all(&model.points);
 
     // Refinement (§3.2): warp by a spline on the correspondence, then snap to the nearest target.
     let refine = Tps::fit_subsampled(
@@ -342,6 +339,47 @@ fn detect_ours(
         recovered,
         intermediate: vec![reg],
     }
+}
+
+/// Candidate matches given a geometric check (see [`best_aligned`]).
+const GEOMETRIC_CANDIDATES: usize = 4;
+
+/// The LAII match candidates within reach of the best, each robustly aligned; the winner is the
+/// one whose aligned model lies closest to the target polygon (mean of the 60 % smallest
+/// distances, so an occluded part does not count). LAII values alone cannot tell a shape from its
+/// mirror image, nor nearly symmetric start points apart; the geometry can.
+fn best_aligned(
+    model: &Prepared,
+    target: &Prepared,
+    params: &Params,
+) -> Result<(Match, Vec<Point>)> {
+    if model.radii != target.radii {
+        return Err(ContourError::Mismatch {
+            what: "prepared shapes",
+            reason: "model and target were described with different LAII radii".into(),
+        });
+    }
+    let opts = MatchOptions {
+        allow_mirror: params.allow_mirror,
+        candidates: params.match_candidates,
+    };
+    let candidates = match_candidates(&model.laii, &target.laii, model.k(), &opts)?;
+    let tp = &target.points;
+    let mut best: Option<(f64, Match, Vec<Point>)> = None;
+    for mt in candidates.into_iter().take(GEOMETRIC_CANDIDATES) {
+        let initial: Vec<Point> = mt.correspondence.iter().map(|&j| tp[j]).collect();
+        let sim = fit_similarity_robust(&model.points, &initial, mt.mirrored, ALIGN_ITERATIONS)?;
+        let aligned = sim.apply_all(&model.points);
+        let mut d = distances_to_polygon(&aligned, tp);
+        d.sort_by(f64::total_cmp);
+        let keep = (d.len() * 3).div_ceil(5).max(1);
+        let fit = d[..keep].iter().sum::<f64>() / keep as f64;
+        if best.as_ref().is_none_or(|(f, ..)| fit < *f) {
+            best = Some((fit, mt, aligned));
+        }
+    }
+    let (_, mt, aligned) = best.expect("match_candidates returns at least one candidate");
+    Ok((mt, aligned))
 }
 
 /// Index of the point of `points` nearest to `p` (the first on ties).

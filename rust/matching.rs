@@ -225,6 +225,23 @@ impl Dtw {
 /// [`ContourError::Mismatch`] when `k == 0`, a length is not a multiple of `k`, or either side
 /// has fewer than 3 points.
 pub fn match_signatures(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Result<Match> {
+    let (n, m) = dims(a, b, k)?;
+    let mut all = candidates_checked(a, b, k, opts, n, m);
+    Ok(all.swap_remove(0))
+}
+
+/// Every candidate alignment (each kept start point of each direction, after its dynamic
+/// program), best dissimilarity first; ties keep the forward direction and smaller shift first.
+///
+/// # Errors
+/// As [`match_signatures`].
+pub fn match_candidates(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Result<Vec<Match>> {
+    let (n, m) = dims(a, b, k)?;
+    Ok(candidates_checked(a, b, k, opts, n, m))
+}
+
+/// Checks the two signatures' shapes; returns `(n, m)`.
+fn dims(a: &[f64], b: &[f64], k: usize) -> Result<(usize, usize)> {
     if k == 0 || !a.len().is_multiple_of(k) || !b.len().is_multiple_of(k) {
         return Err(ContourError::Mismatch {
             what: "LAII signatures",
@@ -235,50 +252,58 @@ pub fn match_signatures(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> 
             ),
         });
     }
-    let n = a.len() / k;
-    let m = b.len() / k;
+    let (n, m) = (a.len() / k, b.len() / k);
     if n < 3 || m < 3 {
         return Err(ContourError::Mismatch {
             what: "LAII signatures",
             reason: format!("need at least 3 points each, got {n} and {m}"),
         });
     }
+    Ok((n, m))
+}
+
+fn candidates_checked(
+    a: &[f64],
+    b: &[f64],
+    k: usize,
+    opts: &MatchOptions,
+    n: usize,
+    m: usize,
+) -> Vec<Match> {
+    debug_assert!(n >= 3 && m >= 3);
     let mut dtw = Dtw::default();
-    let mut best: Option<(f64, Path, usize, bool)> = None;
+    let mut out: Vec<Match> = Vec::new();
     let directions: &[bool] = if opts.allow_mirror {
         &[false, true]
     } else {
         &[false]
     };
-    for &reverse in directions {
-        let costs = shift_costs(a, b, k, reverse);
-        for s in best_minima(&costs, opts.candidates.max(1)) {
-            let path = dtw.run(a, b, k, s, reverse);
-            if best.as_ref().is_none_or(|(c, ..)| path.mean_cost < *c) {
-                best = Some((path.mean_cost, path, s, reverse));
-            }
+    for &mirrored in directions {
+        let costs = shift_costs(a, b, k, mirrored);
+        for shift in best_minima(&costs, opts.candidates.max(1)) {
+            let path = dtw.run(a, b, k, shift, mirrored);
+            let position: Vec<f64> = path
+                .rows
+                .iter()
+                .map(|&(lo, hi)| shift as f64 + 0.5 * (lo + hi) as f64)
+                .collect();
+            let correspondence = position
+                .iter()
+                .map(|&u| directed_index(u.round() as isize, m, mirrored))
+                .collect();
+            out.push(Match {
+                dissimilarity: path.mean_cost / k as f64,
+                correspondence,
+                position,
+                mirrored,
+                shift,
+                m,
+            });
         }
     }
-    let Some((cost, path, shift, mirrored)) = best else {
-        unreachable!("at least one direction and one start point are always tried");
-    };
-    let position: Vec<f64> = path
-        .rows
-        .iter()
-        .map(|&(lo, hi)| shift as f64 + 0.5 * (lo + hi) as f64)
-        .collect();
-    let correspondence = position
-        .iter()
-        .map(|&u| directed_index(u.round() as isize, m, mirrored))
-        .collect();
-    Ok(Match {
-        dissimilarity: cost / k as f64,
-        correspondence,
-        position,
-        mirrored,
-        shift,
-        m,
-    })
+    // Stable: equal costs keep their (forward first, best shift first) order.
+    out.sort_by(|x, y| x.dissimilarity.total_cmp(&y.dissimilarity));
+    out
 }
 
 #[cfg(test)]

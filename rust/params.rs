@@ -128,7 +128,7 @@ impl Default for Params {
             ts_sigmas: 2.0,
             tv_factor: 2.0,
             tn_fraction: 0.1,
-            method: Method::Paper,
+            method: Method::Ours,
             register_iterations: 6,
             register_lambda: 0.1,
             inlier_sigmas: 3.0,

@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -61,11 +61,11 @@ class Params:
     tps_max_controls : int
         At most this many control points per spline fit.
     stiffness : {"self-similarity", "uniform"}
-        Spring stiffness by eqs. 1–3 (self-similarity reading) or all ``alpha``.
+        Spring stiffness by eqs. 1-3 (self-similarity reading) or all ``alpha``.
     alpha, t, beta : float
         Eqs. 2, 3 and 4.
     mass, friction, dt : float
-        Point mass, friction coefficient and time step of the spring-mass ODE (eqs. 5–6).
+        Point mass, friction coefficient and time step of the spring-mass ODE (eqs. 5-6).
     max_steps : int
         Upper bound on integration steps.
     smooth_sigma : float
@@ -112,7 +112,7 @@ class Params:
     ts_sigmas: float = 2.0
     tv_factor: float = 2.0
     tn_fraction: float = 0.1
-    method: Literal["ours", "paper", "crude"] = "paper"
+    method: Literal["ours", "paper", "crude"] = "ours"
     register_iterations: int = 6
     register_lambda: float = 0.1
     inlier_sigmas: float = 3.0
@@ -218,7 +218,7 @@ class Detection:
     mirrored : bool
         Whether the target matched the mirrored model.
     stiffness : ndarray of shape (n,)
-        Spring stiffness of each model segment (eqs. 1–3).
+        Spring stiffness of each model segment (eqs. 1-3).
     evidence : ndarray of shape (n,)
         Accumulated abrupt-change evidence v_i per model point (eq. 10).
     model_occluded : ndarray of shape (n,), bool
@@ -345,7 +345,9 @@ def match(
     Match
     """
     d = _core.match_(
-        as_contour(model, name="model"), as_contour(target, name="target"), _params(params, overrides)
+        as_contour(model, name="model"),
+        as_contour(target, name="target"),
+        _params(params, overrides),
     )
     return Match(
         dissimilarity=float(d["dissimilarity"]),
@@ -398,7 +400,9 @@ def detect(
     False
     """
     d = _core.detect(
-        as_contour(model, name="model"), as_contour(target, name="target"), _params(params, overrides)
+        as_contour(model, name="model"),
+        as_contour(target, name="target"),
+        _params(params, overrides),
     )
     return _detection(d)
 
@@ -431,12 +435,15 @@ def detect_many(
     list of Detection
         In the order of ``targets``.
     """
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
+    ):
         raise ContourError(f"threads must be a positive int or None, got {threads!r}")
     if hasattr(models, "points") or _is_single_contour(models):
-        model_list = [as_contour(models, name="model")]
+        model_list = [as_contour(cast(ArrayLike, models), name="model")]
     else:
-        model_list = [as_contour(m, name=f"models[{i}]") for i, m in enumerate(models)]  # type: ignore[union-attr]
+        seq = cast(Sequence[ArrayLike], models)
+        model_list = [as_contour(m, name=f"models[{i}]") for i, m in enumerate(seq)]
     target_list = [as_contour(t, name=f"targets[{i}]") for i, t in enumerate(targets)]
     if not target_list:
         return []

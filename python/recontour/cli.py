@@ -16,7 +16,12 @@ from collections.abc import Sequence
 __all__ = ["UserError", "main"]
 
 #: Modules that contribute subcommands, in the order they appear in ``--help``.
-_COMMAND_MODULES = ("recontour.demo", "recontour.evaluation", "recontour.pipeline", "recontour.models")
+_COMMAND_MODULES = (
+    "recontour.demo",
+    "recontour.evaluation",
+    "recontour.pipeline",
+    "recontour.models",
+)
 
 
 class UserError(Exception):

@@ -1,0 +1,145 @@
+"""The public API: names, shapes, dtypes, parameters, analytic values."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import recontour
+from recontour import _core
+from recontour.shapes import demo_pair, fourier_shape
+
+
+def square(side: float = 10.0) -> np.ndarray:
+    return np.array([[0, 0], [side, 0], [side, side], [0, side]], dtype=float)
+
+
+def test_params_defaults_are_the_cores() -> None:
+    """The Python dataclass and the crate's Params::default() must not drift apart."""
+    py = recontour.Params().as_dict()
+    core = _core.default_params()
+    assert py.keys() == core.keys()
+    for key, value in core.items():
+        assert py[key] == pytest.approx(value) if isinstance(value, float) else py[key] == value, (
+            key
+        )
+
+
+def test_params_are_the_papers() -> None:
+    p = recontour.Params()
+    assert (p.n, p.alpha, p.t, p.beta) == (100, 1.0, 1.1, 0.1)
+    assert (p.ts_sigmas, p.tv_factor, p.tn_fraction) == (2.0, 2.0, 0.1)
+
+
+def test_params_replace_and_unknown_names() -> None:
+    p = recontour.Params().replace(n=64)
+    assert p.n == 64
+    with pytest.raises(TypeError):
+        recontour.Params().replace(bogus=1)
+    with pytest.raises(TypeError, match="unknown parameter"):
+        recontour.detect(square(), square(), bogus=1)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.n = 3  # type: ignore[misc]
+
+
+def test_laii_of_a_straight_edge_is_one_half() -> None:
+    big = square(1000.0)
+    mid = np.array([[500.0, 0.0]])
+    poly = np.vstack([big[:1], mid, big[1:]])
+    v = recontour.laii(poly, [1.0, 10.0, 100.0], relative=False)
+    np.testing.assert_allclose(v[1], 0.5, atol=1e-12)
+    # Square corners: a quarter of the disk.
+    np.testing.assert_allclose(v[0], 0.25, atol=1e-12)
+
+
+def test_laii_rows_follow_the_input_order_and_are_scale_invariant() -> None:
+    c = fourier_shape(200)
+    v = recontour.laii(c, [0.1, 0.2])
+    assert v.shape == (200, 2) and v.dtype == np.float64
+    assert np.all((v >= 0) & (v <= 1))
+    np.testing.assert_allclose(recontour.laii(3.0 * c[::-1] + 7.0, [0.1, 0.2]), v[::-1], atol=1e-9)
+
+
+def test_resample_keeps_closure_and_spacing() -> None:
+    r = recontour.resample(square(4.0), 8)
+    assert r.shape == (8, 2)
+    steps = np.linalg.norm(np.diff(np.vstack([r, r[:1]]), axis=0), axis=1)
+    np.testing.assert_allclose(steps, 2.0)
+
+
+def test_opencv_contours_are_accepted_as_they_are() -> None:
+    import cv2
+
+    mask = np.zeros((100, 100), np.uint8)
+    cv2.circle(mask, (50, 50), 30, 255, -1)
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    c = contours[0]
+    assert c.dtype == np.int32 and c.shape[1:] == (1, 2)
+    det = recontour.detect(c, c)
+    assert not det.occluded
+    assert recontour.resample(c, 50).shape == (50, 2)
+
+
+@pytest.mark.parametrize("method", ["ours", "paper", "crude"])
+def test_detection_fields(method: str) -> None:
+    pair = demo_pair()
+    det = recontour.detect(pair.model, pair.target, method=method, n=80)
+    n, m = 80, 80
+    assert det.model_points.shape == (n, 2) and det.model_points.dtype == np.float64
+    assert det.target_points.shape == (m, 2)
+    assert det.aligned_model.shape == (n, 2)
+    assert det.evidence.shape == (n,) and det.evidence.dtype == np.float64
+    assert det.model_occluded.shape == (n,) and det.model_occluded.dtype == np.bool_
+    assert det.target_occluded.shape == (m,) and det.target_occluded.dtype == np.bool_
+    assert det.correspondence.shape == (n,) and det.correspondence.dtype == np.int64
+    assert det.recovered.ndim == 2 and det.recovered.shape[1] == 2
+    assert det.intermediate.ndim == 3 and det.intermediate.shape[1:] == (n, 2)
+    assert isinstance(det.regions, list)
+    assert det.occluded == bool(det.regions)
+    for start, stop in det.regions:
+        assert 0 <= start < n and 0 <= stop <= n
+    # model_occluded is exactly the union of the regions
+    inside = np.zeros(n, bool)
+    for start, stop in det.regions:
+        idx = np.arange(start, stop if stop > start else stop + n) % n
+        inside[idx] = True
+    np.testing.assert_array_equal(inside, det.model_occluded)
+    assert 0.0 <= det.dissimilarity <= 1.0
+
+
+def test_paper_method_morphs() -> None:
+    pair = demo_pair()
+    det = recontour.detect(pair.model, pair.target, method="paper")
+    h = det.intermediate.shape[0]
+    assert h > 5
+    # The morph ends closer to its targets than it starts.
+    goal = det.target_points[det.correspondence]
+    start = np.linalg.norm(det.aligned_model - goal, axis=1).mean()
+    end = np.linalg.norm(det.intermediate[-1] - goal, axis=1).mean()
+    assert end < 0.7 * start
+    assert (
+        recontour.detect(pair.model, pair.target, method="paper", morph=False).intermediate.shape[0]
+        == 0
+    )
+
+
+def test_match_finds_mirror_and_correspondence() -> None:
+    c = fourier_shape(300)
+    m = recontour.match(c, c * [-1.0, 1.0] + 500.0)
+    assert m.mirrored
+    assert m.dissimilarity < 0.01
+    same = recontour.match(c, c)
+    assert not same.mirrored and same.dissimilarity < 1e-9
+    np.testing.assert_array_equal(same.correspondence, np.arange(100))
+
+
+def test_detect_many_matches_detect_in_order() -> None:
+    pair = demo_pair()
+    targets = [pair.target, pair.model, demo_pair(mode="cut").target]
+    many = recontour.detect_many(pair.model, targets, threads=2)
+    assert [d.regions for d in many] == [recontour.detect(pair.model, t).regions for t in targets]
+    per_pair = recontour.detect_many([pair.model] * 3, targets, threads=1)
+    assert [d.regions for d in per_pair] == [d.regions for d in many]
+    assert recontour.detect_many(pair.model, []) == []

@@ -1,0 +1,123 @@
+"""Every bad input gets a ContourError (a ValueError) or a TypeError that says what is wrong."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+import recontour
+from recontour import ContourError
+from recontour.shapes import fourier_shape
+
+GOOD = fourier_shape(200)
+
+
+def test_contour_error_is_a_value_error() -> None:
+    assert issubclass(ContourError, ValueError)
+
+
+@pytest.mark.parametrize(
+    ("contour", "message"),
+    [
+        ([[0, 0], [1, 1]], "at least 3 distinct points"),
+        ([[0, 0], [1, 1], [0, 0], [1, 1]], "zero area"),
+        ([[0, 0]] * 10, "at least 3 distinct points"),
+        ([[0, 0], [1, 1], [2, 2], [3, 3]], "zero area"),
+        ([[0, 0], [1, np.nan], [2, 0]], "non-finite"),
+        ([[0, 0], [1, np.inf], [2, 0]], "non-finite"),
+        (np.empty((0, 2)), "empty"),
+        ([], "empty"),
+    ],
+)
+@pytest.mark.parametrize("role", ["model", "target"])
+def test_bad_contours(contour: Any, message: str, role: str) -> None:
+    args = (contour, GOOD) if role == "model" else (GOOD, contour)
+    with pytest.raises(ContourError, match=message):
+        recontour.detect(*args)
+
+
+@pytest.mark.parametrize(
+    "contour",
+    [
+        np.zeros((10, 3)),
+        np.zeros((10,)),
+        np.zeros((2, 10, 2)),
+        [["a", "b"], ["c", "d"], ["e", "f"]],
+        np.ones((5, 2), dtype=complex),
+        np.ones((5, 2), dtype=bool),
+        [[0, 0], [1]],
+        "not a contour",
+    ],
+)
+def test_wrong_shapes_and_dtypes_are_type_errors(contour: Any) -> None:
+    with pytest.raises(TypeError):
+        recontour.detect(contour, GOOD)
+    with pytest.raises(TypeError):
+        recontour.laii(contour, [0.1])
+
+
+@pytest.mark.parametrize(
+    ("override", "field"),
+    [
+        ({"n": 2}, "n"),
+        ({"beta": float("nan")}, "beta"),
+        ({"beta": -1.0}, "beta"),
+        ({"t": 0.5}, "t"),
+        ({"radii": ()}, "radii"),
+        ({"radii": (0.3, 0.1)}, "radii"),
+        ({"tn_fraction": 0.0}, "tn_fraction"),
+        ({"dt": 50.0}, "dt"),
+        ({"method": "magic"}, "method"),
+        ({"stiffness": "springy"}, "stiffness"),
+    ],
+)
+def test_bad_parameters_name_the_field(override: dict[str, Any], field: str) -> None:
+    with pytest.raises(ContourError, match=field):
+        recontour.detect(GOOD, GOOD, **{"method": "paper", **override})
+
+
+def test_wrong_parameter_types() -> None:
+    with pytest.raises(TypeError, match="n"):
+        recontour.detect(GOOD, GOOD, n="100")
+    with pytest.raises(TypeError, match="Params"):
+        recontour.detect(GOOD, GOOD, params={"n": 100})  # type: ignore[arg-type]
+
+
+def test_bad_resample_and_laii_arguments() -> None:
+    with pytest.raises(ContourError):
+        recontour.resample(GOOD, 2)
+    with pytest.raises(TypeError):
+        recontour.resample(GOOD, 10.5)  # type: ignore[arg-type]
+    with pytest.raises(ContourError, match="radii"):
+        recontour.laii(GOOD, [0.0])
+    with pytest.raises(ContourError, match="radii"):
+        recontour.laii(GOOD, [])
+    with pytest.raises(ContourError, match="threads"):
+        recontour.detect_many(GOOD, [GOOD], threads=0)
+
+
+def test_self_intersecting_contour_is_handled() -> None:
+    """A figure eight is accepted (documented: winding-weighted areas), and nothing is NaN."""
+    t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    eight = np.c_[np.sin(t) * 100, np.sin(2 * t) * 60 + 5 * np.cos(t)]
+    # Make the lobes unequal so the net area is not zero.
+    eight[:100] *= 1.5
+    det = recontour.detect(GOOD, eight)
+    assert np.all(np.isfinite(det.evidence)) and np.all(np.isfinite(det.recovered))
+
+
+def test_huge_contour_works() -> None:
+    """10^6 points: resampled in one pass, then the usual cost."""
+    big = fourier_shape(1_000_000)
+    det = recontour.detect(GOOD, big)
+    assert det.target_points.shape == (100, 2)
+    assert not det.occluded
+
+
+def test_clockwise_and_closing_point_are_the_same_contour() -> None:
+    closed = np.vstack([GOOD, GOOD[:1]])
+    a = recontour.detect(GOOD, GOOD)
+    b = recontour.detect(GOOD, closed[::-1])
+    assert a.regions == b.regions == []

@@ -1,0 +1,94 @@
+"""End to end on real MPEG-7 shapes: a class template against another member of the class,
+occluded by a rectangle added to its mask (another object in front), and unoccluded.
+
+The cases were picked so that they pass for the right reason: the rectangle covers a corner of
+the member's bounding box and extends beyond it, so the pseudo-contour it adds (a quarter to two
+fifths of the target outline) runs well away from the member's own outline, while the rest of the
+outline is visible and, after the robust registration, lies within a few pixels of the template.
+The same member unoccluded must give no region at all: its differences to the template (pose,
+proportions) are deformation, not occlusion.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+import recontour
+from recontour.io import contour_from_mask, read_mask
+
+#: (class, member, rectangle as fractions of the member's bounding box: x0, y0, x1, y1)
+CASES = [
+    ("children", 3, (0.55, -0.15, 1.15, 0.4)),
+    ("children", 5, (-0.15, 0.6, 0.45, 1.15)),
+    ("children", 8, (0.7, 0.3, 1.2, 0.7)),
+    ("children", 12, (0.55, -0.15, 1.15, 0.4)),
+    ("car", 5, (0.55, -0.15, 1.15, 0.4)),
+    ("car", 8, (0.55, -0.15, 1.15, 0.4)),
+    ("cup", 3, (-0.15, 0.6, 0.45, 1.15)),
+    ("apple", 12, (0.2, -0.2, 0.8, 0.3)),
+    ("key", 3, (-0.15, 0.6, 0.45, 1.15)),
+    ("device0", 3, (0.55, -0.15, 1.15, 0.4)),
+]
+
+
+def member(folder: Path, cls: str, i: int) -> Path:
+    for name in (f"{cls}-{i}.gif", f"{cls}-{i:02d}.gif"):
+        if (folder / name).exists():
+            return folder / name
+    raise FileNotFoundError(f"{cls}-{i} not in {folder}")
+
+
+def add_rectangle(mask: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray:
+    """The mask with a filled rectangle, given as fractions of the object's bounding box."""
+    ys, xs = np.nonzero(mask)
+    x0, y0, w, h = xs.min(), ys.min(), np.ptp(xs), np.ptp(ys)
+    out = mask.copy()
+    p1 = (int(x0 + box[0] * w), int(y0 + box[1] * h))
+    p2 = (int(x0 + box[2] * w), int(y0 + box[3] * h))
+    cv2.rectangle(out, p1, p2, 255, thickness=-1)
+    return out
+
+
+def truth(target: np.ndarray, original: np.ndarray) -> np.ndarray:
+    """Target points off the original outline (by more than 1.5 px): the pseudo-contour."""
+    d2 = ((target[:, None, :] - original[None, :, :]) ** 2).sum(-1)
+    return np.sqrt(d2.min(axis=1)) > 1.5
+
+
+@pytest.mark.parametrize(("cls", "i", "box"), CASES, ids=[f"{c}-{i}" for c, i, _ in CASES])
+def test_rectangle_occlusion_is_found_and_clean_member_is_not(
+    mpeg7: Path, cls: str, i: int, box: tuple[float, float, float, float]
+) -> None:
+    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+    # Pad so that the rectangle may overhang the object's bounding box.
+    mask = cv2.copyMakeBorder(
+        read_mask(member(mpeg7, cls, i)), *[60] * 4, cv2.BORDER_CONSTANT, value=0
+    )
+    original = contour_from_mask(mask)
+    target = contour_from_mask(add_rectangle(mask, box))
+    assert model is not None and original is not None and target is not None
+    true = truth(target, original)
+    assert 0.15 < true.mean() < 0.45  # the case is what it says it is
+
+    det = recontour.detect(model, target, method="ours")
+    assert det.occluded
+    # The paper's success rule, on the target outline: |D & T| >= 0.9 |T| and |D| <= 1.1 |T|.
+    nearest = ((target[:, None, :] - det.target_points[None, :, :]) ** 2).sum(-1).argmin(axis=1)
+    found = det.target_occluded[nearest]
+    assert (found & true).sum() >= 0.9 * true.sum()
+    assert found.sum() <= 1.1 * true.sum()
+    # The recovered outline is closer to the unoccluded member than the occluded target is.
+    assert mean_distance(det.recovered, original) < 0.5 * mean_distance(target, original)
+
+    clean = recontour.detect(model, original, method="ours")
+    assert clean.regions == []
+
+
+def mean_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Symmetric mean closest-point distance between two point sets."""
+    d = np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1))
+    return float(0.5 * (d.min(axis=1).mean() + d.min(axis=0).mean()))

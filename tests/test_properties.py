@@ -1,0 +1,68 @@
+"""Invariance of the detected occluded part: hypothesis properties.
+
+The occluded part found on a target must stay the same (overlapping by at least 90 %, measured
+along the original target's outline) when the target is rotated, scaled, translated, traversed the
+other way or started elsewhere.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import recontour
+from recontour.shapes import demo_pair
+
+PAIRS = {mode: demo_pair(mode=mode) for mode in ("add", "cut")}
+BASE = {mode: recontour.detect(p.model, p.target) for mode, p in PAIRS.items()}
+
+
+def occluded_along(target: np.ndarray, det: recontour.Detection, inverse: np.ndarray) -> np.ndarray:
+    """For every point of the original dense target, whether the detection calls it occluded.
+
+    ``inverse`` is the 3x3 homogeneous map from the detection's frame back to the original.
+    """
+    pts = np.c_[det.target_points, np.ones(len(det.target_points))] @ inverse.T
+    d2 = ((target[:, None, :] - pts[None, :, :2]) ** 2).sum(-1)
+    return det.target_occluded[d2.argmin(axis=1)]
+
+
+def overlap(a: np.ndarray, b: np.ndarray) -> float:
+    return float((a & b).sum() / max(a.sum(), b.sum(), 1))
+
+
+def test_the_base_cases_are_occluded() -> None:
+    """Otherwise the properties below would hold vacuously."""
+    for mode, det in BASE.items():
+        assert det.occluded, mode
+        assert det.target_occluded.mean() > 0.15, mode
+
+
+@pytest.mark.parametrize("mode", ["add", "cut"])
+@settings(max_examples=25, deadline=None)
+@given(
+    angle=st.floats(0.0, 2 * np.pi),
+    scale=st.floats(0.3, 4.0),
+    tx=st.floats(-1e3, 1e3),
+    ty=st.floats(-1e3, 1e3),
+    reverse=st.booleans(),
+    shift=st.integers(0, 10_000),
+)
+def test_occluded_part_is_invariant(
+    mode: str, angle: float, scale: float, tx: float, ty: float, reverse: bool, shift: int
+) -> None:
+    pair = PAIRS[mode]
+    target = pair.target
+    c, s = np.cos(angle), np.sin(angle)
+    forward = np.array([[scale * c, -scale * s, tx], [scale * s, scale * c, ty], [0, 0, 1]])
+    moved = np.c_[target, np.ones(len(target))] @ forward.T
+    moved = moved[:, :2]
+    if reverse:
+        moved = moved[::-1]
+    moved = np.roll(moved, shift % len(moved), axis=0)
+    det = recontour.detect(pair.model, moved)
+    base = occluded_along(target, BASE[mode], np.eye(3))
+    now = occluded_along(target, det, np.linalg.inv(forward))
+    assert overlap(base, now) >= 0.9, (overlap(base, now), det.regions)
