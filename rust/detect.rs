@@ -34,7 +34,7 @@ use crate::matching::{match_candidates, match_signatures, Match, MatchOptions};
 use crate::morph::{morph, MorphOptions};
 use crate::params::{Method, Params, StiffnessMode};
 use crate::recover::{recover, splice, RecoveryInput};
-use crate::register::{distances_to_polygon, register, RegisterOptions};
+use crate::register::{distances_to_polygon, refine_similarity, register, RegisterOptions};
 use crate::residual::hysteresis_runs;
 use crate::stiffness::stiffness;
 use crate::tps::Tps;
@@ -341,12 +341,15 @@ fn detect_ours(
     }
 }
 
+/// Trimmed-ICP refinements of each candidate's similarity (see [`refine_similarity`]).
+const ICP_ITERATIONS: usize = 8;
+
 /// Candidate matches given a geometric check (see [`best_aligned`]).
 const GEOMETRIC_CANDIDATES: usize = 4;
 
 /// The LAII match candidates within reach of the best, each robustly aligned; the winner is the
 /// one whose aligned model lies closest to the target polygon (mean of the 60 % smallest
-/// distances, so an occluded part does not count). LAII values alone cannot tell a shape from its
+/// distances, so an occluded part does not count, relative to the aligned model's scale). LAII values alone cannot tell a shape from its
 /// mirror image, nor nearly symmetric start points apart; the geometry can.
 fn best_aligned(
     model: &Prepared,
@@ -369,11 +372,13 @@ fn best_aligned(
     for mt in candidates.into_iter().take(GEOMETRIC_CANDIDATES) {
         let initial: Vec<Point> = mt.correspondence.iter().map(|&j| tp[j]).collect();
         let sim = fit_similarity_robust(&model.points, &initial, mt.mirrored, ALIGN_ITERATIONS)?;
+        let sim = refine_similarity(&model.points, tp, sim, mt.mirrored, ICP_ITERATIONS);
         let aligned = sim.apply_all(&model.points);
         let mut d = distances_to_polygon(&aligned, tp);
         d.sort_by(f64::total_cmp);
         let keep = (d.len() * 3).div_ceil(5).max(1);
-        let fit = d[..keep].iter().sum::<f64>() / keep as f64;
+        // Relative to the aligned model's own size, or shrinking the model would always win.
+        let fit = d[..keep].iter().sum::<f64>() / keep as f64 / (sim.scale * model.scale);
         if best.as_ref().is_none_or(|(f, ..)| fit < *f) {
             best = Some((fit, mt, aligned));
         }

@@ -20,6 +20,7 @@
 //! Complexity: O(I (n m + c^3)) for I iterations, n model points, m target points, c spline
 //! controls.
 
+use crate::align::{fit_similarity_robust, Similarity};
 use crate::contour::Point;
 use crate::error::Result;
 use crate::tps::Tps;
@@ -59,6 +60,31 @@ pub fn distances_to_polygon(points: &[Point], poly: &[Point]) -> Vec<f64> {
         .iter()
         .map(|&p| closest_on_polygon(poly, p).1)
         .collect()
+}
+
+/// Trimmed ICP over similarities: starting from `sim`, `iterations` times, pair every point of
+/// `src` (mapped by the current similarity) with its closest point on `target` and refit the
+/// similarity by least trimmed squares ([`fit_similarity_robust`] with one trimming pass) on
+/// those pairs. Correspondence-free, so it corrects the slack of an LAII correspondence along the
+/// contour; the trimming keeps an occluded part from pulling.
+pub fn refine_similarity(
+    src: &[Point],
+    target: &[Point],
+    mut sim: Similarity,
+    reflect: bool,
+    iterations: usize,
+) -> Similarity {
+    let mut closest = vec![[0.0, 0.0]; src.len()];
+    for _ in 0..iterations {
+        for (c, &p) in closest.iter_mut().zip(src) {
+            *c = closest_on_polygon(target, sim.apply(p)).0;
+        }
+        match fit_similarity_robust(src, &closest, reflect, 2) {
+            Ok(s) => sim = s,
+            Err(_) => break,
+        }
+    }
+    sim
 }
 
 /// Options of [`register`].
