@@ -17,17 +17,24 @@ from recontour._api import (
     resample,
 )
 from recontour._core import __version__
+from recontour.models import NOT_A_PERSON, PedestrianModel, pedestrian_models, select_model
+from recontour.pipeline import track
 
 __all__ = [
+    "NOT_A_PERSON",
     "ContourError",
     "Detection",
     "Match",
     "Params",
+    "PedestrianModel",
     "__version__",
     "as_contour",
     "detect",
     "detect_many",
     "laii",
     "match",
+    "pedestrian_models",
     "resample",
+    "select_model",
+    "track",
 ]

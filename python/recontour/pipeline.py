@@ -1,0 +1,1035 @@
+"""The tracking pipeline: video (or foreground masks) in, per-person occlusions and recovered
+contours out (Zhang et al. 2012, §2 and the real-video experiment of §4).
+
+Per frame:
+
+1. **Foreground.** OpenCV's MOG2 background subtractor (``history``, ``var_threshold``,
+   ``detect_shadows`` exposed); shadow pixels (127) are background. A morphological opening
+   (``open_size``) removes specks, a closing (``close_size``) joins a body split by thin gaps,
+   and holes are filled. With ``--masks`` the masks are read instead (non-zero = foreground).
+2. **Regions.** Connected components; those smaller than ``min_area`` pixels are dropped.
+3. **Association.** Each track (one person) has an OpenCV Kalman filter on its centroid
+   (constant velocity). Tracks and regions are paired greedily by a cost of centroid distance
+   (relative to the track's height) minus bounding-box overlap, within a gate. A region that is
+   the best pairing of two tracks whose predicted boxes both lie mostly inside it is a *merge*:
+   both tracks keep their identity, coast on their prediction, and the region is reported once,
+   under the track that had the larger area. Unpaired tracks coast for ``max_missed`` frames;
+   unpaired regions that look like a person start new tracks.
+4. **History.** A region whose area jumps above ``grow_ratio`` times the track's recent median
+   (a merge, or a person stepping in front) or below ``shrink_ratio`` times it (cut by a pole)
+   is flagged (``event``): the typical occlusions.
+5. **Model.** The region's contour is matched to every pedestrian model
+   (:func:`recontour.models.rank_models`); the model the track chose before gets its
+   dissimilarity multiplied by ``prior`` (< 1: a strong prior). A region whose best dissimilarity
+   exceeds ``not_a_person`` is no person; for a region that continues a track, or one flagged by
+   the history, the threshold is relaxed by ``track_slack`` (an occluded person matches worse).
+6. **Occlusion.** :func:`recontour.detect` with the chosen model finds the occluded part of the
+   contour and recovers the hidden part.
+
+Outputs (:func:`run`, ``recontour track``): ``tracks.jsonl`` (one line per frame, flushed frame by
+frame), ``annotated.mp4`` and ``summary.json``; the JSON lines schema is in :func:`run`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections.abc import Generator, Iterable, Iterator, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, TextIO
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from recontour.cli import UserError
+
+__all__ = [
+    "FrameResult",
+    "SourceError",
+    "Summary",
+    "Target",
+    "TrackConfig",
+    "Tracker",
+    "annotate",
+    "foreground_regions",
+    "read_source",
+    "register",
+    "run",
+    "track",
+]
+
+FloatArray = NDArray[np.float64]
+Image = NDArray[Any]
+
+_IMAGE_SUFFIXES = frozenset({".png", ".bmp", ".jpg", ".jpeg", ".tif", ".tiff", ".pgm", ".gif"})
+
+
+class SourceError(ValueError):
+    """The video or mask folder cannot be used (missing, unreadable, empty)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrackConfig:
+    """Every setting of the pipeline.
+
+    Attributes
+    ----------
+    history : int
+        MOG2: frames of history.
+    var_threshold : float
+        MOG2: squared Mahalanobis distance beyond which a pixel is foreground.
+    detect_shadows : bool
+        MOG2: mark shadows (grey 127), which are then dropped.
+    learning_rate : float
+        MOG2: -1 for automatic (1 / history).
+    open_size, close_size : int
+        Diameters (px) of the elliptical opening and closing; 0 disables either.
+    min_area : int
+        Regions with fewer pixels are dropped.
+    not_a_person : float or None
+        Dissimilarity above which a region is not a person (None: the value shipped with the
+        models, :func:`recontour.models.shipped_not_a_person`).
+    track_slack : float
+        Factor on ``not_a_person`` for a region continuing a track or flagged by the history.
+    prior : float
+        Factor (< 1 favours) on the dissimilarity of the model a track chose before.
+    gate : float
+        Largest centroid distance, in track heights, at which a region may continue a track
+        (unless their boxes overlap).
+    max_missed : int
+        Frames a track coasts without a region before it ends.
+    min_hits : int
+        Frames a track must be seen to count as a person in the summary.
+    grow_ratio, shrink_ratio : float
+        Area jumps (relative to the track's median area over the last ``area_window`` frames)
+        flagged as the typical occlusions.
+    area_window : int
+        Frames of area history.
+    """
+
+    history: int = 200
+    var_threshold: float = 16.0
+    detect_shadows: bool = True
+    learning_rate: float = -1.0
+    open_size: int = 3
+    close_size: int = 7
+    min_area: int = 300
+    not_a_person: float | None = None
+    track_slack: float = 1.5
+    prior: float = 0.85
+    gate: float = 0.75
+    max_missed: int = 8
+    min_hits: int = 3
+    grow_ratio: float = 1.35
+    shrink_ratio: float = 0.75
+    area_window: int = 6
+
+
+@dataclass(frozen=True, eq=False)
+class Target:
+    """One person's region in one frame.
+
+    Attributes
+    ----------
+    id : int
+        The track (person) it belongs to.
+    bbox : (int, int, int, int)
+        The region's (x, y, w, h).
+    model : str
+        The pedestrian model chosen.
+    dissimilarity : float
+        Its LAII dissimilarity.
+    occluded : bool
+        Whether an occluded part was found.
+    regions : list of (int, int)
+        The occluded parts as half-open cyclic index runs on ``contour``.
+    contour : ndarray of shape (m, 2)
+        The region's contour as matched (resampled), in pixels.
+    recovered : ndarray of shape (k, 2)
+        The recovered contour (the contour itself when nothing is occluded).
+    occluded_points : ndarray of shape (m,), bool
+        Per ``contour`` point, whether it is on the occluded part.
+    merged_ids : tuple of int
+        Other tracks hidden in the same region (people merged with this one).
+    event : str or None
+        ``"merge"``, ``"grow"`` or ``"shrink"`` when the region's area jumped (see module doc).
+    """
+
+    id: int
+    bbox: tuple[int, int, int, int]
+    model: str
+    dissimilarity: float
+    occluded: bool
+    regions: list[tuple[int, int]]
+    contour: FloatArray
+    recovered: FloatArray
+    occluded_points: NDArray[np.bool_]
+    merged_ids: tuple[int, ...] = ()
+    event: str | None = None
+
+    def as_json(self) -> dict[str, Any]:
+        """The JSON lines record (see :func:`run`)."""
+        return {
+            "id": self.id,
+            "bbox": list(self.bbox),
+            "model": self.model,
+            "dissimilarity": round(self.dissimilarity, 5),
+            "occluded": self.occluded,
+            "regions": [list(r) for r in self.regions],
+            "contour": np.round(self.contour, 1).tolist(),
+            "recovered": np.round(self.recovered, 1).tolist(),
+            "merged_ids": list(self.merged_ids),
+            "event": self.event,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class FrameResult:
+    """What the pipeline found in one frame.
+
+    Attributes
+    ----------
+    frame : int
+        Index from 0.
+    targets : list of Target
+    foreground : ndarray of shape (H, W), uint8
+        The cleaned foreground mask (255 on the foreground).
+    image : ndarray of shape (H, W, 3), uint8
+        The frame (for a mask input: the mask in grey).
+    rejected : int
+        Regions dropped as not a person.
+    """
+
+    frame: int
+    targets: list[Target]
+    foreground: Image
+    image: Image
+    rejected: int = 0
+
+
+# --------------------------------------------------------------------------------------------
+# Sources
+
+
+def _mask_files(folder: Path) -> list[Path]:
+    return sorted(p for p in folder.iterdir() if p.suffix.lower() in _IMAGE_SUFFIXES)
+
+
+def read_source(
+    source: str | Path | Iterable[Image], *, masks: bool | None = None
+) -> Generator[Image, None, None]:
+    """Frames of a video file, images of a mask folder, or the arrays of an iterable.
+
+    Parameters
+    ----------
+    source : str, Path or iterable of ndarray
+        A video file, a folder of mask images (read in name order), or frames in memory.
+    masks : bool, optional
+        Whether the source is foreground masks (default: a folder is, a video is not).
+
+    Yields
+    ------
+    ndarray
+        BGR frames (video), or 2-D masks.
+
+    Raises
+    ------
+    SourceError
+        A missing or unreadable video, an empty video, a folder without images. Raised before
+        the first frame is yielded.
+    """
+    if not isinstance(source, str | Path):
+        yield from source
+        return
+    path = Path(source)
+    if not path.exists():
+        raise SourceError(f"no such file or folder: {path}")
+    if path.is_dir() or masks:
+        if not path.is_dir():
+            raise SourceError(f"--masks needs a folder of mask images, {path} is a file")
+        files = _mask_files(path)
+        if not files:
+            raise SourceError(f"no mask images (png, bmp, jpg, tif) in {path}")
+        for f in files:
+            image = cv2.imread(str(f), cv2.IMREAD_GRAYSCALE)
+            if image is None:
+                raise SourceError(f"cannot read the mask image {f}")
+            yield image
+        return
+    capture = cv2.VideoCapture(str(path))
+    try:
+        if not capture.isOpened():
+            raise SourceError(f"cannot open {path} as a video")
+        ok, frame = capture.read()
+        if not ok or frame is None:
+            raise SourceError(f"{path} holds no video frames (empty or not a video)")
+        while ok and frame is not None:
+            yield frame
+            ok, frame = capture.read()
+    finally:
+        capture.release()
+
+
+# --------------------------------------------------------------------------------------------
+# Foreground and regions
+
+
+@dataclass(frozen=True, eq=False)
+class Region:
+    """A connected foreground component."""
+
+    label: int
+    bbox: tuple[int, int, int, int]
+    area: int
+    centroid: tuple[float, float]
+    contour: FloatArray
+
+
+def _kernel(size: int) -> Image:
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+
+
+def clean_mask(mask: Image, config: TrackConfig) -> Image:
+    """Threshold (drops MOG2's shadow grey 127), open, close and fill holes."""
+    binary: Image = np.where(mask > 200, 255, 0).astype(np.uint8)
+    if config.open_size > 1:
+        binary = cv2.morphologyEx(binary, cv2.MORPH_OPEN, _kernel(config.open_size))
+    if config.close_size > 1:
+        binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, _kernel(config.close_size))
+    contours, _ = cv2.findContours(binary, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    filled = np.zeros_like(binary)
+    cv2.drawContours(filled, contours, -1, 255, thickness=cv2.FILLED)
+    return filled
+
+
+def foreground_regions(mask: Image, *, min_area: int) -> list[Region]:
+    """The connected components of a binary mask with at least ``min_area`` pixels.
+
+    Parameters
+    ----------
+    mask : ndarray of shape (H, W)
+        Non-zero is foreground.
+    min_area : int
+        Smaller components are dropped.
+
+    Returns
+    -------
+    list of Region
+        With their outer contour (x, y), largest first.
+    """
+    binary = (mask != 0).astype(np.uint8)
+    count, labels, stats, centroids = cv2.connectedComponentsWithStats(binary, connectivity=8)
+    out = []
+    for i in range(1, count):
+        x, y, w, h, area = (int(v) for v in stats[i])
+        if area < min_area:
+            continue
+        crop = (labels[y : y + h, x : x + w] == i).astype(np.uint8)
+        found, _ = cv2.findContours(crop, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+        if not found:
+            continue
+        best = max(found, key=cv2.contourArea)
+        if len(best) < 8:
+            continue
+        contour = best.reshape(-1, 2).astype(np.float64) + np.array([x, y], dtype=np.float64)
+        cx, cy = (float(v) for v in centroids[i])
+        out.append(Region(i, (x, y, w, h), area, (cx, cy), contour))
+    out.sort(key=lambda r: -r.area)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Tracking
+
+
+@dataclass(eq=False)
+class _Track:
+    id: int
+    kalman: Any
+    bbox: tuple[int, int, int, int]
+    areas: list[int] = field(default_factory=list)
+    model: str | None = None
+    hits: int = 0
+    missed: int = 0
+    person_frames: int = 0
+
+    def predict(self) -> tuple[float, float]:
+        p = self.kalman.predict()
+        return float(p[0, 0]), float(p[1, 0])
+
+    @property
+    def state(self) -> tuple[float, float, float, float]:
+        s = self.kalman.statePost
+        return float(s[0, 0]), float(s[1, 0]), float(s[2, 0]), float(s[3, 0])
+
+    def predicted_bbox(self, centre: tuple[float, float]) -> tuple[float, float, float, float]:
+        _, _, w, h = self.bbox
+        return centre[0] - w / 2, centre[1] - h / 2, float(w), float(h)
+
+    def median_area(self, window: int) -> float:
+        recent = self.areas[-window:]
+        return float(np.median(recent)) if recent else 0.0
+
+
+def _kalman(centre: tuple[float, float]) -> Any:
+    kf = cv2.KalmanFilter(4, 2)
+    kf.transitionMatrix = np.array(
+        [[1, 0, 1, 0], [0, 1, 0, 1], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=np.float32
+    )
+    kf.measurementMatrix = np.array([[1, 0, 0, 0], [0, 1, 0, 0]], dtype=np.float32)
+    kf.processNoiseCov = np.diag([1.0, 1.0, 0.5, 0.5]).astype(np.float32)
+    kf.measurementNoiseCov = np.eye(2, dtype=np.float32) * 4.0
+    # correct() works from the *prior* (statePre, errorCovPre): set both, so that a new track can
+    # be corrected in the frame it starts in
+    kf.errorCovPost = np.diag([10.0, 10.0, 25.0, 25.0]).astype(np.float32)
+    kf.errorCovPre = kf.errorCovPost.copy()
+    kf.statePost = np.array([[centre[0]], [centre[1]], [0.0], [0.0]], dtype=np.float32)
+    kf.statePre = kf.statePost.copy()
+    return kf
+
+
+def _iou(a: Sequence[float], b: Sequence[float]) -> float:
+    ax, ay, aw, ah = a
+    bx, by, bw, bh = b
+    ix = max(0.0, min(ax + aw, bx + bw) - max(ax, bx))
+    iy = max(0.0, min(ay + ah, by + bh) - max(ay, by))
+    inter = ix * iy
+    union = aw * ah + bw * bh - inter
+    return inter / union if union > 0 else 0.0
+
+
+def _inside(a: Sequence[float], b: Sequence[float]) -> float:
+    """Share of box ``a`` inside box ``b``."""
+    ax, ay, aw, ah = a
+    bx, by, bw, bh = b
+    ix = max(0.0, min(ax + aw, bx + bw) - max(ax, bx))
+    iy = max(0.0, min(ay + ah, by + bh) - max(ay, by))
+    return ix * iy / (aw * ah) if aw * ah > 0 else 0.0
+
+
+class Tracker:
+    """Nearest-centroid / overlap association of regions to people, with Kalman filters.
+
+    Parameters
+    ----------
+    config : TrackConfig
+    """
+
+    def __init__(self, config: TrackConfig) -> None:
+        self.config = config
+        self.tracks: list[_Track] = []
+        self._next_id = 0
+        self.people: set[int] = set()
+
+    def associate(self, regions: Sequence[Region]) -> list[list[_Track]]:
+        """Pair regions with tracks (predicting every track one frame on).
+
+        Returns
+        -------
+        list of list of _Track
+            Per region, its tracks (empty: new; two or more: a merge, the first the main one).
+        """
+        cfg = self.config
+        predicted = {t.id: t.predict() for t in self.tracks}
+        pairs: list[tuple[float, int, int]] = []
+        for ti, t in enumerate(self.tracks):
+            centre = predicted[t.id]
+            box = t.predicted_bbox(centre)
+            for ri, r in enumerate(regions):
+                dist = float(np.hypot(centre[0] - r.centroid[0], centre[1] - r.centroid[1]))
+                rel = dist / max(t.bbox[3], 1)
+                overlap = _iou(box, r.bbox)
+                if rel <= cfg.gate or overlap > 0.1:
+                    pairs.append((rel - overlap, ti, ri))
+        pairs.sort()
+        owner: dict[int, int] = {}
+        assigned: list[list[_Track]] = [[] for _ in regions]
+        for _, ti, ri in pairs:
+            if ti in owner:
+                continue
+            t = self.tracks[ti]
+            if assigned[ri]:
+                # a second track for this region: a merge only if its predicted box lies mostly
+                # inside the region and the region is much larger than the track was
+                box = t.predicted_bbox(predicted[t.id])
+                if _inside(box, regions[ri].bbox) < 0.5:
+                    continue
+            owner[ti] = ri
+            assigned[ri].append(t)
+        for group in assigned:
+            group.sort(key=lambda t: -t.median_area(cfg.area_window))
+        return assigned
+
+    def new_track(self, region: Region) -> _Track:
+        """Start a track on a region."""
+        t = _Track(self._next_id, _kalman(region.centroid), region.bbox)
+        self._next_id += 1
+        self.tracks.append(t)
+        return t
+
+    def update(self, track: _Track, region: Region, *, merged: bool) -> None:
+        """A track saw a region (``merged``: shared with others, so only coast)."""
+        track.missed = 0
+        track.hits += 1
+        if merged:
+            x, y, _, _ = track.state
+            _, _, w, h = track.bbox
+            track.bbox = (round(x - w / 2), round(y - h / 2), w, h)
+            return
+        track.kalman.correct(
+            np.array([[region.centroid[0]], [region.centroid[1]]], dtype=np.float32)
+        )
+        track.bbox = region.bbox
+        track.areas.append(region.area)
+        del track.areas[: -self.config.area_window * 3]
+
+    def end_frame(self, seen: set[int]) -> None:
+        """Age tracks not seen in this frame and drop the stale ones."""
+        for t in self.tracks:
+            if t.id not in seen:
+                t.missed += 1
+        self.tracks = [t for t in self.tracks if t.missed <= self.config.max_missed]
+        for t in self.tracks:
+            if t.person_frames >= self.config.min_hits:
+                self.people.add(t.id)
+
+
+# --------------------------------------------------------------------------------------------
+# The per-frame loop
+
+
+def _runs(flags: NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """Cyclic runs of True as half-open (start, stop); stop may wrap past the end (stop < start)."""
+    n = len(flags)
+    if n == 0 or not flags.any():
+        return []
+    if flags.all():
+        return [(0, n)]
+    start_at = int(np.flatnonzero(~flags)[0])
+    rolled = np.roll(flags, -start_at)
+    runs = []
+    i = 0
+    while i < n:
+        if rolled[i]:
+            j = i
+            while j < n and rolled[j]:
+                j += 1
+            runs.append(((i + start_at) % n, (j + start_at) % n))
+            i = j
+        else:
+            i += 1
+    return runs
+
+
+def _detect_all(models: Sequence[Any], targets: Sequence[FloatArray], params: Any) -> list[Any]:
+    """One :func:`recontour.detect` per (model, target) pair (the place to swap in
+    :func:`recontour.detect_many`)."""
+    import recontour
+
+    return [
+        recontour.detect(m, t, params=params, allow_mirror=False)
+        for m, t in zip(models, targets, strict=True)
+    ]
+
+
+def track(
+    source: str | Path | Iterable[Image],
+    *,
+    masks: bool | None = None,
+    config: TrackConfig | None = None,
+    models: Sequence[Any] | None = None,
+    params: Any = None,
+    **settings: Any,
+) -> Iterator[FrameResult]:
+    """Track people through a video (or foreground masks) and find their occlusions.
+
+    Parameters
+    ----------
+    source : str, Path or iterable of ndarray
+        A video file, a folder of masks, or frames (BGR, or 2-D masks) in memory.
+    masks : bool, optional
+        Whether the source is foreground masks (default: a folder or 2-D arrays are).
+    config : TrackConfig, optional
+        Pipeline settings.
+    models : sequence of PedestrianModel, optional
+        Default: the shipped :func:`recontour.pedestrian_models`.
+    params : recontour.Params, optional
+        Parameters of the matcher and detector.
+    **settings
+        Fields of :class:`TrackConfig` to change (e.g. ``history=300``).
+
+    Yields
+    ------
+    FrameResult
+        One per frame, as soon as it is processed.
+
+    Raises
+    ------
+    SourceError
+        For a source that cannot be read (before the first frame).
+
+    Examples
+    --------
+    >>> from recontour.walkers import make_scene
+    >>> from recontour.pipeline import track
+    >>> results = list(track(make_scene(frames=20).frames))
+    >>> len(results)
+    20
+    """
+    from recontour.models import pedestrian_models, rank_models, shipped_not_a_person
+
+    cfg = replace(config or TrackConfig(), **settings)
+    chosen = list(pedestrian_models() if models is None else models)
+    threshold = shipped_not_a_person() if cfg.not_a_person is None else cfg.not_a_person
+    subtractor = cv2.createBackgroundSubtractorMOG2(
+        history=cfg.history, varThreshold=cfg.var_threshold, detectShadows=cfg.detect_shadows
+    )
+    tracker = Tracker(cfg)
+    frames = read_source(source, masks=masks)
+    for index, frame in enumerate(frames):
+        frame = np.asarray(frame)
+        is_mask = frame.ndim == 2 if masks is None else masks
+        if is_mask:
+            grey = frame if frame.ndim == 2 else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
+            foreground = clean_mask(np.where(grey != 0, 255, 0).astype(np.uint8), cfg)
+            image = cv2.cvtColor(np.where(grey != 0, 160, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
+        else:
+            if frame.ndim == 2:
+                frame = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
+            raw = subtractor.apply(frame, learningRate=cfg.learning_rate)
+            foreground = clean_mask(raw, cfg)
+            image = frame
+        regions = foreground_regions(foreground, min_area=cfg.min_area)
+        assigned = tracker.associate(regions)
+        targets: list[Target] = []
+        pending: list[tuple[Region, list[_Track], Any, float, str | None]] = []
+        rejected = 0
+        seen: set[int] = set()
+        for region, group in zip(regions, assigned, strict=True):
+            main = group[0] if group else None
+            event: str | None = None
+            if main is not None and main.areas:
+                ratio = region.area / max(main.median_area(cfg.area_window), 1.0)
+                if len(group) > 1:
+                    event = "merge"
+                elif ratio >= cfg.grow_ratio:
+                    event = "grow"
+                elif ratio <= cfg.shrink_ratio:
+                    event = "shrink"
+            ranked = rank_models(region.contour, chosen, params=params)
+            previous = main.model if main is not None else None
+            if previous is not None:
+                ranked.sort(key=lambda md: md[1] * (cfg.prior if md[0].name == previous else 1.0))
+            model, dissimilarity = ranked[0]
+            limit = threshold * (cfg.track_slack if (main is not None or event) else 1.0)
+            if dissimilarity > limit:
+                rejected += 1
+                for t in group:  # a track that loses its person coasts
+                    seen.add(t.id)
+                    tracker.update(t, region, merged=True)
+                continue
+            if main is None:
+                main = tracker.new_track(region)
+                group = [main]
+            for t in group:
+                seen.add(t.id)
+                tracker.update(t, region, merged=len(group) > 1)
+            main.model = model.name
+            main.person_frames += 1
+            pending.append((region, group, model, dissimilarity, event))
+        detections = _detect_all([p[2] for p in pending], [p[0].contour for p in pending], params)
+        for (region, group, model, dissimilarity, event), det in zip(
+            pending, detections, strict=True
+        ):
+            occluded_points = np.asarray(det.target_occluded, dtype=bool)
+            contour = np.asarray(det.target_points, dtype=np.float64)
+            recovered = np.asarray(det.recovered, dtype=np.float64)
+            if recovered.size == 0:
+                recovered = contour
+            targets.append(
+                Target(
+                    id=group[0].id,
+                    bbox=region.bbox,
+                    model=model.name,
+                    dissimilarity=dissimilarity,
+                    occluded=bool(det.occluded),
+                    regions=_runs(occluded_points) if det.occluded else [],
+                    contour=contour,
+                    recovered=recovered,
+                    occluded_points=occluded_points
+                    if det.occluded
+                    else np.zeros(len(contour), bool),
+                    merged_ids=tuple(t.id for t in group[1:]),
+                    event=event,
+                )
+            )
+        tracker.end_frame(seen)
+        targets.sort(key=lambda t: t.id)
+        yield FrameResult(index, targets, foreground, image, rejected)
+
+
+# --------------------------------------------------------------------------------------------
+# Outputs
+
+
+_GREEN = (0, 200, 0)
+_RED = (0, 0, 255)
+_BLUE = (255, 0, 0)
+
+
+def _poly(points: FloatArray) -> NDArray[np.int32]:
+    return np.round(points).astype(np.int32).reshape(-1, 1, 2)
+
+
+def annotate(result: FrameResult) -> Image:
+    """The frame with each target drawn as in Zhang et al. 2012, Figure 12.
+
+    The foreground contour in green, its occluded part in red, the recovered contour in blue,
+    and the track id and model above the box.
+
+    Returns
+    -------
+    ndarray of shape (H, W, 3), uint8
+    """
+    canvas = result.image.copy()
+    for t in result.targets:
+        cv2.polylines(canvas, [_poly(t.contour)], True, _GREEN, 1, cv2.LINE_AA)
+        if t.occluded:
+            cv2.polylines(canvas, [_poly(t.recovered)], True, _BLUE, 1, cv2.LINE_AA)
+            n = len(t.contour)
+            for start, stop in t.regions:
+                idx = np.arange(start, start + ((stop - start) % n or n) + 1) % n
+                cv2.polylines(canvas, [_poly(t.contour[idx])], False, _RED, 2, cv2.LINE_AA)
+        x, y, _, _ = t.bbox
+        label = f"{t.id} {t.model}"
+        cv2.putText(
+            canvas,
+            label,
+            (x, max(10, y - 3)),
+            cv2.FONT_HERSHEY_SIMPLEX,
+            0.35,
+            (255, 255, 255),
+            2,
+            cv2.LINE_AA,
+        )
+        cv2.putText(
+            canvas,
+            label,
+            (x, max(10, y - 3)),
+            cv2.FONT_HERSHEY_SIMPLEX,
+            0.35,
+            (0, 0, 0),
+            1,
+            cv2.LINE_AA,
+        )
+    cv2.putText(
+        canvas,
+        f"frame {result.frame}",
+        (4, canvas.shape[0] - 6),
+        cv2.FONT_HERSHEY_SIMPLEX,
+        0.4,
+        (255, 255, 255),
+        1,
+        cv2.LINE_AA,
+    )
+    return canvas
+
+
+@dataclass(frozen=True)
+class Summary:
+    """What a run found (written as ``summary.json``).
+
+    Attributes
+    ----------
+    frames : int
+        Frames processed.
+    people : int
+        Tracks seen as a person in at least ``min_hits`` frames.
+    detections : int
+        Person detections (targets over all frames).
+    occluded_detections : int
+        Detections with an occluded part found.
+    occlusion_events : int
+        Runs of consecutive frames in which one person was found occluded.
+    fps : float
+        Frames per second of the whole run (outputs included).
+    outputs : dict of str to str
+        The files written.
+    """
+
+    frames: int
+    people: int
+    detections: int
+    occluded_detections: int
+    occlusion_events: int
+    fps: float
+    outputs: dict[str, str] = field(default_factory=dict)
+
+    def as_json(self) -> dict[str, Any]:
+        """The ``summary.json`` content."""
+        return {
+            "frames": self.frames,
+            "people": self.people,
+            "detections": self.detections,
+            "occluded_detections": self.occluded_detections,
+            "occlusion_events": self.occlusion_events,
+            "fps": round(self.fps, 2),
+            "outputs": dict(self.outputs),
+        }
+
+
+def _prepare_outdir(outdir: Path) -> None:
+    try:
+        outdir.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise UserError(f"cannot write to {outdir}: it is a file, not a folder") from None
+    except OSError as exc:
+        raise UserError(f"cannot create the output folder {outdir}: {exc.strerror}") from None
+    probe = outdir / ".recontour-write-test"
+    try:
+        probe.write_text("", encoding="utf-8")
+        probe.unlink()
+    except OSError as exc:
+        raise UserError(f"cannot write to the output folder {outdir}: {exc.strerror}") from None
+
+
+def run(
+    source: str | Path | Iterable[Image],
+    outdir: str | Path,
+    *,
+    masks: bool | None = None,
+    video: bool = True,
+    progress: bool = True,
+    total: int | None = None,
+    on_frame: Any = None,
+    **options: Any,
+) -> Summary:
+    """Run :func:`track` and write its outputs.
+
+    In ``outdir``:
+
+    - ``tracks.jsonl``: one JSON object per frame, written and flushed as soon as the frame is
+      done (a run stopped half-way leaves every finished frame readable)::
+
+        {"frame": 0, "targets": [{"id": 3, "bbox": [x, y, w, h], "model": "right-walking",
+          "dissimilarity": 0.071, "occluded": true, "regions": [[12, 31]],
+          "contour": [[x, y], ...], "recovered": [[x, y], ...],
+          "merged_ids": [], "event": "shrink"}]}
+
+      ``regions`` are half-open, cyclic index runs on ``contour`` (``[95, 5]`` wraps past the
+      end); ``contour`` is the region's contour as matched (resampled), ``recovered`` the
+      recovered whole contour (equal to ``contour`` when nothing is occluded); ``merged_ids``
+      lists other people hidden in the same region; ``event`` is ``"merge"``, ``"grow"``,
+      ``"shrink"`` or null (see the module doc);
+    - ``annotated.mp4`` (unless ``video`` is false): see :func:`annotate`;
+    - ``summary.json``: :class:`Summary`.
+
+    Parameters
+    ----------
+    source : str, Path or iterable of ndarray
+        See :func:`track`.
+    outdir : str or Path
+        Created if needed.
+    masks : bool, optional
+        See :func:`track`.
+    video : bool, optional
+        Write ``annotated.mp4``.
+    progress : bool, optional
+        Show a progress bar.
+    total : int, optional
+        Frames expected (for the progress bar; read from the video when possible).
+    on_frame : callable, optional
+        Called with every :class:`FrameResult` (e.g. to score it against a truth).
+    **options
+        Passed to :func:`track` (``config``, ``models``, ``params``, fields of TrackConfig).
+
+    Returns
+    -------
+    Summary
+
+    Raises
+    ------
+    UserError
+        If ``outdir`` cannot be written.
+    SourceError
+        If the source cannot be read.
+    """
+    from tqdm import tqdm
+
+    out = Path(outdir)
+    _prepare_outdir(out)
+    if total is None and isinstance(source, str | Path) and Path(source).is_file():
+        capture = cv2.VideoCapture(str(source))
+        count = int(capture.get(cv2.CAP_PROP_FRAME_COUNT))
+        capture.release()
+        total = count if count > 0 else None
+    elif total is None and isinstance(source, Sequence):
+        total = len(source)
+    cfg = replace(
+        options.pop("config", None) or TrackConfig(),
+        **{k: options.pop(k) for k in list(options) if k in TrackConfig.__dataclass_fields__},
+    )
+    started = time.perf_counter()
+    writer: Any = None
+    frames = detections = occluded = events = 0
+    seen_frames: dict[int, int] = {}
+    occluded_before: set[int] = set()
+    outputs = {"tracks": str(out / "tracks.jsonl"), "summary": str(out / "summary.json")}
+    if video:
+        outputs["video"] = str(out / "annotated.mp4")
+    jsonl: TextIO
+    with (
+        (out / "tracks.jsonl").open("w", encoding="utf-8") as jsonl,
+        tqdm(total=total, disable=not progress, unit="frame", desc="tracking") as bar,
+    ):
+        try:
+            for result in track(source, masks=masks, config=cfg, **options):
+                record = {"frame": result.frame, "targets": [t.as_json() for t in result.targets]}
+                jsonl.write(json.dumps(record, separators=(",", ":")) + "\n")
+                jsonl.flush()
+                if video:
+                    picture = annotate(result)
+                    if writer is None:
+                        h, w = picture.shape[:2]
+                        writer = cv2.VideoWriter(
+                            outputs["video"], cv2.VideoWriter.fourcc(*"mp4v"), 10.0, (w, h)
+                        )
+                    writer.write(picture)
+                frames += 1
+                occluded_now = set()
+                for t in result.targets:
+                    detections += 1
+                    seen_frames[t.id] = seen_frames.get(t.id, 0) + 1
+                    if t.occluded:
+                        occluded += 1
+                        occluded_now.add(t.id)
+                events += len(occluded_now - occluded_before)
+                occluded_before = occluded_now
+                if on_frame is not None:
+                    on_frame(result)
+                bar.update(1)
+        finally:
+            if writer is not None:
+                writer.release()
+            elapsed = time.perf_counter() - started
+            people = sum(1 for c in seen_frames.values() if c >= cfg.min_hits)
+            summary = Summary(
+                frames,
+                people,
+                detections,
+                occluded,
+                events,
+                frames / elapsed if elapsed > 0 else 0.0,
+                outputs,
+            )
+            (out / "summary.json").write_text(
+                json.dumps(summary.as_json(), indent=2) + "\n", encoding="utf-8"
+            )
+    return summary
+
+
+# --------------------------------------------------------------------------------------------
+# Command line
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``track`` subcommand."""
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        "track",
+        help="track people in a video and recover their occluded contours",
+        description=(
+            "Background subtraction (MOG2), connected components, pedestrian-model matching, "
+            "occlusion detection and contour recovery per person and frame; writes "
+            "tracks.jsonl, annotated.mp4 and summary.json to OUTDIR."
+        ),
+    )
+    p.add_argument("video", nargs="?", type=Path, help="the video file")
+    p.add_argument(
+        "--masks", type=Path, metavar="DIR", help="a folder of foreground masks instead of a video"
+    )
+    p.add_argument(
+        "-o",
+        "--out",
+        type=Path,
+        required=True,
+        metavar="OUTDIR",
+        help="output folder (created if needed)",
+    )
+    p.add_argument("--models", type=Path, help="models file (default: the shipped models)")
+    p.add_argument("--history", type=int, default=200, help="MOG2 history (default 200)")
+    p.add_argument(
+        "--var-threshold", type=float, default=16.0, help="MOG2 variance threshold (default 16)"
+    )
+    p.add_argument(
+        "--no-shadows",
+        action="store_true",
+        help="do not detect shadows (by default they are detected and dropped)",
+    )
+    p.add_argument(
+        "--min-area",
+        type=int,
+        default=300,
+        help="drop foreground regions smaller than this, in pixels (default 300)",
+    )
+    p.add_argument(
+        "--not-a-person",
+        type=float,
+        default=None,
+        help="dissimilarity above which a region is not a person (default: shipped)",
+    )
+    p.add_argument("--no-video", action="store_true", help="do not write annotated.mp4")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run_cli)
+
+
+def _run_cli(args: argparse.Namespace) -> int:
+    if (args.video is None) == (args.masks is None):
+        raise UserError("give either a VIDEO or --masks DIR (not both)")
+    if args.history < 1:
+        raise UserError("--history must be at least 1")
+    if args.min_area < 0:
+        raise UserError("--min-area must not be negative")
+    models = None
+    if args.models is not None:
+        from recontour.models import load_models
+
+        try:
+            models = load_models(args.models)
+        except (FileNotFoundError, ValueError) as exc:
+            raise UserError(str(exc)) from None
+    source = args.masks if args.masks is not None else args.video
+    # fail on a bad source before creating any output
+    try:
+        first = read_source(source, masks=args.masks is not None)
+        next(first, None)
+        first.close()
+    except SourceError as exc:
+        raise UserError(str(exc)) from None
+    try:
+        summary = run(
+            source,
+            args.out,
+            masks=args.masks is not None,
+            video=not args.no_video,
+            progress=not args.quiet,
+            models=models,
+            history=args.history,
+            var_threshold=args.var_threshold,
+            detect_shadows=not args.no_shadows,
+            min_area=args.min_area,
+            not_a_person=args.not_a_person,
+        )
+    except SourceError as exc:
+        raise UserError(str(exc)) from None
+    if not args.quiet:
+        print(
+            f"{summary.frames} frames, {summary.people} people, "
+            f"{summary.occluded_detections} occluded detections "
+            f"({summary.occlusion_events} occlusion events), {summary.fps:.1f} fps"
+        )
+        for name, path in summary.outputs.items():
+            print(f"  {name}: {path}")
+    return 0

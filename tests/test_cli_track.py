@@ -1,0 +1,94 @@
+"""``recontour track`` and ``recontour demo``: exit codes and messages."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from recontour.cli import main
+from recontour.walkers import Walker, make_scene
+
+
+@pytest.fixture(scope="module")
+def clip(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("clip")
+    scene = make_scene(frames=20, walkers=[Walker("right", (60.0, 206.0), 112.0, 3.0)])
+    scene.write_masks(folder / "masks")
+    return scene.write_video(folder / "scene.mp4")
+
+
+def _error(capsys: pytest.CaptureFixture[str]) -> str:
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert err.startswith("recontour track: error:") and err.count("\n") == 1
+    return err
+
+
+def test_track_video(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["track", str(clip), "-o", str(out), "-q"]) == 0
+    for name in ("tracks.jsonl", "annotated.mp4", "summary.json"):
+        assert (out / name).exists()
+    assert json.loads((out / "summary.json").read_text())["frames"] == 20
+    assert capsys.readouterr().out == ""  # --quiet
+
+
+def test_track_masks(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["track", "--masks", str(clip.parent / "masks"), "-o", str(out), "--no-video"]) == 0
+    assert len((out / "tracks.jsonl").read_text().splitlines()) == 20
+    assert not (out / "annotated.mp4").exists()
+    assert "frames" in capsys.readouterr().out
+
+
+def test_missing_video(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["track", str(tmp_path / "nope.mp4"), "-o", str(tmp_path / "o")]) == 2
+    assert "no such file" in _error(capsys)
+    assert not (tmp_path / "o").exists()  # nothing written for a bad input
+
+
+def test_unreadable_and_empty_video(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    empty = tmp_path / "empty.mp4"
+    empty.write_bytes(b"")
+    assert main(["track", str(empty), "-o", str(tmp_path / "o")]) == 2
+    _error(capsys)
+    junk = tmp_path / "junk.mp4"
+    junk.write_bytes(b"this is not a video" * 100)
+    assert main(["track", str(junk), "-o", str(tmp_path / "o")]) == 2
+    _error(capsys)
+
+
+def test_mask_folder_without_images(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "masks").mkdir()
+    (tmp_path / "masks" / "notes.txt").write_text("no images here")
+    assert main(["track", "--masks", str(tmp_path / "masks"), "-o", str(tmp_path / "o")]) == 2
+    assert "no mask images" in _error(capsys)
+
+
+def test_unwritable_outdir(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    assert main(["track", str(clip), "-o", str(blocker), "-q"]) == 2
+    assert "cannot" in _error(capsys)
+    assert main(["track", str(clip), "-o", str(blocker / "sub"), "-q"]) == 2
+    _error(capsys)
+
+
+def test_video_or_masks(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["track", "-o", str(tmp_path / "o")]) == 2
+    assert "either" in _error(capsys)
+    masks = str(clip.parent / "masks")
+    assert main(["track", str(clip), "--masks", masks, "-o", str(tmp_path / "o")]) == 2
+    _error(capsys)
+
+
+def test_demo(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "demo"
+    assert main(["demo", "-o", str(out), "-q", "--frames", "30", "--no-video"]) == 0
+    text = capsys.readouterr().out
+    assert str(out) in text and "people found" in text
+    for name in ("tracks.jsonl", "summary.json", "truth.jsonl", "score.json"):
+        assert (out / name).exists()
+    assert main(["demo", "-o", str(out), "--frames", "3"]) == 2

@@ -1,0 +1,225 @@
+"""Pedestrian models: the shipped file, the sorting rule, the builder, selection, the threshold."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from recontour import cli
+from recontour.models import (
+    MODEL_NAMES,
+    PedestrianModel,
+    Silhouette,
+    build_models,
+    classify,
+    load_models,
+    load_silhouettes,
+    pedestrian_models,
+    plot_models,
+    save_models,
+    select_model,
+    shipped_not_a_person,
+    silhouette_features,
+)
+from recontour.walkers import figure_parts, make_scene
+
+
+def _data() -> Path:
+    env = os.environ.get("RECONTOUR_DATA")
+    return Path(env) if env else Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+
+DATA = _data()
+needs_data = pytest.mark.skipif(not (DATA / "gait").is_dir(), reason=f"no data at {DATA}")
+
+
+def _figure_mask(view: str, phase: float, stride: float = 1.0) -> np.ndarray:
+    """A procedural figure's silhouette (recontour.walkers), cut tight."""
+    scene = make_scene(frames=1, warmup=0, walkers=[], poles=())
+    del scene
+    import cv2
+
+    from recontour.walkers import _draw
+
+    layer = np.zeros((200, 160), np.uint8)
+    parts = figure_parts(view, 150.0, phase, stride=stride)
+    _draw(layer, parts, (80.0, 185.0), {k: (255, 255, 255) for k in parts})
+    ys, xs = np.nonzero(layer)
+    cut = (layer[ys.min() : ys.max() + 1, xs.min() : xs.max() + 1] > 0).astype(np.uint8)
+    assert cv2.countNonZero(cut) > 0
+    return cut
+
+
+def test_shipped_models_are_six_named_contours() -> None:
+    models = pedestrian_models()
+    assert [m.name for m in models] == list(MODEL_NAMES)
+    for m in models:
+        assert m.points.shape == (100, 2)
+        assert m.points.dtype == np.float64
+        assert np.ptp(m.points[:, 1]) == pytest.approx(1.0, abs=1e-2)
+        assert not m.points.flags.writeable
+        assert m.count > 10
+    path = Path(__file__).resolve().parents[1] / "python" / "recontour" / "data"
+    text = (path / "pedestrian_models.json").read_text(encoding="utf-8")
+    assert len(text) < 16_000
+    assert json.loads(text)["format"] == "recontour-pedestrian-models"
+    assert 0 < shipped_not_a_person() < 1
+
+
+def test_left_models_mirror_right_ones() -> None:
+    by_name = {m.name: m for m in pedestrian_models()}
+    for posture in ("standing", "walking"):
+        left = by_name[f"left-{posture}"].points
+        right = by_name[f"right-{posture}"].points
+        mirrored = right * [-1.0, 1.0]
+        # same point set (order differs by the reversal)
+        d = np.linalg.norm(left[:, None] - mirrored[None], axis=2).min(axis=1)
+        assert d.max() < 0.02
+
+
+def test_save_and_load_round_trip(tmp_path: Path) -> None:
+    square = PedestrianModel("box", [[0, 0], [1, 0], [1, 1], [0, 1]], count=3)
+    path = tmp_path / "m.json"
+    save_models([square], path, not_a_person=0.5)
+    (back,) = load_models(path)
+    assert back.name == "box" and back.count == 3
+    np.testing.assert_allclose(back.points, square.points)
+
+
+@pytest.mark.parametrize(
+    "text", ["not json", "{}", '{"format": "recontour-pedestrian-models", "version": 9}']
+)
+def test_load_rejects_bad_files(tmp_path: Path, text: str) -> None:
+    path = tmp_path / "bad.json"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(ValueError):
+        load_models(path)
+    with pytest.raises(FileNotFoundError):
+        load_models(tmp_path / "missing.json")
+
+
+def test_model_rejects_bad_points() -> None:
+    with pytest.raises(ValueError):
+        PedestrianModel("x", [[0, 0], [1, 1]])
+    with pytest.raises(ValueError):
+        PedestrianModel("x", [[0, 0], [1, np.nan], [0, 1]])
+
+
+def test_sorting_rule_on_procedural_figures() -> None:
+    side, _ = classify(silhouette_features(_figure_mask("right", np.pi / 2)))
+    assert side == "side-walking"
+    legs_together, _ = classify(silhouette_features(_figure_mask("left", 0.0, stride=0.0)))
+    assert legs_together == "side-standing"
+    front, _ = classify(silhouette_features(_figure_mask("front", 0.0, stride=0.0)))
+    assert front == "front-standing"
+    tiny, reason = classify(silhouette_features(np.ones((20, 8), np.uint8)))
+    assert tiny is None and reason == "too small"
+    cut, reason = classify(silhouette_features(_figure_mask("front", 0.0)), touches_side=True)
+    assert cut is None and "border" in reason
+
+
+def test_builder_on_procedural_silhouettes() -> None:
+    sils = []
+    for k in range(8):
+        phase = np.pi / 2 + 0.15 * k
+        sils.append(Silhouette(f"right/{k}", _figure_mask("right", phase)))
+        sils.append(Silhouette(f"left/{k}", _figure_mask("left", phase + 0.05)))
+        sils.append(Silhouette(f"front/{k}", _figure_mask("front", 0.0, stride=0.0)))
+    result = build_models(silhouettes=sils, facing={"right/": "right"}, n=60)
+    names = {m.name for m in result.models}
+    assert {"front-standing", "left-walking", "right-walking"} <= names
+    by_name = {m.name: m for m in result.models}
+    assert by_name["right-walking"].points.shape == (60, 2)
+    assert by_name["right-walking"].count == 16  # the left views, mirrored, join them
+    # the unseeded left views were found to face left
+    assert result.facing["side-walking facing left"] == 8
+    # a right-facing figure selects the right model, a left-facing one the left
+    right_fig = _figure_mask("right", np.pi / 2 + 0.4)
+    from recontour.io import contour_from_mask
+
+    model, _ = select_model(contour_from_mask(right_fig), result.models)
+    assert model.name == "right-walking"
+    model, _ = select_model(contour_from_mask(right_fig[:, ::-1].copy()), result.models)
+    assert model.name == "left-walking"
+
+
+def test_plot(tmp_path: Path) -> None:
+    models = pedestrian_models()
+    training = {m.name: np.stack([m.points * 1.05, m.points * 0.95]) for m in models}
+    plot_models(models, tmp_path / "models.png", training=training)
+    assert (tmp_path / "models.png").stat().st_size > 1000
+
+
+def test_not_a_person() -> None:
+    threshold = shipped_not_a_person()
+    t = np.linspace(0, 2 * np.pi, 120, endpoint=False)
+    disc = np.c_[50 * np.cos(t), 50 * np.sin(t)]
+    bar = np.array([[0, 0], [200, 0], [200, 20], [0, 20]], float)
+    for blob in (disc, bar):
+        _, d = select_model(blob)
+        assert d > threshold
+    person = pedestrian_models()[3].points * 120 + 7
+    _, d = select_model(person)
+    assert d < threshold
+
+
+@needs_data
+def test_selection_on_held_out_real_silhouettes() -> None:
+    """side-coat.gif (a person facing left) and opengait probe3 (people walking towards the
+    camera) were held out of the shipped build (scripts/build_models.py)."""
+    from recontour.io import contour_from_mask
+
+    def views(folder: Path, step: int) -> list[str]:
+        out = []
+        for sil in list(load_silhouettes([folder]))[::step]:
+            cls, _ = classify(silhouette_features(sil.mask), touches_side=sil.touches_side)
+            contour = contour_from_mask(sil.mask)
+            if cls is not None and contour is not None:
+                out.append(select_model(contour)[0].view)
+        return out
+
+    side = views(DATA / "gait" / "side-coat.gif", 2)
+    assert len(side) >= 15
+    assert side.count("left") / len(side) >= 0.85
+    front = views(DATA / "gait" / "opengait-demo" / "probe3", 4)
+    assert len(front) >= 15
+    assert front.count("front") / len(front) >= 0.9
+
+
+@needs_data
+def test_build_models_command_on_a_small_set(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "models.json"
+    code = cli.main(
+        [
+            "build-models",
+            str(DATA / "gait" / "side-walking-sil.gif"),
+            str(DATA / "gait" / "opengait-demo" / "gallery" / "001"),
+            "--out",
+            str(out),
+            "--max-per-class",
+            "12",
+            "-q",
+        ]
+    )
+    assert code == 0
+    models = load_models(out)
+    assert {"front-walking", "right-walking", "left-walking"} <= {m.name for m in models}
+    assert out.with_suffix(".png").exists()
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_build_models_command_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert (
+        cli.main(["build-models", str(tmp_path / "nope"), "--out", str(tmp_path / "m.json")]) == 2
+    )
+    assert "no such file or folder" in capsys.readouterr().err
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert cli.main(["build-models", str(empty), "--out", str(tmp_path / "m.json")]) == 2
+    assert "no silhouette" in capsys.readouterr().err

@@ -1,0 +1,151 @@
+"""The tracking pipeline on a short generated scene with exact truth."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from recontour.cli import UserError
+from recontour.pipeline import (
+    SourceError,
+    TrackConfig,
+    Tracker,
+    clean_mask,
+    foreground_regions,
+    read_source,
+    run,
+    track,
+)
+from recontour.walkers import Walker, make_scene, score
+
+SETTINGS = {"learning_rate": 0.002}
+
+
+@pytest.fixture(scope="module")
+def scene():  # type: ignore[no-untyped-def]
+    walkers = [
+        Walker("right", (40.0, 206.0), 112.0, 3.0, period=14.0),
+        Walker("left", (300.0, 190.0), 100.0, 2.0, period=14.0, shirt=(30, 150, 40)),
+    ]
+    return make_scene(frames=44, walkers=walkers, seed=1)
+
+
+@pytest.fixture(scope="module")
+def results(scene):  # type: ignore[no-untyped-def]
+    return list(track(scene.frames, **SETTINGS))
+
+
+def test_people_found_and_kept(scene, results) -> None:  # type: ignore[no-untyped-def]
+    assert len(results) == len(scene.frames)
+    s = score(scene, results)
+    assert s.people == 2
+    assert s.people_found == 2
+    assert s.id_switches <= 2
+
+
+def test_occlusion_found_when_and_where_the_pole_covers(scene, results) -> None:  # type: ignore[no-untyped-def]
+    s = score(scene, results)
+    assert s.pole_frames >= 5
+    assert s.pole_found / s.pole_frames >= 0.6  # when
+    assert s.pole_located > 0.1  # where: some of the occluded points found are at the pole
+    # in most of the frames found, part of the occluded contour runs along the pole's edge
+    x0, _, w, _ = scene.poles[0]
+    at_pole = []
+    for r in results:
+        behind = [p for p in scene.truth[r.frame] if p.occluders == ("pole",)]
+        for t in r.targets:
+            if t.occluded and behind and t.bbox[0] <= x0 + w and t.bbox[0] + t.bbox[2] >= x0:
+                xs = t.contour[t.occluded_points, 0]
+                at_pole.append(bool(np.any((xs >= x0 - 3) & (xs <= x0 + w + 3))))
+    assert at_pole and np.mean(at_pole) >= 0.6
+
+
+def test_exact_masks_give_the_same_people(scene) -> None:  # type: ignore[no-untyped-def]
+    masks = [scene.foreground(i).astype(np.uint8) * 255 for i in range(len(scene.frames))]
+    results = list(track(masks, open_size=0, close_size=0))
+    assert score(scene, results).people_found == 2
+
+
+def test_clean_mask_drops_shadows_and_specks() -> None:
+    mask = np.zeros((60, 60), np.uint8)
+    mask[10:50, 20:35] = 255
+    mask[40:50, 35:55] = 127  # a shadow
+    mask[2, 2] = 255  # a speck
+    mask[25, 27] = 0  # a hole
+    cleaned = clean_mask(mask, TrackConfig())
+    assert cleaned[45, 50] == 0 and cleaned[2, 2] == 0 and cleaned[25, 27] == 255
+    regions = foreground_regions(cleaned, min_area=100)
+    assert len(regions) == 1 and regions[0].bbox == (20, 10, 15, 40)
+    assert foreground_regions(cleaned, min_area=10_000) == []
+
+
+def test_tracker_keeps_identity_of_a_moving_blob() -> None:
+    tracker = Tracker(TrackConfig())
+    ids = []
+    for k in range(8):
+        mask = np.zeros((100, 200), np.uint8)
+        mask[30:80, 10 + 8 * k : 30 + 8 * k] = 255
+        (region,) = foreground_regions(mask, min_area=10)
+        (group,) = tracker.associate([region])
+        track_ = group[0] if group else tracker.new_track(region)
+        tracker.update(track_, region, merged=False)
+        tracker.end_frame({track_.id})
+        ids.append(track_.id)
+    assert ids == [0] * 8
+    # the Kalman filter learnt the motion: 8 px per frame
+    assert tracker.tracks[0].state[2] == pytest.approx(8.0, abs=1.5)
+
+
+def test_jsonl_schema_and_summary(scene, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    summary = run(scene.frames[:30], tmp_path, progress=False, **SETTINGS)
+    lines = (tmp_path / "tracks.jsonl").read_text(encoding="utf-8").splitlines()
+    assert len(lines) == 30 == summary.frames
+    keys = {"id", "bbox", "model", "dissimilarity", "occluded", "regions", "contour", "recovered"}
+    seen = 0
+    for i, line in enumerate(lines):
+        row = json.loads(line)
+        assert row["frame"] == i
+        for t in row["targets"]:
+            seen += 1
+            assert keys <= set(t)
+            assert isinstance(t["id"], int)
+            assert len(t["bbox"]) == 4 and all(isinstance(v, int) for v in t["bbox"])
+            assert t["model"] in {
+                "front-standing",
+                "front-walking",
+                "left-standing",
+                "left-walking",
+                "right-standing",
+                "right-walking",
+            }
+            assert isinstance(t["dissimilarity"], float)
+            assert isinstance(t["occluded"], bool)
+            assert all(len(p) == 2 for p in t["contour"]) and len(t["contour"]) >= 3
+            assert all(len(p) == 2 for p in t["recovered"])
+            for start, stop in t["regions"]:
+                assert 0 <= start < len(t["contour"]) and 0 <= stop <= len(t["contour"])
+            assert t["occluded"] == bool(t["regions"])
+    assert seen > 20
+    doc = json.loads((tmp_path / "summary.json").read_text(encoding="utf-8"))
+    assert {"frames", "people", "occluded_detections", "fps"} <= set(doc)
+    assert doc["people"] >= 1 and doc["fps"] > 0
+    assert (tmp_path / "annotated.mp4").stat().st_size > 0
+
+
+def test_bad_sources(tmp_path: Path) -> None:
+    with pytest.raises(SourceError, match="no such file"):
+        next(read_source(tmp_path / "missing.mp4"))
+    empty = tmp_path / "empty.mp4"
+    empty.write_bytes(b"")
+    with pytest.raises(SourceError):
+        next(read_source(empty))
+    (tmp_path / "nomasks").mkdir()
+    with pytest.raises(SourceError, match="no mask images"):
+        next(read_source(tmp_path / "nomasks"))
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    with pytest.raises(UserError, match="cannot"):
+        run([np.zeros((20, 20), np.uint8)], blocker, progress=False)
