@@ -25,9 +25,9 @@
 //! O(c^3) splines on c controls, O(h n) morphing and evidence; n = m = 100 is well under a
 //! millisecond.
 
-use crate::align::fit_similarity_robust;
+use crate::align::{fit_similarity_robust, Similarity};
 use crate::changes::{above_threshold, accumulate, in_run, occluded_runs, ChangeOptions};
-use crate::contour::{signed_area, Contour, Point};
+use crate::contour::{mean_point, signed_area, Contour, Point};
 use crate::error::{ContourError, Result};
 use crate::laii::laii_at_vertices;
 use crate::matching::{match_candidates, match_signatures, Match, MatchOptions};
@@ -368,23 +368,71 @@ fn best_aligned(
     };
     let candidates = match_candidates(&model.laii, &target.laii, model.k(), &opts)?;
     let tp = &target.points;
+    let fit_of = |sim: &Similarity, aligned: &[Point]| {
+        let mut d = distances_to_polygon(aligned, tp);
+        d.sort_by(f64::total_cmp);
+        let keep = (d.len() * 3).div_ceil(5).max(1);
+        // Relative to the aligned model's own size, or shrinking the model would always win.
+        d[..keep].iter().sum::<f64>() / keep as f64 / (sim.scale * model.scale)
+    };
     let mut best: Option<(f64, Match, Vec<Point>)> = None;
+    let dissimilarity = candidates.first().map_or(1.0, |c| c.dissimilarity);
     for mt in candidates.into_iter().take(GEOMETRIC_CANDIDATES) {
         let initial: Vec<Point> = mt.correspondence.iter().map(|&j| tp[j]).collect();
         let sim = fit_similarity_robust(&model.points, &initial, mt.mirrored, ALIGN_ITERATIONS)?;
         let sim = refine_similarity(&model.points, tp, sim, mt.mirrored, ICP_ITERATIONS);
         let aligned = sim.apply_all(&model.points);
-        let mut d = distances_to_polygon(&aligned, tp);
-        d.sort_by(f64::total_cmp);
-        let keep = (d.len() * 3).div_ceil(5).max(1);
-        // Relative to the aligned model's own size, or shrinking the model would always win.
-        let fit = d[..keep].iter().sum::<f64>() / keep as f64 / (sim.scale * model.scale);
+        let fit = fit_of(&sim, &aligned);
         if best.as_ref().is_none_or(|(f, ..)| fit < *f) {
+            best = Some((fit, mt, aligned));
+        }
+    }
+    if params.upright {
+        // The model as it stands, moved and scaled onto the target by its moments.
+        let (cm, ct) = (mean_point(&model.points), mean_point(tp));
+        let scale = target.scale / model.scale;
+        let start = Similarity {
+            scale,
+            matrix: Similarity::IDENTITY.matrix,
+            translation: [ct[0] - scale * cm[0], ct[1] - scale * cm[1]],
+        };
+        let sim = refine_similarity(&model.points, tp, start, false, ICP_ITERATIONS);
+        let aligned = sim.apply_all(&model.points);
+        let fit = fit_of(&sim, &aligned);
+        if best.as_ref().is_none_or(|(f, ..)| fit < *f) {
+            let mt = match_from_alignment(&aligned, tp, dissimilarity);
             best = Some((fit, mt, aligned));
         }
     }
     let (_, mt, aligned) = best.expect("match_candidates returns at least one candidate");
     Ok((mt, aligned))
+}
+
+/// A forward [`Match`] read off a geometric alignment: each model point's nearest target point,
+/// unrolled into a non-decreasing position (a backward step counts as none).
+fn match_from_alignment(aligned: &[Point], tp: &[Point], dissimilarity: f64) -> Match {
+    let m = tp.len();
+    let correspondence: Vec<usize> = aligned.iter().map(|&p| nearest(tp, p)).collect();
+    let shift = correspondence[0];
+    let mut position = Vec::with_capacity(aligned.len());
+    let mut u = shift as f64;
+    let mut prev = shift;
+    for &j in &correspondence {
+        let step = (j + m - prev) % m;
+        if step < m / 2 {
+            u += step as f64;
+        }
+        prev = j;
+        position.push(u.min((shift + m - 1) as f64));
+    }
+    Match {
+        dissimilarity,
+        correspondence,
+        position,
+        mirrored: false,
+        shift,
+        m,
+    }
 }
 
 /// Index of the point of `points` nearest to `p` (the first on ties).

@@ -44,6 +44,11 @@ pub struct Params {
     pub radii: Vec<f64>,
     /// Also try the target mirrored (reversed traversal), so a mirrored target matches the model.
     pub allow_mirror: bool,
+    /// Also try the model upright, placed on the target by its centroid and sqrt(area) and refined
+    /// by trimmed ICP, beside the LAII candidates; the best geometric fit wins. Off by default:
+    /// on the six paper classes it raised add-mode success at 40 % from 0.07 to 0.12 but lowered
+    /// the unoccluded members judged unoccluded in a wider check (0.89 -> 0.81).
+    pub upright: bool,
     /// Cyclic start points kept (per orientation) from the correlation pre-pass for the full
     /// dynamic-programming match.
     pub match_candidates: usize,
@@ -109,6 +114,7 @@ impl Default for Params {
             target_n: 0,
             radii: vec![0.05, 0.1, 0.15, 0.2, 0.3, 0.4],
             allow_mirror: true,
+            upright: false,
             match_candidates: 3,
             refine_lambda: 0.05,
             recover_lambda: 0.01,

@@ -71,6 +71,7 @@ fn params_from(d: &Bound<'_, PyDict>) -> PyResult<Params> {
             "target_n" => p.target_n = get!(Option<usize>, "None or a non-negative int").unwrap_or(0),
             "radii" => p.radii = get!(Vec<f64>, "a sequence of floats"),
             "allow_mirror" => p.allow_mirror = get!(bool, "a bool"),
+            "upright" => p.upright = get!(bool, "a bool"),
             "match_candidates" => p.match_candidates = get!(usize, "a positive int"),
             "refine_lambda" => p.refine_lambda = get!(f64, "a float"),
             "recover_lambda" => p.recover_lambda = get!(f64, "a float"),
@@ -133,6 +134,7 @@ fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("target_n", py.None())?;
     d.set_item("radii", PyTuple::new(py, &p.radii)?)?;
     d.set_item("allow_mirror", p.allow_mirror)?;
+    d.set_item("upright", p.upright)?;
     d.set_item("match_candidates", p.match_candidates)?;
     d.set_item("refine_lambda", p.refine_lambda)?;
     d.set_item("recover_lambda", p.recover_lambda)?;

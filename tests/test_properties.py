@@ -15,8 +15,12 @@ from hypothesis import strategies as st
 import recontour
 from recontour.shapes import demo_pair
 
+#: Run ends are quantised to one resampled point, 1/n of the outline, at each end; at n = 100 that
+#: alone can cost 10 % of a run covering a fifth of the outline. n = 200 keeps the quantisation
+#: well inside the 90 % the property asks for, so a failure means the method moved, not the grid.
+N = 200
 PAIRS = {mode: demo_pair(mode=mode) for mode in ("add", "cut")}
-BASE = {mode: recontour.detect(p.model, p.target) for mode, p in PAIRS.items()}
+BASE = {mode: recontour.detect(p.model, p.target, n=N) for mode, p in PAIRS.items()}
 
 
 def occluded_along(target: np.ndarray, det: recontour.Detection, inverse: np.ndarray) -> np.ndarray:
@@ -41,7 +45,7 @@ def test_the_base_cases_are_occluded() -> None:
 
 
 @pytest.mark.parametrize("mode", ["add", "cut"])
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(
     angle=st.floats(0.0, 2 * np.pi),
     scale=st.floats(0.3, 4.0),
@@ -62,7 +66,7 @@ def test_occluded_part_is_invariant(
     if reverse:
         moved = moved[::-1]
     moved = np.roll(moved, shift % len(moved), axis=0)
-    det = recontour.detect(pair.model, moved)
+    det = recontour.detect(pair.model, moved, n=N)
     base = occluded_along(target, BASE[mode], np.eye(3))
     now = occluded_along(target, det, np.linalg.inv(forward))
     assert overlap(base, now) >= 0.9, (overlap(base, now), det.regions)

@@ -54,6 +54,9 @@ class Params:
         LAII radii relative to sqrt(area), strictly ascending, in (0, 2].
     allow_mirror : bool
         Also match the target mirrored.
+    upright : bool
+        Also try the model as it stands (placed by centroid and scale, refined by trimmed ICP)
+        beside the LAII candidates; the best geometric fit wins.
     match_candidates : int
         Cyclic start points per direction given a full dynamic-programming match.
     refine_lambda, recover_lambda : float
@@ -93,6 +96,7 @@ class Params:
     target_n: int | None = None
     radii: tuple[float, ...] = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4)
     allow_mirror: bool = True
+    upright: bool = False
     match_candidates: int = 3
     refine_lambda: float = 0.05
     recover_lambda: float = 0.01

@@ -106,6 +106,14 @@ class TrackConfig:
     grow_ratio, shrink_ratio : float
         Area jumps (relative to the track's median area over the last ``area_window`` frames)
         flagged as the typical occlusions.
+    personal_template : bool
+        Use each person's own recent contour as the model when there is one: the contour of the
+        last frame in which their region was alone and its area steady (no merge, growth or
+        shrinkage). A person's own outline a few frames ago explains their limbs far better than
+        any average model, so what it does not explain is occlusion. Off: always the selected
+        pedestrian model.
+    template_max_age : int
+        Frames after which a personal template is too old to use.
     area_window : int
         Frames of area history.
     """
@@ -126,6 +134,8 @@ class TrackConfig:
     grow_ratio: float = 1.35
     shrink_ratio: float = 0.75
     area_window: int = 6
+    personal_template: bool = True
+    template_max_age: int = 10
 
 
 @dataclass(frozen=True, eq=False)
@@ -355,6 +365,8 @@ class _Track:
     hits: int = 0
     missed: int = 0
     person_frames: int = 0
+    template: FloatArray | None = None
+    template_frame: int = -1
 
     def predict(self) -> tuple[float, float]:
         p = self.kalman.predict()
@@ -605,7 +617,7 @@ def track(
         regions = foreground_regions(foreground, min_area=cfg.min_area)
         assigned = tracker.associate(regions)
         targets: list[Target] = []
-        pending: list[tuple[Region, list[_Track], Any, float, str | None]] = []
+        pending: list[tuple[Region, list[_Track], Any, float, str | None, Any]] = []
         rejected = 0
         seen: set[int] = set()
         for region, group in zip(regions, assigned, strict=True):
@@ -639,9 +651,16 @@ def track(
                 tracker.update(t, region, merged=len(group) > 1)
             main.model = model.name
             main.person_frames += 1
-            pending.append((region, group, model, dissimilarity, event))
-        detections = _detect_all([p[2] for p in pending], [p[0].contour for p in pending], params)
-        for (region, group, model, dissimilarity, event), det in zip(
+            own = cfg.personal_template and main.template is not None
+            if own and index - main.template_frame <= cfg.template_max_age:
+                reference: Any = main.template
+            else:
+                reference = model
+            if event is None and len(group) == 1:
+                main.template, main.template_frame = region.contour, index
+            pending.append((region, group, model, dissimilarity, event, reference))
+        detections = _detect_all([p[5] for p in pending], [p[0].contour for p in pending], params)
+        for (region, group, model, dissimilarity, event, _), det in zip(
             pending, detections, strict=True
         ):
             occluded_points = np.asarray(det.target_occluded, dtype=bool)
