@@ -32,9 +32,10 @@ use crate::error::{ContourError, Result};
 use crate::laii::laii_at_vertices;
 use crate::matching::{match_candidates, match_signatures, Match, MatchOptions};
 use crate::morph::{morph, MorphOptions};
+use crate::nearest::{distances_to_polygon, SegmentIndex};
 use crate::params::{Method, Params, StiffnessMode};
 use crate::recover::{recover, splice, RecoveryInput};
-use crate::register::{distances_to_polygon, refine_similarity, register, RegisterOptions};
+use crate::register::{refine_similarity, register, RegisterOptions};
 use crate::residual::hysteresis_runs;
 use crate::stiffness::stiffness;
 use crate::tps::Tps;
@@ -55,6 +56,8 @@ pub struct Prepared {
     pub radii: Vec<f64>,
     /// Whether the input's order was reversed to make it positive.
     pub reversed: bool,
+    /// Closest-point index of `points` (for registration and residuals).
+    pub index: SegmentIndex,
 }
 
 impl Prepared {
@@ -75,12 +78,14 @@ impl Prepared {
         let scale = area.sqrt();
         let abs: Vec<f64> = radii.iter().map(|r| r * scale).collect();
         let laii = laii_at_vertices(&points, &abs)?;
+        let index = SegmentIndex::new(&points);
         Ok(Self {
             points,
             scale,
             laii,
             radii: radii.to_vec(),
             reversed,
+            index,
         })
     }
 
@@ -299,14 +304,14 @@ fn detect_ours(
         max_residual: params.residual_high,
         max_controls: params.tps_max_controls,
     };
-    let reg = match register(&aligned, tp, target.scale, &opts) {
+    let reg = match register(&aligned, &target.index, target.scale, &opts) {
         Ok(r) => r.warped,
         Err(_) => aligned.clone(),
     };
     let unit = target.scale;
-    let model_res: Vec<f64> = distances_to_polygon(&reg, tp)
+    let model_res: Vec<f64> = reg
         .iter()
-        .map(|d| d / unit)
+        .map(|&p| target.index.closest(p).1 / unit)
         .collect();
     let target_res: Vec<f64> = distances_to_polygon(tp, &reg)
         .iter()
@@ -369,7 +374,7 @@ fn best_aligned(
     let candidates = match_candidates(&model.laii, &target.laii, model.k(), &opts)?;
     let tp = &target.points;
     let fit_of = |sim: &Similarity, aligned: &[Point]| {
-        let mut d = distances_to_polygon(aligned, tp);
+        let mut d: Vec<f64> = aligned.iter().map(|&p| target.index.closest(p).1).collect();
         d.sort_by(f64::total_cmp);
         let keep = (d.len() * 3).div_ceil(5).max(1);
         // Relative to the aligned model's own size, or shrinking the model would always win.
@@ -380,7 +385,13 @@ fn best_aligned(
     for mt in candidates.into_iter().take(GEOMETRIC_CANDIDATES) {
         let initial: Vec<Point> = mt.correspondence.iter().map(|&j| tp[j]).collect();
         let sim = fit_similarity_robust(&model.points, &initial, mt.mirrored, ALIGN_ITERATIONS)?;
-        let sim = refine_similarity(&model.points, tp, sim, mt.mirrored, ICP_ITERATIONS);
+        let sim = refine_similarity(
+            &model.points,
+            &target.index,
+            sim,
+            mt.mirrored,
+            ICP_ITERATIONS,
+        );
         let aligned = sim.apply_all(&model.points);
         let fit = fit_of(&sim, &aligned);
         if best.as_ref().is_none_or(|(f, ..)| fit < *f) {
@@ -396,7 +407,7 @@ fn best_aligned(
             matrix: Similarity::IDENTITY.matrix,
             translation: [ct[0] - scale * cm[0], ct[1] - scale * cm[1]],
         };
-        let sim = refine_similarity(&model.points, tp, start, false, ICP_ITERATIONS);
+        let sim = refine_similarity(&model.points, &target.index, start, false, ICP_ITERATIONS);
         let aligned = sim.apply_all(&model.points);
         let fit = fit_of(&sim, &aligned);
         if best.as_ref().is_none_or(|(f, ..)| fit < *f) {

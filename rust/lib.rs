@@ -32,6 +32,7 @@ pub mod error;
 pub mod laii;
 pub mod matching;
 pub mod morph;
+pub mod nearest;
 pub mod params;
 pub mod recover;
 pub mod register;

@@ -11,8 +11,7 @@
 //! cut removed them; an occluder's outline passes beside them), so they drop out of the fit and
 //! the spline follows only the visible outline: an iterated, trimmed TPS-ICP.
 //!
-//! [`closest_on_polygon`] and [`distances_to_polygon`] are the point-to-closed-polygon distance
-//! used here and for the occlusion residuals ([`crate::residual`]).
+//! Closest points come from [`crate::nearest`]'s grid index, built once per target.
 //!
 //! Edge cases: fewer than 3 inliers ends the iteration with the last good warp; a failed spline
 //! fit (degenerate inliers) does the same.
@@ -23,6 +22,7 @@
 use crate::align::{fit_similarity_robust, Similarity};
 use crate::contour::Point;
 use crate::error::Result;
+use crate::nearest::SegmentIndex;
 use crate::tps::Tps;
 
 /// Smallest inlier cut-off, relative to the shape's scale (sqrt(area)).
@@ -31,37 +31,6 @@ pub const MIN_INLIER_RESIDUAL: f64 = 0.01;
 /// Factor by which the spline's regularisation falls at each iteration, down to `lambda`.
 pub const ANNEAL: f64 = 3.0;
 
-/// The closest point to `p` on the closed polygon `poly`, and its distance.
-pub fn closest_on_polygon(poly: &[Point], p: Point) -> (Point, f64) {
-    let n = poly.len();
-    let mut best = (poly[0], f64::INFINITY);
-    for i in 0..n {
-        let a = poly[i];
-        let b = poly[(i + 1) % n];
-        let d = [b[0] - a[0], b[1] - a[1]];
-        let len2 = d[0] * d[0] + d[1] * d[1];
-        let u = if len2 > 0.0 {
-            (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let c = [a[0] + u * d[0], a[1] + u * d[1]];
-        let dist2 = (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]);
-        if dist2 < best.1 {
-            best = (c, dist2);
-        }
-    }
-    (best.0, best.1.sqrt())
-}
-
-/// Distance of every point of `points` to the closed polygon `poly`.
-pub fn distances_to_polygon(points: &[Point], poly: &[Point]) -> Vec<f64> {
-    points
-        .iter()
-        .map(|&p| closest_on_polygon(poly, p).1)
-        .collect()
-}
-
 /// Trimmed ICP over similarities: starting from `sim`, `iterations` times, pair every point of
 /// `src` (mapped by the current similarity) with its closest point on `target` and refit the
 /// similarity by least trimmed squares ([`fit_similarity_robust`] with one trimming pass) on
@@ -69,7 +38,7 @@ pub fn distances_to_polygon(points: &[Point], poly: &[Point]) -> Vec<f64> {
 /// contour; the trimming keeps an occluded part from pulling.
 pub fn refine_similarity(
     src: &[Point],
-    target: &[Point],
+    target: &SegmentIndex,
     mut sim: Similarity,
     reflect: bool,
     iterations: usize,
@@ -77,7 +46,7 @@ pub fn refine_similarity(
     let mut closest = vec![[0.0, 0.0]; src.len()];
     for _ in 0..iterations {
         for (c, &p) in closest.iter_mut().zip(src) {
-            *c = closest_on_polygon(target, sim.apply(p)).0;
+            *c = target.closest(sim.apply(p)).0;
         }
         match fit_similarity_robust(src, &closest, reflect, 2) {
             Ok(s) => sim = s,
@@ -119,7 +88,7 @@ pub struct Registration {
 /// None at present (a failed fit keeps the last warp); the `Result` leaves room for checks.
 pub fn register(
     model: &[Point],
-    target: &[Point],
+    target: &SegmentIndex,
     scale: f64,
     opts: &RegisterOptions,
 ) -> Result<Registration> {
@@ -130,7 +99,7 @@ pub fn register(
     let mut res = vec![0.0; n];
     for it in 0..opts.iterations {
         for i in 0..n {
-            let (c, d) = closest_on_polygon(target, warped[i]);
+            let (c, d) = target.closest(warped[i]);
             closest[i] = c;
             res[i] = d;
         }
@@ -164,7 +133,6 @@ pub fn register(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use approx::assert_relative_eq;
 
     fn ellipse(n: usize, a: f64, b: f64) -> Vec<Point> {
         (0..n)
@@ -173,18 +141,6 @@ mod tests {
                 [a * t.cos(), b * t.sin()]
             })
             .collect()
-    }
-
-    #[test]
-    fn closest_point_on_a_square() {
-        let sq = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
-        let (c, d) = closest_on_polygon(&sq, [1.0, -3.0]);
-        assert_eq!(c, [1.0, 0.0]);
-        assert_relative_eq!(d, 3.0);
-        let (c, d) = closest_on_polygon(&sq, [3.0, 3.0]);
-        assert_eq!(c, [2.0, 2.0]);
-        assert_relative_eq!(d, 2.0_f64.sqrt());
-        assert_relative_eq!(distances_to_polygon(&[[1.0, 1.0]], &sq)[0], 1.0);
     }
 
     #[test]
@@ -198,8 +154,8 @@ mod tests {
             max_residual: 0.1,
             max_controls: 40,
         };
-        let reg = register(&model, &target, 20.0, &opts).unwrap();
-        let d = distances_to_polygon(&reg.warped, &target);
+        let reg = register(&model, &SegmentIndex::new(&target), 20.0, &opts).unwrap();
+        let d = crate::nearest::distances_to_polygon(&reg.warped, &target);
         assert!(
             d.iter().all(|&x| x < 0.1),
             "{:?}",
@@ -222,7 +178,7 @@ mod tests {
             max_residual: 0.05,
             max_controls: 50,
         };
-        let reg = register(&model, &target, 17.7, &opts).unwrap();
+        let reg = register(&model, &SegmentIndex::new(&target), 17.7, &opts).unwrap();
         // The cap's points stay on the circle (outliers), the rest lie on the target.
         for (i, p) in reg.warped.iter().enumerate() {
             let on_cap = model[i][0] > 7.0;

@@ -1,0 +1,245 @@
+//! Closest points on a closed polygon, exact, with a uniform-grid index for repeated queries
+//! (used by the registration ICP, paper §3.2's "nearest corresponding point", and the residuals).
+//!
+//! [`closest_on_polygon`] scans every edge: O(m) per query. [`SegmentIndex`] buckets the edges in a
+//! uniform grid whose cell is about twice the mean edge length, and answers a query by scanning
+//! rings of cells outwards from the query's cell until no unscanned cell can hold a closer edge:
+//! O(1) expected per query for points near the polygon (the ICP's case), never worse than a scan
+//! for points far outside it, and always the same answer as the scan up to ties.
+//!
+//! Edge cases: zero-length edges are points; an empty polygon is not allowed (callers hold
+//! validated contours of at least 3 points).
+//!
+//! Complexity: O(m) to build the index (each edge spans O(1) cells when edges are short, as on a
+//! resampled contour), O(1) expected per query near the polygon.
+
+use crate::contour::Point;
+
+/// Closest point of segment `a`–`b` to `p`, and the squared distance.
+#[inline]
+fn closest_on_segment(a: Point, b: Point, p: Point) -> (Point, f64) {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let len2 = d[0] * d[0] + d[1] * d[1];
+    let u = if len2 > 0.0 {
+        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let c = [a[0] + u * d[0], a[1] + u * d[1]];
+    (
+        c,
+        (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]),
+    )
+}
+
+/// The closest point to `p` on the closed polygon `poly` (at least one point), and its distance.
+pub fn closest_on_polygon(poly: &[Point], p: Point) -> (Point, f64) {
+    let n = poly.len();
+    let mut best = (poly[0], f64::INFINITY);
+    for i in 0..n {
+        let (c, d2) = closest_on_segment(poly[i], poly[(i + 1) % n], p);
+        if d2 < best.1 {
+            best = (c, d2);
+        }
+    }
+    (best.0, best.1.sqrt())
+}
+
+/// Distance of every point of `points` to the closed polygon `poly`.
+pub fn distances_to_polygon(points: &[Point], poly: &[Point]) -> Vec<f64> {
+    if poly.len() < 32 || points.len() < 8 {
+        return points
+            .iter()
+            .map(|&p| closest_on_polygon(poly, p).1)
+            .collect();
+    }
+    let index = SegmentIndex::new(poly);
+    points.iter().map(|&p| index.closest(p).1).collect()
+}
+
+/// A uniform-grid index of a closed polygon's edges for exact closest-point queries.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SegmentIndex {
+    poly: Vec<Point>,
+    origin: Point,
+    cell: f64,
+    cols: usize,
+    rows: usize,
+    /// Start of each cell's edge list in `edges` (CSR layout), `cols * rows + 1` entries.
+    starts: Vec<u32>,
+    edges: Vec<u32>,
+}
+
+impl SegmentIndex {
+    /// Indexes the closed polygon `poly` (at least one point).
+    pub fn new(poly: &[Point]) -> Self {
+        let m = poly.len();
+        let (mut lo, mut hi) = (poly[0], poly[0]);
+        let mut total = 0.0;
+        for i in 0..m {
+            let (a, b) = (poly[i], poly[(i + 1) % m]);
+            lo = [lo[0].min(a[0]), lo[1].min(a[1])];
+            hi = [hi[0].max(a[0]), hi[1].max(a[1])];
+            total += (b[0] - a[0]).hypot(b[1] - a[1]);
+        }
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE);
+        // About two edges per cell, but never more than 256 cells a side.
+        let cell = (2.0 * total / m as f64)
+            .max(extent / 256.0)
+            .max(f64::MIN_POSITIVE);
+        let cols = ((hi[0] - lo[0]) / cell).floor() as usize + 1;
+        let rows = ((hi[1] - lo[1]) / cell).floor() as usize + 1;
+        let cell_of = |x: f64, o: f64, count: usize| {
+            (((x - o) / cell).floor().max(0.0) as usize).min(count - 1)
+        };
+        let mut counts = vec![0u32; cols * rows + 1];
+        let span = |i: usize| {
+            let (a, b) = (poly[i], poly[(i + 1) % m]);
+            let (x0, x1) = (
+                cell_of(a[0].min(b[0]), lo[0], cols),
+                cell_of(a[0].max(b[0]), lo[0], cols),
+            );
+            let (y0, y1) = (
+                cell_of(a[1].min(b[1]), lo[1], rows),
+                cell_of(a[1].max(b[1]), lo[1], rows),
+            );
+            (x0, x1, y0, y1)
+        };
+        for i in 0..m {
+            let (x0, x1, y0, y1) = span(i);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    counts[y * cols + x + 1] += 1;
+                }
+            }
+        }
+        for c in 1..counts.len() {
+            counts[c] += counts[c - 1];
+        }
+        let starts = counts.clone();
+        let mut fill = counts;
+        let mut edges = vec![0u32; *starts.last().unwrap_or(&0) as usize];
+        for i in 0..m {
+            let (x0, x1, y0, y1) = span(i);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let slot = &mut fill[y * cols + x];
+                    edges[*slot as usize] = i as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        Self {
+            poly: poly.to_vec(),
+            origin: lo,
+            cell,
+            cols,
+            rows,
+            starts,
+            edges,
+        }
+    }
+
+    /// The closest point to `p` on the polygon, and its distance (exact).
+    pub fn closest(&self, p: Point) -> (Point, f64) {
+        let m = self.poly.len();
+        let fx = (p[0] - self.origin[0]) / self.cell;
+        let fy = (p[1] - self.origin[1]) / self.cell;
+        let (cols, rows) = (self.cols as isize, self.rows as isize);
+        // Far outside the grid the rings would be many and empty: scan instead.
+        if fx < -4.0 || fy < -4.0 || fx > (cols + 4) as f64 || fy > (rows + 4) as f64 {
+            return closest_on_polygon(&self.poly, p);
+        }
+        let (cx, cy) = (fx.floor() as isize, fy.floor() as isize);
+        let mut best = (self.poly[0], f64::INFINITY);
+        let max_ring = cols.max(rows) + 5;
+        for r in 0..=max_ring {
+            for y in (cy - r)..=(cy + r) {
+                if y < 0 || y >= rows {
+                    continue;
+                }
+                let ring_row = y == cy - r || y == cy + r;
+                let mut x = cx - r;
+                while x <= cx + r {
+                    if x >= 0 && x < cols {
+                        let c = (y * cols + x) as usize;
+                        for &e in &self.edges[self.starts[c] as usize..self.starts[c + 1] as usize]
+                        {
+                            let e = e as usize;
+                            let (q, d2) =
+                                closest_on_segment(self.poly[e], self.poly[(e + 1) % m], p);
+                            if d2 < best.1 {
+                                best = (q, d2);
+                            }
+                        }
+                    }
+                    // Inner rows of the ring hold only its two end cells.
+                    x += if ring_row || r == 0 { 1 } else { 2 * r };
+                }
+            }
+            // Every cell not yet scanned is at least `r` whole cells away from `p`'s cell.
+            let reach = r as f64 * self.cell;
+            if best.1.is_finite() && best.1 <= reach * reach {
+                break;
+            }
+        }
+        (best.0, best.1.sqrt())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn closest_point_on_a_square() {
+        let sq = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+        let (c, d) = closest_on_polygon(&sq, [1.0, -3.0]);
+        assert_eq!(c, [1.0, 0.0]);
+        assert_relative_eq!(d, 3.0);
+        let (c, d) = closest_on_polygon(&sq, [3.0, 3.0]);
+        assert_eq!(c, [2.0, 2.0]);
+        assert_relative_eq!(d, 2.0_f64.sqrt());
+        assert_relative_eq!(distances_to_polygon(&[[1.0, 1.0]], &sq)[0], 1.0);
+    }
+
+    #[test]
+    fn index_agrees_with_the_scan() {
+        // A wiggly star, and queries on, near, inside and far outside it.
+        let poly: Vec<Point> = (0..300)
+            .map(|i| {
+                let a = i as f64 / 300.0 * std::f64::consts::TAU;
+                let r = 50.0 * (1.0 + 0.4 * (5.0 * a).cos() + 0.1 * (17.0 * a).sin());
+                [r * a.cos() + 7.0, r * a.sin() - 3.0]
+            })
+            .collect();
+        let index = SegmentIndex::new(&poly);
+        let mut state = 12345u64;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for k in 0..3000 {
+            let spread = [10.0, 80.0, 400.0, 5000.0][k % 4];
+            let p = [(rnd() - 0.5) * 2.0 * spread, (rnd() - 0.5) * 2.0 * spread];
+            let (_, d_scan) = closest_on_polygon(&poly, p);
+            let (_, d_index) = index.closest(p);
+            assert_relative_eq!(d_scan, d_index, epsilon = 1e-9);
+        }
+        for &v in &poly {
+            assert!(index.closest(v).1 < 1e-12);
+        }
+    }
+
+    #[test]
+    fn degenerate_polygons() {
+        let line = [[0.0, 0.0], [10.0, 0.0], [10.0, 0.0]];
+        let index = SegmentIndex::new(&line);
+        assert_relative_eq!(index.closest([5.0, 2.0]).1, 2.0);
+        let point = [[1.0, 1.0]; 3];
+        assert_relative_eq!(SegmentIndex::new(&point).closest([4.0, 5.0]).1, 5.0);
+    }
+}
