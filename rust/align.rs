@@ -12,7 +12,7 @@
 //!
 //! Complexity: O(n) per fit, O(n log n) per robust iteration (a sort).
 
-use crate::contour::Point;
+use crate::contour::{dist, Point};
 use crate::error::{ContourError, Result};
 
 /// `p -> scale * R p + translation`, R a rotation, or a rotation times a reflection.
@@ -128,6 +128,13 @@ pub fn fit_similarity(
     })
 }
 
+/// The median (upper median for an even count) of non-empty `values`, in O(n).
+pub fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    let mid = v.len() / 2;
+    *v.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
 /// Fraction of points kept by the trimmed stage of [`fit_similarity_robust`].
 pub const TRIM_KEEP: f64 = 0.6;
 
@@ -153,12 +160,14 @@ pub fn fit_similarity_robust(
     let residuals = |sim: &Similarity, res: &mut [f64]| {
         for i in 0..n {
             let p = sim.apply(src[i]);
-            res[i] = (p[0] - dst[i][0]).hypot(p[1] - dst[i][1]);
+            res[i] = dist(p, dst[i]);
         }
     };
     for _ in 0..iterations {
         residuals(&sim, &mut res);
-        order.sort_by(|&a, &b| res[a].total_cmp(&res[b]));
+        if keep < n {
+            order.select_nth_unstable_by(keep, |&a, &b| res[a].total_cmp(&res[b]));
+        }
         weights.iter_mut().for_each(|w| *w = 0.0);
         order[..keep].iter().for_each(|&i| weights[i] = 1.0);
         match fit_similarity(src, dst, Some(&weights), reflect) {
@@ -168,9 +177,7 @@ pub fn fit_similarity_robust(
     }
     for _ in 0..iterations {
         residuals(&sim, &mut res);
-        let mut sorted = res.clone();
-        sorted.sort_by(f64::total_cmp);
-        let cutoff = 4.685 * 1.4826 * sorted[n / 2];
+        let cutoff = 4.685 * 1.4826 * median(&res);
         if !(cutoff > 1e-12 * sim.scale.max(1.0)) {
             break; // (near-)exact fit on the trimmed set: keep it
         }

@@ -19,40 +19,63 @@
 //!
 //! Complexity: O(n (h + k)) time for h pairs, O(n) memory.
 
-use crate::contour::Point;
+use crate::contour::{dist, Point};
 use std::f64::consts::{PI, TAU};
 
-/// Eq. 8: the change of every segment between contours `p` and `q` (same length n >= 3).
-pub fn segment_changes(p: &[Point], q: &[Point]) -> Vec<f64> {
-    let n = p.len().min(q.len());
-    let seg = |c: &[Point], i: usize| {
-        let a = c[i];
-        let b = c[(i + 1) % n];
-        (
-            (b[0] - a[0]).hypot(b[1] - a[1]),
-            (b[1] - a[1]).atan2(b[0] - a[0]),
-        )
-    };
-    let mean = |c: &[Point]| (0..n).map(|i| seg(c, i).0).sum::<f64>() / n as f64;
-    let (mp, mq) = (mean(p), mean(q));
-    if !(mp > 0.0 && mq > 0.0) {
-        return vec![0.0; n];
+/// Each segment of a closed contour: its length over the contour's mean spacing, and its
+/// direction. Computed once per contour of the path (each takes part in two pairs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segments {
+    /// Normalised lengths `d_i / mean(d)` (all 0 for a contour of zero length).
+    pub length: Vec<f64>,
+    /// Directions `theta_i`, radians.
+    pub angle: Vec<f64>,
+}
+
+impl Segments {
+    /// The segments of `c` (segment `i` from point `i` to point `i + 1`, cyclically).
+    pub fn of(c: &[Point]) -> Self {
+        let n = c.len();
+        let mut length: Vec<f64> = Vec::with_capacity(n);
+        let mut angle: Vec<f64> = Vec::with_capacity(n);
+        for i in 0..n {
+            let (a, b) = (c[i], c[(i + 1) % n]);
+            length.push(dist(a, b));
+            angle.push((b[1] - a[1]).atan2(b[0] - a[0]));
+        }
+        let mean = length.iter().sum::<f64>() / n.max(1) as f64;
+        if mean > 0.0 {
+            length.iter_mut().for_each(|d| *d /= mean);
+        } else {
+            length.iter_mut().for_each(|d| *d = 0.0);
+        }
+        Self { length, angle }
     }
-    (0..n)
-        .map(|i| {
-            let (dp, tp) = seg(p, i);
-            let (dq, tq) = seg(q, i);
+}
+
+/// Eq. 8 between two contours' segments (same length).
+pub fn changes_between(p: &Segments, q: &Segments) -> Vec<f64> {
+    p.length
+        .iter()
+        .zip(&p.angle)
+        .zip(q.length.iter().zip(&q.angle))
+        .map(|((&dp, &tp), (&dq, &tq))| {
+            // A degenerate (zero-length) segment has no direction: no angle change.
+            if dp == 0.0 || dq == 0.0 {
+                return 0.0;
+            }
             let mut dth = (tp - tq).abs() % TAU;
             if dth > PI {
                 dth = TAU - dth;
             }
-            // A degenerate (zero-length) segment has no direction: no angle change.
-            if dp == 0.0 || dq == 0.0 {
-                dth = 0.0;
-            }
-            (dp / mp - dq / mq).abs() * dth
+            (dp - dq).abs() * dth
         })
         .collect()
+}
+
+/// Eq. 8: the change of every segment between contours `p` and `q` (same length n >= 3).
+pub fn segment_changes(p: &[Point], q: &[Point]) -> Vec<f64> {
+    changes_between(&Segments::of(p), &Segments::of(q))
 }
 
 /// Eq. 9: the robust change, an exponentially weighted cyclic moving average of half-width `k`.
@@ -91,10 +114,13 @@ pub fn accumulate<'a>(
     opts: &ChangeOptions,
 ) -> Vec<f64> {
     let mut v: Vec<f64> = Vec::new();
-    let mut prev: Option<&[Point]> = None;
+    let mut prev: Option<Segments> = None;
+    let mut count = 0;
     for c in contours {
-        if let Some(p) = prev {
-            let e = segment_changes(p, c);
+        let segs = Segments::of(c);
+        count = c.len();
+        if let Some(p) = &prev {
+            let e = changes_between(p, &segs);
             let e = if opts.robust {
                 robust_changes(&e, opts.k)
             } else {
@@ -102,10 +128,10 @@ pub fn accumulate<'a>(
             };
             add_abrupt(&mut v, &e, opts.ts_sigmas);
         }
-        prev = Some(c);
+        prev = Some(segs);
     }
     if v.is_empty() {
-        v = vec![0.0; prev.map_or(0, <[Point]>::len)];
+        v = vec![0.0; count];
     }
     v
 }

@@ -152,10 +152,12 @@ pub fn bounding_box(points: &[Point]) -> (Point, Point) {
     (lo, hi)
 }
 
-/// Euclidean distance.
+/// Euclidean distance. (`sqrt` of the sum of squares rather than `hypot`: coordinates here are
+/// far from overflow, and `hypot` costs several times more in the hot loops.)
 #[inline]
 pub fn dist(a: Point, b: Point) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    (dx * dx + dy * dy).sqrt()
 }
 
 /// Mean of the points.

@@ -27,7 +27,7 @@
 
 use crate::align::{fit_similarity_robust, Similarity};
 use crate::changes::{above_threshold, accumulate, in_run, occluded_runs, ChangeOptions};
-use crate::contour::{mean_point, signed_area, Contour, Point};
+use crate::contour::{dist, mean_point, signed_area, Contour, Point};
 use crate::error::{ContourError, Result};
 use crate::laii::laii_at_vertices;
 use crate::matching::{match_candidates, match_signatures, Match, MatchOptions};
@@ -182,17 +182,17 @@ pub fn detect_prepared(model: &Prepared, target: &Prepared, params: &Params) -> 
     let initial: Vec<Point> = mt.correspondence.iter().map(|&j| tp[j]).collect();
 
     // Refinement (§3.2): warp by a spline on the correspondence, then snap to the nearest target.
-    let refine = Tps::fit_subsampled(
+    // A spline that cannot be fitted (a degenerate correspondence) leaves the initial one.
+    let warped = match Tps::fit_subsampled(
         &aligned,
         &initial,
         params.refine_lambda,
         params.tps_max_controls,
-    )?;
-    let correspondence: Vec<usize> = refine
-        .warp_all(&aligned)
-        .iter()
-        .map(|&p| nearest(tp, p))
-        .collect();
+    ) {
+        Ok(refine) => refine.warp_all(&aligned),
+        Err(_) => initial.clone(),
+    };
+    let correspondence: Vec<usize> = warped.iter().map(|&p| nearest(tp, p)).collect();
     let goal: Vec<Point> = correspondence.iter().map(|&j| tp[j]).collect();
 
     let springs = match params.stiffness {
@@ -230,7 +230,7 @@ pub fn detect_prepared(model: &Prepared, target: &Prepared, params: &Params) -> 
             let d = aligned
                 .iter()
                 .zip(&goal)
-                .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]) / target.scale)
+                .map(|(p, q)| dist(*p, *q) / target.scale)
                 .collect();
             (d, Vec::new())
         }
@@ -349,6 +349,9 @@ fn detect_ours(
 /// Trimmed-ICP refinements of each candidate's similarity (see [`refine_similarity`]).
 const ICP_ITERATIONS: usize = 8;
 
+/// An alignment that shrinks the model below this fraction of the target's scale has collapsed.
+const MIN_RELATIVE_SCALE: f64 = 0.05;
+
 /// Candidate matches given a geometric check (see [`best_aligned`]).
 const GEOMETRIC_CANDIDATES: usize = 4;
 
@@ -384,7 +387,10 @@ fn best_aligned(
     let dissimilarity = candidates.first().map_or(1.0, |c| c.dissimilarity);
     for mt in candidates.into_iter().take(GEOMETRIC_CANDIDATES) {
         let initial: Vec<Point> = mt.correspondence.iter().map(|&j| tp[j]).collect();
-        let sim = fit_similarity_robust(&model.points, &initial, mt.mirrored, ALIGN_ITERATIONS)?;
+        let Ok(sim) = fit_similarity_robust(&model.points, &initial, mt.mirrored, ALIGN_ITERATIONS)
+        else {
+            continue; // a degenerate correspondence: no alignment from it
+        };
         let sim = refine_similarity(
             &model.points,
             &target.index,
@@ -392,6 +398,9 @@ fn best_aligned(
             mt.mirrored,
             ICP_ITERATIONS,
         );
+        if !(sim.scale * model.scale > MIN_RELATIVE_SCALE * target.scale) {
+            continue; // collapsed towards a point: no alignment at all
+        }
         let aligned = sim.apply_all(&model.points);
         let fit = fit_of(&sim, &aligned);
         if best.as_ref().is_none_or(|(f, ..)| fit < *f) {
@@ -400,13 +409,7 @@ fn best_aligned(
     }
     if params.upright {
         // The model as it stands, moved and scaled onto the target by its moments.
-        let (cm, ct) = (mean_point(&model.points), mean_point(tp));
-        let scale = target.scale / model.scale;
-        let start = Similarity {
-            scale,
-            matrix: Similarity::IDENTITY.matrix,
-            translation: [ct[0] - scale * cm[0], ct[1] - scale * cm[1]],
-        };
+        let start = moment_alignment(model, target);
         let sim = refine_similarity(&model.points, &target.index, start, false, ICP_ITERATIONS);
         let aligned = sim.apply_all(&model.points);
         let fit = fit_of(&sim, &aligned);
@@ -415,8 +418,24 @@ fn best_aligned(
             best = Some((fit, mt, aligned));
         }
     }
-    let (_, mt, aligned) = best.expect("match_candidates returns at least one candidate");
-    Ok((mt, aligned))
+    if let Some((_, mt, aligned)) = best {
+        return Ok((mt, aligned));
+    }
+    // Every candidate collapsed: place the model by its moments, without rotation.
+    let sim = moment_alignment(model, target);
+    let aligned = sim.apply_all(&model.points);
+    Ok((match_from_alignment(&aligned, tp, dissimilarity), aligned))
+}
+
+/// The model moved onto the target's centroid and scaled to its sqrt(area), unrotated.
+fn moment_alignment(model: &Prepared, target: &Prepared) -> Similarity {
+    let (cm, ct) = (mean_point(&model.points), mean_point(&target.points));
+    let scale = target.scale / model.scale;
+    Similarity {
+        scale,
+        matrix: Similarity::IDENTITY.matrix,
+        translation: [ct[0] - scale * cm[0], ct[1] - scale * cm[1]],
+    }
 }
 
 /// A forward [`Match`] read off a geometric alignment: each model point's nearest target point,

@@ -97,20 +97,29 @@ fn l2sq(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
-/// Cost of each cyclic shift of the rigid alignment (stage 1).
-fn shift_costs(a: &[f64], b: &[f64], k: usize, reverse: bool) -> Vec<f64> {
-    let n = a.len() / k;
+/// The target's signature read in matching direction from index 0, twice over (2m rows), so that
+/// any cyclic window of m rows is one contiguous slice.
+fn unrolled(b: &[f64], k: usize, reverse: bool) -> Vec<f64> {
     let m = b.len() / k;
+    let mut out = Vec::with_capacity(2 * m * k);
+    for u in 0..2 * m {
+        let j = directed_index(u as isize, m, reverse);
+        out.extend_from_slice(&b[j * k..(j + 1) * k]);
+    }
+    out
+}
+
+/// Cost of each cyclic shift of the rigid alignment (stage 1); `bd` from [`unrolled`].
+fn shift_costs(a: &[f64], bd: &[f64], k: usize) -> Vec<f64> {
+    let n = a.len() / k;
+    let m = bd.len() / (2 * k);
     let offsets: Vec<usize> = (0..n).map(|i| (i * m + n / 2) / n).collect();
     (0..m)
         .map(|s| {
             offsets
                 .iter()
-                .enumerate()
-                .map(|(i, &o)| {
-                    let j = directed_index((s + o) as isize, m, reverse);
-                    l2sq(&a[i * k..(i + 1) * k], &b[j * k..(j + 1) * k])
-                })
+                .zip(a.chunks_exact(k))
+                .map(|(&o, ai)| l2sq(ai, &bd[(s + o) * k..(s + o + 1) * k]))
                 .sum()
         })
         .collect()
@@ -148,21 +157,19 @@ struct Path {
 }
 
 impl Dtw {
-    fn run(&mut self, a: &[f64], b: &[f64], k: usize, shift: usize, reverse: bool) -> Path {
+    /// The dynamic program from `shift` on `bd` (see [`unrolled`]).
+    fn run(&mut self, a: &[f64], bd: &[f64], k: usize, shift: usize) -> Path {
         let n = a.len() / k;
-        let m = b.len() / k;
+        let m = bd.len() / (2 * k);
         self.acc.clear();
         self.acc.resize(n * m, f64::INFINITY);
         self.len.clear();
         self.len.resize(n * m, 0);
-        let cols: Vec<usize> = (0..m)
-            .map(|j| directed_index((shift + j) as isize, m, reverse))
-            .collect();
+        let window = &bd[shift * k..(shift + m) * k];
         for i in 0..n {
             let ai = &a[i * k..(i + 1) * k];
-            for j in 0..m {
-                let t = cols[j];
-                let c = l1(ai, &b[t * k..(t + 1) * k]);
+            for (j, bj) in window.chunks_exact(k).enumerate() {
+                let c = l1(ai, bj);
                 let idx = i * m + j;
                 if i == 0 && j == 0 {
                     self.acc[idx] = c;
@@ -279,9 +286,10 @@ fn candidates_checked(
         &[false]
     };
     for &mirrored in directions {
-        let costs = shift_costs(a, b, k, mirrored);
+        let bd = unrolled(b, k, mirrored);
+        let costs = shift_costs(a, &bd, k);
         for shift in best_minima(&costs, opts.candidates.max(1)) {
-            let path = dtw.run(a, b, k, shift, mirrored);
+            let path = dtw.run(a, &bd, k, shift);
             let position: Vec<f64> = path
                 .rows
                 .iter()

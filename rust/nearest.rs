@@ -13,7 +13,7 @@
 //! Complexity: O(m) to build the index (each edge spans O(1) cells when edges are short, as on a
 //! resampled contour), O(1) expected per query near the polygon.
 
-use crate::contour::Point;
+use crate::contour::{dist, Point};
 
 /// Closest point of segment `a`–`b` to `p`, and the squared distance.
 #[inline]
@@ -80,7 +80,7 @@ impl SegmentIndex {
             let (a, b) = (poly[i], poly[(i + 1) % m]);
             lo = [lo[0].min(a[0]), lo[1].min(a[1])];
             hi = [hi[0].max(a[0]), hi[1].max(a[1])];
-            total += (b[0] - a[0]).hypot(b[1] - a[1]);
+            total += dist(a, b);
         }
         let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE);
         // About two edges per cell, but never more than 256 cells a side.

@@ -19,7 +19,7 @@
 //! Complexity: O(c^3 + n c) for a spline on c <= `max_controls` anchors, O(n + m) for the rest.
 
 use crate::changes::{in_run, run_len};
-use crate::contour::Point;
+use crate::contour::{dist, Point};
 use crate::error::Result;
 use crate::matching::directed_index;
 use crate::tps::Tps;
@@ -180,11 +180,7 @@ pub fn splice(
     };
     let nearest = |p: Point| {
         (0..n)
-            .min_by(|&i, &j| {
-                let di = (warped_model[i][0] - p[0]).hypot(warped_model[i][1] - p[1]);
-                let dj = (warped_model[j][0] - p[0]).hypot(warped_model[j][1] - p[1]);
-                di.total_cmp(&dj)
-            })
+            .min_by(|&i, &j| dist(warped_model[i], p).total_cmp(&dist(warped_model[j], p)))
             .unwrap_or(0)
     };
     let mut out = Vec::with_capacity(m + n);

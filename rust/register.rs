@@ -19,8 +19,8 @@
 //! Complexity: O(I (n m + c^3)) for I iterations, n model points, m target points, c spline
 //! controls.
 
-use crate::align::{fit_similarity_robust, Similarity};
-use crate::contour::Point;
+use crate::align::{fit_similarity_robust, median, Similarity};
+use crate::contour::{dist, Point};
 use crate::error::Result;
 use crate::nearest::SegmentIndex;
 use crate::tps::Tps;
@@ -44,17 +44,29 @@ pub fn refine_similarity(
     iterations: usize,
 ) -> Similarity {
     let mut closest = vec![[0.0, 0.0]; src.len()];
+    let size = crate::contour::signed_area(src).abs().sqrt();
     for _ in 0..iterations {
         for (c, &p) in closest.iter_mut().zip(src) {
             *c = target.closest(sim.apply(p)).0;
         }
-        match fit_similarity_robust(src, &closest, reflect, 2) {
-            Ok(s) => sim = s,
-            Err(_) => break,
+        let Ok(next) = fit_similarity_robust(src, &closest, reflect, 2) else {
+            break;
+        };
+        let moved = (next.scale / sim.scale - 1.0).abs()
+            + (next.matrix[0][0] - sim.matrix[0][0]).abs()
+            + (next.matrix[1][0] - sim.matrix[1][0]).abs()
+            + dist(next.translation, sim.translation) / (next.scale * size).max(f64::MIN_POSITIVE);
+        sim = next;
+        if moved < ICP_TOLERANCE {
+            break;
         }
     }
     sim
 }
+
+/// [`refine_similarity`] stops once an iteration changes the similarity by less than this
+/// (relative scale + rotation + translation over the shape's size).
+pub const ICP_TOLERANCE: f64 = 1e-4;
 
 /// Options of [`register`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,9 +115,7 @@ pub fn register(
             closest[i] = c;
             res[i] = d;
         }
-        let mut sorted = res.clone();
-        sorted.sort_by(f64::total_cmp);
-        let sigma = 1.4826 * sorted[n / 2];
+        let sigma = 1.4826 * median(&res);
         let cutoff = (opts.inlier_sigmas * sigma)
             .min(opts.max_residual * scale)
             .max(MIN_INLIER_RESIDUAL * scale);
