@@ -1,0 +1,454 @@
+"""Scoring, the benchmark runner and the ``evaluate`` command (recontour.evaluation)."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from recontour import evaluation as ev
+from recontour.occlusion import Occlusion, arc_weights
+
+
+def _data() -> Path | None:
+    here = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "mpeg7"
+    if here.is_dir():
+        return here
+    env = os.environ.get("RECONTOUR_DATA")
+    return Path(env) if env and Path(env).is_dir() else None
+
+
+DATA = _data()
+needs_data = pytest.mark.skipif(
+    DATA is None, reason="MPEG-7 data not found (../shared/data/mpeg7 or $RECONTOUR_DATA)"
+)
+
+
+def _core_available() -> bool:
+    try:
+        import recontour
+
+        recontour.detect  # noqa: B018
+    except (ImportError, AttributeError):
+        return False
+    return True
+
+
+needs_core = pytest.mark.skipif(not _core_available(), reason="recontour's compiled core not built")
+
+
+# ------------------------------------------------------------------------------------------
+# The paper's rule on hand-made D and T
+# ------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("unit", [1.0, 0.1, 0.3])
+def test_rule_boundaries_are_inclusive(unit: float) -> None:
+    w = np.full(100, unit)
+    t = np.zeros(100, bool)
+    t[:50] = True
+    d = np.zeros(100, bool)
+    d[5:50] = True  # 45 of 50 true points: exactly 90 %
+    d[50:60] = True  # plus 10 others: |D| = 55, exactly 110 %
+    s = ev.score_flags(t, d, w)
+    assert s.success
+    assert s.overlap == pytest.approx(45 * unit)
+    assert s.precision == pytest.approx(45 / 55)
+    assert s.recall == pytest.approx(0.9)
+    # One point fewer on T: 88 %.
+    d2 = d.copy()
+    d2[5] = False
+    d2[60] = True
+    assert not ev.score_flags(t, d2, w).success
+    # One point more off T: 112 %.
+    d3 = d.copy()
+    d3[60] = True
+    assert not ev.score_flags(t, d3, w).success
+
+
+def test_rule_on_lengths_not_counts() -> None:
+    t = np.array([True, True, False, False])
+    d = np.array([True, False, True, False])
+    # By count: overlap 1 of 2 -> fail. By length, the overlapping point carries 0.9 of |T|.
+    w = np.array([9.0, 1.0, 1.0, 5.0])
+    assert ev.score_flags(t, d, w).success
+    assert not ev.score_flags(t, d, np.ones(4)).success
+
+
+def test_rule_edge_cases() -> None:
+    assert ev.success_rule(90.0, 110.0, 100.0)
+    assert not ev.success_rule(89.99, 100.0, 100.0)
+    assert not ev.success_rule(100.0, 110.01, 100.0)
+    assert ev.success_rule(0.0, 0.0, 0.0)  # nothing occluded, nothing detected
+    assert not ev.success_rule(0.0, 1.0, 0.0)
+    none = ev.score_flags([False, False], [False, False], [1.0, 1.0])
+    assert math.isnan(none.precision) and math.isnan(none.recall)
+    with pytest.raises(ValueError, match="one length"):
+        ev.score_flags([True], [True, False], [1.0, 1.0])
+
+
+# ------------------------------------------------------------------------------------------
+# Mapping detections to the contour, distances
+# ------------------------------------------------------------------------------------------
+
+
+def _pixel_square(lo: int = 10, hi: int = 49) -> np.ndarray:
+    from recontour.io import contour_from_mask
+
+    m = np.zeros((60, 60), np.uint8)
+    m[lo : hi + 1, lo : hi + 1] = 1
+    c = contour_from_mask(m)
+    assert c is not None
+    return c
+
+
+def test_transfer_flags_reversed_and_shifted_resampling() -> None:
+    contour = _pixel_square()  # 156 px perimeter
+    n = len(contour)
+    pos = np.concatenate([[0.0], np.cumsum(arc_weights(contour))[:-1]])
+    # A resampling of 52 points (every 3 px), reversed and starting elsewhere, like a detector's.
+    idx = np.arange(0, n, 3)
+    points = contour[idx][::-1]
+    points = np.roll(points, 17, axis=0) + 0.3  # and slightly off the pixel centres
+    flags = (pos[idx][::-1] >= 30) & (pos[idx][::-1] < 90)
+    flags = np.roll(flags, 17)
+    mapped = ev.transfer_flags(contour, points, flags)
+    want = (pos >= 30) & (pos < 90)
+    assert (mapped != want).sum() <= 4  # at most a spacing's worth at the two ends
+    assert not ev.transfer_flags(contour, points, np.zeros(len(points), bool)).any()
+    assert ev.transfer_flags(contour, points, np.ones(len(points), bool)).all()
+    # The fast path (a distance field) gives the same answer.
+    fieldmap = ev._Field(contour.astype(np.intp), (60, 60))
+    np.testing.assert_array_equal(
+        ev.transfer_flags(contour, points, flags, _field=fieldmap), mapped
+    )
+
+
+def test_contour_distance() -> None:
+    t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    circle = np.stack([np.cos(t), np.sin(t)], 1)
+    assert ev.contour_distance(50 * circle, 50 * circle) == pytest.approx(0.0, abs=1e-6)
+    assert ev.contour_distance(50 * circle, 53 * circle) == pytest.approx(3.0, rel=0.01)
+    a, b = 50 * circle, 40 * circle + [5.0, 0.0]
+    assert ev.contour_distance(a, b) == pytest.approx(ev.contour_distance(b, a), rel=1e-3)
+    assert math.isnan(ev.contour_distance(a[:2], b))
+
+
+def test_field_distance_agrees_with_exact() -> None:
+    contour = _pixel_square(15, 44).astype(np.float64)
+    fieldmap = ev._Field(contour.astype(np.intp), (60, 60))
+    t = np.linspace(0, 2 * np.pi, 300, endpoint=False)
+    other = np.stack([30 + 20 * np.cos(t), 30 + 17 * np.sin(t)], 1)
+    exact = ev.contour_distance(other, contour)
+    assert ev._distance_via_field(other, fieldmap, contour) == pytest.approx(exact, abs=0.3)
+
+
+@needs_data
+def test_find_members_handles_case_and_padding() -> None:
+    assert DATA is not None
+    members = ev.find_members(DATA)
+    assert len(members) == 70
+    assert sorted(members["bottle"]) == list(range(1, 21))  # bottle-01.gif ...
+    assert sorted(members["bone"]) == list(range(1, 21))  # Bone-1.gif ...
+    for name in ev.DEFAULT_CLASSES:
+        assert len(members[name]) == 20
+
+
+# ------------------------------------------------------------------------------------------
+# End to end, with stub detectors (no compiled core needed)
+# ------------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Det:
+    model_points: np.ndarray
+    target_points: np.ndarray
+    target_occluded: np.ndarray
+    recovered: np.ndarray
+    evidence: np.ndarray = field(default_factory=lambda: np.zeros(100))
+    model_occluded: np.ndarray = field(default_factory=lambda: np.zeros(100, bool))
+    regions: list[tuple[int, int]] = field(default_factory=list)
+
+    @property
+    def occluded(self) -> bool:
+        return bool(self.target_occluded.any())
+
+
+def never(model: Any, target: Any, **_: Any) -> _Det:
+    t = np.asarray(target, float)
+    return _Det(np.asarray(model, float), t, np.zeros(len(t), bool), t)
+
+
+def everywhere(model: Any, target: Any, **_: Any) -> _Det:
+    t = np.asarray(target, float)
+    return _Det(np.asarray(model, float), t, np.ones(len(t), bool), t)
+
+
+def random_half(model: Any, target: Any, **_: Any) -> _Det:
+    t = np.asarray(target, float)
+    rng = np.random.default_rng(len(t))
+    flags = np.zeros(len(t), bool)
+    start = int(rng.integers(len(t)))
+    flags[np.arange(start, start + len(t) // 3) % len(t)] = True
+    return _Det(np.asarray(model, float), t, flags, t)
+
+
+class _Oracle:
+    """Knows the truth of the case being evaluated (recorded as it is generated)."""
+
+    def __init__(self, *, resample: int | None = None) -> None:
+        self.current: Occlusion | None = None
+        self.resample = resample
+
+    def record(self, real: Any) -> Any:
+        def wrapper(*args: Any) -> Occlusion | None:
+            self.current = real(*args)
+            return self.current
+
+        return wrapper
+
+    def __call__(self, model: Any, target: Any, **_: Any) -> _Det:
+        t = np.asarray(target, float)
+        o = self.current
+        if o is None or not np.array_equal(o.truth.target, t):
+            return never(model, target)  # an unoccluded member
+        truth, recovered = o.truth.target_occluded, o.truth.original
+        if self.resample is None:
+            return _Det(np.asarray(model, float), t, truth, recovered)
+        # Like a real detector: a reversed, shifted resampling of the target, flags on it.
+        idx = np.linspace(0, len(t), self.resample, endpoint=False).astype(int)[::-1]
+        idx = np.roll(idx, 7)
+        return _Det(np.asarray(model, float), t[idx], truth[idx], recovered)
+
+
+def _run(tmp: Path, detector: Any, **kw: Any) -> ev.Summary:
+    options: dict[str, Any] = dict(
+        classes=["bell", "bottle"],
+        members=2,
+        levels=[30, 60],
+        methods=["paper"],
+        workers=1,
+        quiet=True,
+        plots=False,
+    )
+    options.update(kw)
+    assert DATA is not None
+    return ev.evaluate_mpeg7(DATA, tmp, detector=detector, **options)
+
+
+def _bounds_ok(s: ev.Summary, method: str = "paper") -> bool:
+    """What a working detector must reach on the small run, and a broken one cannot."""
+    modes = s.report["config"]["modes"]
+    success = min(s.success(method, m) for m in modes)
+    unocc = s.unoccluded(method)
+    m = s.report["methods"][method]
+    precision = min(m["quality"][mode]["precision"] or 0.0 for mode in modes)
+    return success >= 0.5 and unocc >= 0.5 and precision >= 0.5
+
+
+@needs_data
+def test_end_to_end_oracle_passes_and_broken_detectors_fail(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    real = ev.occlusion_case
+    oracle = _Oracle()
+    monkeypatch.setattr(ev, "occlusion_case", oracle.record(real))
+    s = _run(tmp_path / "oracle", oracle)
+    cases = s.report["cases"]
+    assert cases["occluded"] + cases["skipped"] == 2 * 2 * 5 * 2 * 2
+    assert cases["skipped"] <= 4
+    assert cases["unoccluded"] == 4
+    assert cases["max_level_error"] <= 0.03
+    for mode in ("add", "cut"):
+        assert s.success("paper", mode) == 1.0
+        q = s.report["methods"]["paper"]["quality"][mode]
+        assert q["precision"] == pytest.approx(1.0) and q["recall"] == pytest.approx(1.0)
+        for rec in s.report["methods"]["paper"]["recovery"][mode].values():
+            assert rec["recovered"] < 0.05 * rec["occluded"]  # the oracle recovers the original
+    assert s.unoccluded("paper") == 1.0
+    assert _bounds_ok(s)
+    assert s.report["methods"]["paper"]["goals"] == {
+        "success_30_70": True,
+        "success_20": None,  # level 20 not run
+        "unoccluded_per_class": True,
+        "recovery_ratio_20_60": True,
+    }
+
+    # A resampling oracle (100 points, reversed, shifted) still succeeds nearly always: the
+    # mapping from detector points to contour pixels loses little.
+    resampled = _Oracle(resample=100)
+    monkeypatch.setattr(ev, "occlusion_case", resampled.record(real))
+    s2 = _run(tmp_path / "resampled", resampled)
+    assert min(s2.success("paper", m) for m in ("add", "cut")) >= 0.8
+    assert _bounds_ok(s2)
+
+    monkeypatch.undo()
+    for broken in (never, everywhere, random_half):
+        sb = _run(tmp_path / broken.__name__, broken)
+        assert not _bounds_ok(sb), broken.__name__
+    s_never = _run(tmp_path / "never", never)
+    assert s_never.success("paper", "add") == 0.0 and s_never.unoccluded("paper") == 1.0
+    s_all = _run(tmp_path / "everywhere", everywhere)
+    assert s_all.success("paper", "add") <= 0.1 and s_all.unoccluded("paper") == 0.0
+
+
+@needs_data
+@needs_core
+@pytest.mark.xfail(
+    reason="issue 3: the detector does not reach these bounds yet; drop this mark when it does",
+    strict=False,
+)
+@pytest.mark.parametrize("method", ["ours", "paper"])
+def test_real_detector_meets_the_bounds(tmp_path: Path, method: str) -> None:
+    s = _run(tmp_path, None, methods=[method])
+    assert s.report["cases"]["detector_errors"] == 0
+    assert _bounds_ok(s, method)
+
+
+@needs_data
+def test_outputs(tmp_path: Path) -> None:
+    s = _run(
+        tmp_path,
+        random_half,
+        classes="bell",
+        members=1,
+        kinds=["rectangle", "two"],
+        methods=["paper", "crude"],
+        plots=True,
+    )
+    names = {p.name for p in s.files}
+    assert {
+        "cases.csv",
+        "summary.json",
+        "summary.md",
+        "figure10_add.png",
+        "figure10_cut.png",
+        "figure11.png",
+        "recovery_error.png",
+        "success_vs_level.png",
+        "gallery_paper.png",
+        "gallery_crude.png",
+    } <= names
+    for p in s.files:
+        assert p.stat().st_size > 0
+    with (tmp_path / "cases.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == len(s.rows) == 2 * (2 * 2 * 2 * 1 - s.report["cases"]["skipped"] + 1)
+    assert list(rows[0]) == [
+        "class", "member", "kind", "mode", "level", "achieved", "method", "success", "precision",
+        "recall", "true_fraction", "detected_fraction", "occluded", "recovery_error",
+        "occluded_error", "seconds", "error",
+    ]  # fmt: skip
+    for r in rows:
+        if r["mode"] != "none":
+            assert abs(float(r["achieved"]) - int(r["level"]) / 100) <= 0.03
+            assert 0 < float(r["true_fraction"]) <= 1
+    report = json.loads((tmp_path / "summary.json").read_text())
+    assert report["config"]["classes"] == ["bell"]
+    assert set(report["methods"]) == {"paper", "crude"}
+    assert "| paper | add |" in (tmp_path / "summary.md").read_text()
+
+
+@needs_data
+def test_bad_options(tmp_path: Path) -> None:
+    assert DATA is not None
+    with pytest.raises(ValueError, match="unknown class"):
+        ev.evaluate_mpeg7(DATA, tmp_path, classes=["unicorn"], detector=never, quiet=True)
+    with pytest.raises(ValueError, match="unknown method"):
+        ev.evaluate_mpeg7(DATA, tmp_path, methods=["magic"], detector=never, quiet=True)
+    with pytest.raises(ValueError, match="levels"):
+        ev.evaluate_mpeg7(DATA, tmp_path, levels=[0, 50], detector=never, quiet=True)
+    with pytest.raises(FileNotFoundError):
+        ev.evaluate_mpeg7(tmp_path / "nowhere", tmp_path, detector=never, quiet=True)
+
+
+def crash_on_length(model: Any, target: Any, **_: Any) -> _Det:
+    """Kills its worker process on one target (by its length), like a crash in the core."""
+    import multiprocessing
+
+    if multiprocessing.parent_process() is not None and len(target) == int(
+        os.environ.get("RECONTOUR_TEST_CRASH_LEN", "-1")
+    ):
+        os._exit(3)
+    return random_half(model, target)
+
+
+@needs_data
+def test_a_crashing_worker_fails_its_cases_not_the_run(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    assert DATA is not None
+    from recontour.io import read_mask
+    from recontour.occlusion import prepare
+
+    victim = prepare(read_mask(DATA / "bottle-02.gif")).contour  # its unoccluded case
+    monkeypatch.setenv("RECONTOUR_TEST_CRASH_LEN", str(len(victim)))
+    s = _run(tmp_path, crash_on_length, members=1, levels=[40], kinds=["rectangle"], workers=2)
+    crashed = [r for r in s.rows if r.error]
+    assert [(r.class_name, r.member, r.mode) for r in crashed] == [("bottle", 2, "none")]
+    assert crashed[0].error == "worker process crashed"
+    assert len(s.rows) == 2 * 3  # 2 classes x (add, cut, unoccluded), nothing lost
+
+
+# ------------------------------------------------------------------------------------------
+# The command
+# ------------------------------------------------------------------------------------------
+
+
+def _parse(argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="recontour")
+    ev.register(parser.add_subparsers(dest="command", required=True))
+    return parser.parse_args(argv)
+
+
+def test_cli_user_errors(tmp_path: Path) -> None:
+    from recontour.cli import UserError
+
+    args = _parse(
+        ["evaluate", "mpeg7", "--data", str(tmp_path / "nowhere"), "--out", str(tmp_path)]
+    )
+    assert args.func is ev.run
+    with pytest.raises(UserError, match="no such data folder"):
+        ev.run(args)
+    if DATA is not None:
+        args = _parse(["evaluate", "mpeg7", "--data", str(DATA), "--classes", "unicorn"])
+        with pytest.raises(UserError, match="unknown class unicorn"):
+            ev.run(args)
+        args = _parse(["evaluate", "mpeg7", "--data", str(DATA), "--levels", "20,x"])
+        with pytest.raises(UserError, match="levels"):
+            ev.run(args)
+
+
+@needs_data
+@needs_core
+def test_cli_real_detector_small_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A few real cases through the command and two worker processes, against loose bounds."""
+    assert DATA is not None
+    args = _parse(
+        [
+            "evaluate", "mpeg7", "--data", str(DATA), "--out", str(tmp_path),
+            "--classes", "bottle,bell", "--members", "2", "--levels", "40,60",
+            "--kinds", "rectangle,ellipse,blob", "--methods", "paper,crude",
+            "--workers", "2", "--quiet", "--no-plots",
+        ]
+    )  # fmt: skip
+    assert ev.run(args) == 0
+    out = capsys.readouterr().out
+    assert "| paper | add |" in out
+    report = json.loads((tmp_path / "summary.json").read_text())
+    assert report["cases"]["detector_errors"] == 0
+    with (tmp_path / "cases.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert {r["method"] for r in rows} == {"paper", "crude"}
+    for r in rows:
+        assert r["error"] == ""
+        assert 0.0 <= float(r["detected_fraction"]) <= 1.0
+        assert float(r["recovery_error"]) >= 0.0
