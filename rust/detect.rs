@@ -30,7 +30,9 @@ use crate::changes::{above_threshold, accumulate, in_run, occluded_runs, ChangeO
 use crate::contour::{dist, mean_point, signed_area, Contour, Point};
 use crate::error::{ContourError, Result};
 use crate::laii::laii_at_vertices;
-use crate::matching::{match_candidates, match_signatures, Match, MatchOptions};
+use crate::matching::{
+    match_at, match_candidates, match_signatures, rigid_candidates, Match, MatchOptions,
+};
 use crate::morph::{morph, MorphOptions};
 use crate::nearest::{distances_to_polygon, SegmentIndex};
 use crate::params::{Method, Params, StiffnessMode};
@@ -352,13 +354,15 @@ const ICP_ITERATIONS: usize = 8;
 /// An alignment that shrinks the model below this fraction of the target's scale has collapsed.
 const MIN_RELATIVE_SCALE: f64 = 0.05;
 
-/// Candidate matches given a geometric check (see [`best_aligned`]).
+/// Screened candidates refined by ICP and compared (see [`best_aligned`]).
 const GEOMETRIC_CANDIDATES: usize = 4;
 
-/// The LAII match candidates within reach of the best, each robustly aligned; the winner is the
-/// one whose aligned model lies closest to the target polygon (mean of the 60 % smallest
-/// distances, so an occluded part does not count, relative to the aligned model's scale). LAII values alone cannot tell a shape from its
-/// mirror image, nor nearly symmetric start points apart; the geometry can.
+/// The LAII match candidates (the dynamic programs' and, for ours, the rigid ones), each robustly
+/// aligned from its correspondence and screened; the [`GEOMETRIC_CANDIDATES`] best are refined by
+/// trimmed ICP, and the winner is the one whose aligned model lies closest to the target polygon
+/// (mean of the 60 % smallest distances, so an occluded part does not count, relative to the
+/// aligned model's scale). LAII values alone cannot tell a shape from its mirror image, nor
+/// nearly symmetric start points apart; the geometry can.
 fn best_aligned(
     model: &Prepared,
     target: &Prepared,
@@ -374,23 +378,49 @@ fn best_aligned(
         allow_mirror: params.allow_mirror,
         candidates: params.match_candidates,
     };
-    let candidates = match_candidates(&model.laii, &target.laii, model.k(), &opts)?;
+    // The dynamic programs' correspondences follow an added pseudo-contour; the rigid ones
+    // hold better across a cut. Ours screens both; the paper's method starts from the former.
+    let mut candidates: Vec<(Match, bool)> =
+        match_candidates(&model.laii, &target.laii, model.k(), &opts)?
+            .into_iter()
+            .map(|mt| (mt, false))
+            .collect();
+    if params.method == Method::Ours {
+        let rigid = rigid_candidates(&model.laii, &target.laii, model.k(), &opts)?;
+        candidates.extend(rigid.into_iter().map(|mt| (mt, true)));
+    }
     let tp = &target.points;
     let fit_of = |sim: &Similarity, aligned: &[Point]| {
         let mut d: Vec<f64> = aligned.iter().map(|&p| target.index.closest(p).1).collect();
-        d.sort_by(f64::total_cmp);
         let keep = (d.len() * 3).div_ceil(5).max(1);
+        d.select_nth_unstable_by(keep - 1, f64::total_cmp);
         // Relative to the aligned model's own size, or shrinking the model would always win.
         d[..keep].iter().sum::<f64>() / keep as f64 / (sim.scale * model.scale)
     };
+    let collapsed =
+        |sim: &Similarity| !(sim.scale * model.scale > MIN_RELATIVE_SCALE * target.scale);
+    let dissimilarity = candidates.first().map_or(1.0, |c| c.0.dissimilarity);
+    // Screen every candidate by its correspondence alignment, refine the most promising by ICP.
+    let mut screened: Vec<(f64, (Match, bool), Similarity)> = candidates
+        .into_iter()
+        .filter_map(|(mt, rigid)| {
+            let initial: Vec<Point> = mt.correspondence.iter().map(|&j| tp[j]).collect();
+            let sim = fit_similarity_robust(&model.points, &initial, mt.mirrored, ALIGN_ITERATIONS)
+                .ok()?;
+            if collapsed(&sim) {
+                return None;
+            }
+            Some((
+                fit_of(&sim, &sim.apply_all(&model.points)),
+                (mt, rigid),
+                sim,
+            ))
+        })
+        .collect();
+    screened.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut best: Option<(f64, Match, Vec<Point>)> = None;
-    let dissimilarity = candidates.first().map_or(1.0, |c| c.dissimilarity);
-    for mt in candidates.into_iter().take(GEOMETRIC_CANDIDATES) {
-        let initial: Vec<Point> = mt.correspondence.iter().map(|&j| tp[j]).collect();
-        let Ok(sim) = fit_similarity_robust(&model.points, &initial, mt.mirrored, ALIGN_ITERATIONS)
-        else {
-            continue; // a degenerate correspondence: no alignment from it
-        };
+    let mut best_rigid = false;
+    for (_, (mt, rigid), sim) in screened.into_iter().take(GEOMETRIC_CANDIDATES) {
         let sim = refine_similarity(
             &model.points,
             &target.index,
@@ -398,13 +428,20 @@ fn best_aligned(
             mt.mirrored,
             ICP_ITERATIONS,
         );
-        if !(sim.scale * model.scale > MIN_RELATIVE_SCALE * target.scale) {
+        if collapsed(&sim) {
             continue; // collapsed towards a point: no alignment at all
         }
         let aligned = sim.apply_all(&model.points);
         let fit = fit_of(&sim, &aligned);
         if best.as_ref().is_none_or(|(f, ..)| fit < *f) {
             best = Some((fit, mt, aligned));
+            best_rigid = rigid;
+        }
+    }
+    // A rigid winner gets its dynamic program now, for the dissimilarity and the positions.
+    if best_rigid {
+        if let Some((_, mt, _)) = best.as_mut() {
+            *mt = match_at(&model.laii, &target.laii, model.k(), mt.shift, mt.mirrored)?;
         }
     }
     if params.upright {

@@ -279,39 +279,122 @@ fn candidates_checked(
 ) -> Vec<Match> {
     debug_assert!(n >= 3 && m >= 3);
     let mut dtw = Dtw::default();
-    let mut out: Vec<Match> = Vec::new();
+    let mut out: Vec<Match> = starts(a, b, k, opts)
+        .into_iter()
+        .map(|(shift, mirrored, bd)| dynamic(&mut dtw, a, &bd, k, shift, mirrored, m))
+        .collect();
+    // Stable: equal costs keep their (forward first, best shift first) order.
+    out.sort_by(|x, y| x.dissimilarity.total_cmp(&y.dissimilarity));
+    out
+}
+
+/// Stage 1 alone: the kept start points of each direction, with the unrolled target signature.
+fn starts(
+    a: &[f64],
+    b: &[f64],
+    k: usize,
+    opts: &MatchOptions,
+) -> Vec<(usize, bool, std::rc::Rc<Vec<f64>>)> {
     let directions: &[bool] = if opts.allow_mirror {
         &[false, true]
     } else {
         &[false]
     };
+    let mut out = Vec::new();
     for &mirrored in directions {
-        let bd = unrolled(b, k, mirrored);
+        let bd = std::rc::Rc::new(unrolled(b, k, mirrored));
         let costs = shift_costs(a, &bd, k);
         for shift in best_minima(&costs, opts.candidates.max(1)) {
-            let path = dtw.run(a, &bd, k, shift);
-            let position: Vec<f64> = path
-                .rows
-                .iter()
-                .map(|&(lo, hi)| shift as f64 + 0.5 * (lo + hi) as f64)
+            out.push((shift, mirrored, bd.clone()));
+        }
+    }
+    out
+}
+
+/// Stage 2 for one start: the dynamic program and the match it gives.
+fn dynamic(
+    dtw: &mut Dtw,
+    a: &[f64],
+    bd: &[f64],
+    k: usize,
+    shift: usize,
+    mirrored: bool,
+    m: usize,
+) -> Match {
+    let path = dtw.run(a, bd, k, shift);
+    let position: Vec<f64> = path
+        .rows
+        .iter()
+        .map(|&(lo, hi)| shift as f64 + 0.5 * (lo + hi) as f64)
+        .collect();
+    let correspondence = position
+        .iter()
+        .map(|&u| directed_index(u.round() as isize, m, mirrored))
+        .collect();
+    Match {
+        dissimilarity: path.mean_cost / k as f64,
+        correspondence,
+        position,
+        mirrored,
+        shift,
+        m,
+    }
+}
+
+/// The cheap candidates of stage 1 only, without dynamic programming: each kept start point
+/// with the rigid, uniformly stretched correspondence `i -> shift + i m / n`, its dissimilarity
+/// the mean L1 LAII difference along it over K. Best first. For callers that refine the
+/// alignment geometrically and need the dynamic program for the winner only
+/// ([`match_at`]).
+///
+/// # Errors
+/// As [`match_signatures`].
+pub fn rigid_candidates(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Result<Vec<Match>> {
+    let (n, m) = dims(a, b, k)?;
+    let mut out: Vec<Match> = starts(a, b, k, opts)
+        .into_iter()
+        .map(|(shift, mirrored, bd)| {
+            let position: Vec<f64> = (0..n)
+                .map(|i| (shift + (i * m + n / 2) / n) as f64)
                 .collect();
-            let correspondence = position
+            let cost: f64 = position
                 .iter()
-                .map(|&u| directed_index(u.round() as isize, m, mirrored))
-                .collect();
-            out.push(Match {
-                dissimilarity: path.mean_cost / k as f64,
-                correspondence,
+                .zip(a.chunks_exact(k))
+                .map(|(&u, ai)| l1(ai, &bd[u as usize * k..(u as usize + 1) * k]))
+                .sum();
+            Match {
+                dissimilarity: cost / (n * k) as f64,
+                correspondence: position
+                    .iter()
+                    .map(|&u| directed_index(u as isize, m, mirrored))
+                    .collect(),
                 position,
                 mirrored,
                 shift,
                 m,
-            });
-        }
-    }
-    // Stable: equal costs keep their (forward first, best shift first) order.
+            }
+        })
+        .collect();
     out.sort_by(|x, y| x.dissimilarity.total_cmp(&y.dissimilarity));
-    out
+    Ok(out)
+}
+
+/// The full match (stage 2) from one given start point and direction.
+///
+/// # Errors
+/// As [`match_signatures`]; `shift` is taken modulo m.
+pub fn match_at(a: &[f64], b: &[f64], k: usize, shift: usize, mirrored: bool) -> Result<Match> {
+    let (_, m) = dims(a, b, k)?;
+    let bd = unrolled(b, k, mirrored);
+    Ok(dynamic(
+        &mut Dtw::default(),
+        a,
+        &bd,
+        k,
+        shift % m,
+        mirrored,
+        m,
+    ))
 }
 
 #[cfg(test)]
@@ -393,6 +476,20 @@ mod tests {
         assert!(m.position.windows(2).all(|w| w[0] <= w[1]));
         assert!(m.position[0] >= m.shift as f64);
         assert!(m.position[39] < (m.shift + 70) as f64);
+    }
+
+    #[test]
+    fn rigid_candidates_and_match_at_agree_with_the_full_match() {
+        let a = signature(60, 4, 0.0);
+        let b = rotate_rows(&a, 4, 17);
+        let rigid = rigid_candidates(&a, &b, 4, &MatchOptions::default()).unwrap();
+        assert_eq!((rigid[0].shift, rigid[0].mirrored), (43, false));
+        assert!(rigid[0].dissimilarity < 1e-12);
+        let full = match_at(&a, &b, 4, rigid[0].shift, rigid[0].mirrored).unwrap();
+        assert_eq!(
+            full,
+            match_signatures(&a, &b, 4, &MatchOptions::default()).unwrap()
+        );
     }
 
     #[test]
