@@ -5,6 +5,18 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+__all__ = [
+    "ContourError",
+    "__version__",
+    "default_params",
+    "detect",
+    "detect_many",
+    "dissimilarities",
+    "laii",
+    "match_",
+    "resample",
+]
+
 __version__: str
 
 class ContourError(ValueError):
