@@ -110,8 +110,10 @@ class TrackConfig:
         Use each person's own recent contour as the model when there is one: the contour of the
         last frame in which their region was alone and its area steady (no merge, growth or
         shrinkage). A person's own outline a few frames ago explains their limbs far better than
-        any average model, so what it does not explain is occlusion. Off: always the selected
-        pedestrian model.
+        any average model, so what it does not explain is occlusion. Off by default: measured on
+        the generated scenes it found the pole in fewer frames (5 of 12 vs 10 of 12 in the
+        pipeline test's scene) with more false alarms (38 vs 25 of 57), though more of what it
+        flagged lay at the pole on the demo scene (0.42 vs 0.20).
     template_max_age : int
         Frames after which a personal template is too old to use.
     area_window : int
@@ -134,7 +136,7 @@ class TrackConfig:
     grow_ratio: float = 1.35
     shrink_ratio: float = 0.75
     area_window: int = 6
-    personal_template: bool = True
+    personal_template: bool = False
     template_max_age: int = 10
 
 
