@@ -319,7 +319,11 @@ fn detect_ours(
         .iter()
         .map(|d| d / unit)
         .collect();
-    let (high, low) = (params.residual_high, params.residual_low);
+    // Adaptive: a shape that fits loosely everywhere (a deformed class member) needs a larger
+    // residual to call a stretch hidden than one that fits tightly but for a hidden part.
+    let spread = 1.4826 * crate::align::median(&model_res);
+    let lift = (params.residual_sigmas * spread / params.residual_high).max(1.0);
+    let (high, low) = (params.residual_high * lift, params.residual_low * lift);
     let (model_occluded, regions) = hysteresis_runs(&model_res, high, low, params.min_run());
     let target_min = ((params.tn_fraction * m as f64).ceil() as usize).max(1);
     let (target_occluded, target_runs) = hysteresis_runs(&target_res, high, low, target_min);
@@ -353,6 +357,9 @@ const ICP_ITERATIONS: usize = 8;
 
 /// An alignment that shrinks the model below this fraction of the target's scale has collapsed.
 const MIN_RELATIVE_SCALE: f64 = 0.05;
+
+/// A screened candidate is refined by ICP only if its fit is within this factor of the best's.
+const SCREEN_MARGIN: f64 = 3.0;
 
 /// Screened candidates refined by ICP and compared (see [`best_aligned`]).
 const GEOMETRIC_CANDIDATES: usize = 4;
@@ -420,7 +427,15 @@ fn best_aligned(
     screened.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut best: Option<(f64, Match, Vec<Point>)> = None;
     let mut best_rigid = false;
-    for (_, (mt, rigid), sim) in screened.into_iter().take(GEOMETRIC_CANDIDATES) {
+    // Only candidates within reach of the best screened fit are worth an ICP.
+    let reach = screened
+        .first()
+        .map_or(f64::INFINITY, |c| SCREEN_MARGIN * c.0);
+    for (_, (mt, rigid), sim) in screened
+        .into_iter()
+        .take(GEOMETRIC_CANDIDATES)
+        .take_while(|c| c.0 <= reach)
+    {
         let sim = refine_similarity(
             &model.points,
             &target.index,

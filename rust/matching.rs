@@ -157,42 +157,43 @@ struct Path {
 }
 
 impl Dtw {
-    /// The dynamic program from `shift` on `bd` (see [`unrolled`]).
-    fn run(&mut self, a: &[f64], bd: &[f64], k: usize, shift: usize) -> Path {
-        let n = a.len() / k;
-        let m = bd.len() / (2 * k);
+    /// The dynamic program from `shift` on the cost table `costs` (see [`CostTable`]).
+    fn run(&mut self, costs: &CostTable, shift: usize) -> Path {
+        let (n, m) = (costs.n, costs.m);
         self.acc.clear();
         self.acc.resize(n * m, f64::INFINITY);
         self.len.clear();
         self.len.resize(n * m, 0);
-        let window = &bd[shift * k..(shift + m) * k];
-        for i in 0..n {
-            let ai = &a[i * k..(i + 1) * k];
-            for (j, bj) in window.chunks_exact(k).enumerate() {
-                let c = l1(ai, bj);
-                let idx = i * m + j;
-                if i == 0 && j == 0 {
-                    self.acc[idx] = c;
-                    self.len[idx] = 1;
-                    continue;
-                }
+        let (acc, len) = (&mut self.acc, &mut self.len);
+        // Row 0: only steps along the target.
+        let row0 = costs.row(0, shift);
+        acc[0] = row0[0];
+        len[0] = 1;
+        for j in 1..m {
+            acc[j] = acc[j - 1] + row0[j];
+            len[j] = len[j - 1] + 1;
+        }
+        for i in 1..n {
+            let row = costs.row(i, shift);
+            let (above, here) = acc.split_at_mut(i * m);
+            let above = &above[(i - 1) * m..];
+            let here = &mut here[..m];
+            let (lab, lhere) = len.split_at_mut(i * m);
+            let lab = &lab[(i - 1) * m..];
+            let lhere = &mut lhere[..m];
+            here[0] = above[0] + row[0];
+            lhere[0] = lab[0] + 1;
+            for j in 1..m {
                 // Predecessors: diagonal first so ties prefer it.
-                let mut best = f64::INFINITY;
-                let mut blen = 0;
-                if i > 0 && j > 0 {
-                    best = self.acc[idx - m - 1];
-                    blen = self.len[idx - m - 1];
+                let (mut best, mut blen) = (above[j - 1], lab[j - 1]);
+                if above[j] < best {
+                    (best, blen) = (above[j], lab[j]);
                 }
-                if i > 0 && self.acc[idx - m] < best {
-                    best = self.acc[idx - m];
-                    blen = self.len[idx - m];
+                if here[j - 1] < best {
+                    (best, blen) = (here[j - 1], lhere[j - 1]);
                 }
-                if j > 0 && self.acc[idx - 1] < best {
-                    best = self.acc[idx - 1];
-                    blen = self.len[idx - 1];
-                }
-                self.acc[idx] = best + c;
-                self.len[idx] = blen + 1;
+                here[j] = best + row[j];
+                lhere[j] = blen + 1;
             }
         }
         // Backtrack from the end cell.
@@ -208,21 +209,58 @@ impl Dtw {
             let idx = i * m + j;
             let mut best = (f64::INFINITY, i, j);
             if i > 0 && j > 0 {
-                best = (self.acc[idx - m - 1], i - 1, j - 1);
+                best = (acc[idx - m - 1], i - 1, j - 1);
             }
-            if i > 0 && self.acc[idx - m] < best.0 {
-                best = (self.acc[idx - m], i - 1, j);
+            if i > 0 && acc[idx - m] < best.0 {
+                best = (acc[idx - m], i - 1, j);
             }
-            if j > 0 && self.acc[idx - 1] < best.0 {
-                best = (self.acc[idx - 1], i, j - 1);
+            if j > 0 && acc[idx - 1] < best.0 {
+                best = (acc[idx - 1], i, j - 1);
             }
             (i, j) = (best.1, best.2);
         }
         let end = n * m - 1;
         Path {
-            mean_cost: self.acc[end] / f64::from(self.len[end].max(1)),
+            mean_cost: acc[end] / f64::from(len[end].max(1)),
             rows,
         }
+    }
+}
+
+/// The L1 cell costs of every model point against the target unrolled in one direction
+/// (n x 2m), gathered from one n x m table shared by both directions, so that each dynamic
+/// program reads a contiguous window of m columns per row.
+struct CostTable {
+    n: usize,
+    m: usize,
+    data: Vec<f64>,
+}
+
+impl CostTable {
+    /// The n x m table `|a_i - b_j|_1` in the target's own order.
+    fn base(a: &[f64], b: &[f64], k: usize) -> Vec<f64> {
+        let mut out = Vec::with_capacity((a.len() / k) * (b.len() / k));
+        for ai in a.chunks_exact(k) {
+            out.extend(b.chunks_exact(k).map(|bj| l1(ai, bj)));
+        }
+        out
+    }
+
+    fn new(base: &[f64], n: usize, m: usize, reverse: bool) -> Self {
+        let cols: Vec<usize> = (0..2 * m)
+            .map(|u| directed_index(u as isize, m, reverse))
+            .collect();
+        let mut data = Vec::with_capacity(n * 2 * m);
+        for row in base.chunks_exact(m) {
+            data.extend(cols.iter().map(|&j| row[j]));
+        }
+        Self { n, m, data }
+    }
+
+    #[inline]
+    fn row(&self, i: usize, shift: usize) -> &[f64] {
+        let start = i * 2 * self.m + shift;
+        &self.data[start..start + self.m]
     }
 }
 
@@ -232,8 +270,8 @@ impl Dtw {
 /// [`ContourError::Mismatch`] when `k == 0`, a length is not a multiple of `k`, or either side
 /// has fewer than 3 points.
 pub fn match_signatures(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Result<Match> {
-    let (n, m) = dims(a, b, k)?;
-    let mut all = candidates_checked(a, b, k, opts, n, m);
+    dims(a, b, k)?;
+    let mut all = candidates_checked(a, b, k, opts);
     Ok(all.swap_remove(0))
 }
 
@@ -243,8 +281,8 @@ pub fn match_signatures(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> 
 /// # Errors
 /// As [`match_signatures`].
 pub fn match_candidates(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Result<Vec<Match>> {
-    let (n, m) = dims(a, b, k)?;
-    Ok(candidates_checked(a, b, k, opts, n, m))
+    dims(a, b, k)?;
+    Ok(candidates_checked(a, b, k, opts))
 }
 
 /// Checks the two signatures' shapes; returns `(n, m)`.
@@ -269,59 +307,59 @@ fn dims(a: &[f64], b: &[f64], k: usize) -> Result<(usize, usize)> {
     Ok((n, m))
 }
 
-fn candidates_checked(
-    a: &[f64],
-    b: &[f64],
-    k: usize,
-    opts: &MatchOptions,
-    n: usize,
-    m: usize,
-) -> Vec<Match> {
-    debug_assert!(n >= 3 && m >= 3);
+fn candidates_checked(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Vec<Match> {
     let mut dtw = Dtw::default();
-    let mut out: Vec<Match> = starts(a, b, k, opts)
-        .into_iter()
-        .map(|(shift, mirrored, bd)| dynamic(&mut dtw, a, &bd, k, shift, mirrored, m))
-        .collect();
+    let mut out: Vec<Match> = Vec::new();
+    for (dir, shifts) in starts(a, b, k, opts) {
+        out.extend(
+            shifts
+                .into_iter()
+                .map(|shift| dynamic(&mut dtw, &dir, k, shift)),
+        );
+    }
     // Stable: equal costs keep their (forward first, best shift first) order.
     out.sort_by(|x, y| x.dissimilarity.total_cmp(&y.dissimilarity));
     out
 }
 
-/// Stage 1 alone: the kept start points of each direction, with the unrolled target signature.
-fn starts(
-    a: &[f64],
-    b: &[f64],
-    k: usize,
-    opts: &MatchOptions,
-) -> Vec<(usize, bool, std::rc::Rc<Vec<f64>>)> {
+/// A direction's unrolled signature and cost table, shared by its start points.
+struct Direction {
+    mirrored: bool,
+    bd: Vec<f64>,
+    costs: CostTable,
+}
+
+/// Stage 1 alone: each direction and its kept start points.
+fn starts(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Vec<(Direction, Vec<usize>)> {
+    let (n, m) = (a.len() / k, b.len() / k);
     let directions: &[bool] = if opts.allow_mirror {
         &[false, true]
     } else {
         &[false]
     };
-    let mut out = Vec::new();
-    for &mirrored in directions {
-        let bd = std::rc::Rc::new(unrolled(b, k, mirrored));
-        let costs = shift_costs(a, &bd, k);
-        for shift in best_minima(&costs, opts.candidates.max(1)) {
-            out.push((shift, mirrored, bd.clone()));
-        }
-    }
-    out
+    let base = CostTable::base(a, b, k);
+    directions
+        .iter()
+        .map(|&mirrored| {
+            let bd = unrolled(b, k, mirrored);
+            let shifts = best_minima(&shift_costs(a, &bd, k), opts.candidates.max(1));
+            let costs = CostTable::new(&base, n, m, mirrored);
+            (
+                Direction {
+                    mirrored,
+                    bd,
+                    costs,
+                },
+                shifts,
+            )
+        })
+        .collect()
 }
 
 /// Stage 2 for one start: the dynamic program and the match it gives.
-fn dynamic(
-    dtw: &mut Dtw,
-    a: &[f64],
-    bd: &[f64],
-    k: usize,
-    shift: usize,
-    mirrored: bool,
-    m: usize,
-) -> Match {
-    let path = dtw.run(a, bd, k, shift);
+fn dynamic(dtw: &mut Dtw, dir: &Direction, k: usize, shift: usize) -> Match {
+    let m = dir.costs.m;
+    let path = dtw.run(&dir.costs, shift);
     let position: Vec<f64> = path
         .rows
         .iter()
@@ -329,13 +367,13 @@ fn dynamic(
         .collect();
     let correspondence = position
         .iter()
-        .map(|&u| directed_index(u.round() as isize, m, mirrored))
+        .map(|&u| directed_index(u.round() as isize, m, dir.mirrored))
         .collect();
     Match {
         dissimilarity: path.mean_cost / k as f64,
         correspondence,
         position,
-        mirrored,
+        mirrored: dir.mirrored,
         shift,
         m,
     }
@@ -352,7 +390,12 @@ fn dynamic(
 pub fn rigid_candidates(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Result<Vec<Match>> {
     let (n, m) = dims(a, b, k)?;
     let mut out: Vec<Match> = starts(a, b, k, opts)
-        .into_iter()
+        .iter()
+        .flat_map(|(dir, shifts)| {
+            shifts
+                .iter()
+                .map(move |&shift| (shift, dir.mirrored, &dir.bd))
+        })
         .map(|(shift, mirrored, bd)| {
             let position: Vec<f64> = (0..n)
                 .map(|i| (shift + (i * m + n / 2) / n) as f64)
@@ -384,17 +427,13 @@ pub fn rigid_candidates(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> 
 /// # Errors
 /// As [`match_signatures`]; `shift` is taken modulo m.
 pub fn match_at(a: &[f64], b: &[f64], k: usize, shift: usize, mirrored: bool) -> Result<Match> {
-    let (_, m) = dims(a, b, k)?;
-    let bd = unrolled(b, k, mirrored);
-    Ok(dynamic(
-        &mut Dtw::default(),
-        a,
-        &bd,
-        k,
-        shift % m,
+    let (n, m) = dims(a, b, k)?;
+    let dir = Direction {
         mirrored,
-        m,
-    ))
+        bd: Vec::new(),
+        costs: CostTable::new(&CostTable::base(a, b, k), n, m, mirrored),
+    };
+    Ok(dynamic(&mut Dtw::default(), &dir, k, shift % m))
 }
 
 #[cfg(test)]

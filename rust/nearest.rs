@@ -151,6 +151,11 @@ impl SegmentIndex {
             return closest_on_polygon(&self.poly, p);
         }
         let (cx, cy) = (fx.floor() as isize, fy.floor() as isize);
+        let border = (fx - fx.floor())
+            .min(fx.floor() + 1.0 - fx)
+            .min(fy - fy.floor())
+            .min(fy.floor() + 1.0 - fy)
+            .max(0.0);
         let mut best = (self.poly[0], f64::INFINITY);
         let max_ring = cols.max(rows) + 5;
         for r in 0..=max_ring {
@@ -177,8 +182,9 @@ impl SegmentIndex {
                     x += if ring_row || r == 0 { 1 } else { 2 * r };
                 }
             }
-            // Every cell not yet scanned is at least `r` whole cells away from `p`'s cell.
-            let reach = r as f64 * self.cell;
+            // Every cell not yet scanned lies beyond ring r: at least r whole cells plus `p`'s
+            // distance to the nearest side of its own cell away.
+            let reach = (r as f64 + border) * self.cell;
             if best.1.is_finite() && best.1 <= reach * reach {
                 break;
             }

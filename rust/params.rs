@@ -105,6 +105,12 @@ pub struct Params {
     pub residual_high: f64,
     /// `Ours`: an occluded run extends while the residual stays above this.
     pub residual_low: f64,
+    /// `Ours`: both residual thresholds are raised, if need be, so that `residual_high` is at
+    /// least this many robust standard deviations (1.4826 x median) of the model's residuals;
+    /// 0 keeps them fixed. Off by default: at 4 the six other classes' unoccluded members were
+    /// judged unoccluded more often (0.77 -> 0.83) but the paper's six gained nothing and
+    /// recall fell (add 0.59 -> 0.53).
+    pub residual_sigmas: f64,
 }
 
 impl Default for Params {
@@ -140,6 +146,7 @@ impl Default for Params {
             inlier_sigmas: 3.0,
             residual_high: 0.05,
             residual_low: 0.015,
+            residual_sigmas: 0.0,
         }
     }
 }
@@ -267,6 +274,7 @@ impl Params {
         finite_at_least("inlier_sigmas", self.inlier_sigmas, 0.0, false)?;
         finite_at_least("residual_high", self.residual_high, 0.0, false)?;
         finite_at_least("residual_low", self.residual_low, 0.0, true)?;
+        finite_at_least("residual_sigmas", self.residual_sigmas, 0.0, true)?;
         if self.residual_low > self.residual_high {
             return Err(invalid(
                 "residual_low",

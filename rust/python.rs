@@ -118,6 +118,7 @@ fn params_from(d: &Bound<'_, PyDict>) -> PyResult<Params> {
             "inlier_sigmas" => p.inlier_sigmas = get!(f64, "a float"),
             "residual_high" => p.residual_high = get!(f64, "a float"),
             "residual_low" => p.residual_low = get!(f64, "a float"),
+            "residual_sigmas" => p.residual_sigmas = get!(f64, "a float"),
             _ => return Err(PyTypeError::new_err(format!("unknown parameter {key:?}"))),
         }
     }
@@ -167,6 +168,7 @@ fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("inlier_sigmas", p.inlier_sigmas)?;
     d.set_item("residual_high", p.residual_high)?;
     d.set_item("residual_low", p.residual_low)?;
+    d.set_item("residual_sigmas", p.residual_sigmas)?;
     Ok(d)
 }
 

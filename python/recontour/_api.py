@@ -90,6 +90,9 @@ class Params:
     residual_high, residual_low : float
         ``"ours"``: residual (relative to sqrt(area)) that seeds an occluded run, and that it
         extends through.
+    residual_sigmas : float
+        ``"ours"``: raise both thresholds, if need be, so that ``residual_high`` is at least this
+        many robust standard deviations of the model's residuals (0: fixed thresholds).
     """
 
     n: int = 100
@@ -122,6 +125,7 @@ class Params:
     inlier_sigmas: float = 3.0
     residual_high: float = 0.05
     residual_low: float = 0.015
+    residual_sigmas: float = 0.0
 
     def replace(self, **changes: Any) -> Params:
         """A copy with some fields changed (unknown names raise :class:`TypeError`)."""
