@@ -539,14 +539,13 @@ def _runs(flags: NDArray[np.bool_]) -> list[tuple[int, int]]:
 
 
 def _detect_all(models: Sequence[Any], targets: Sequence[FloatArray], params: Any) -> list[Any]:
-    """One :func:`recontour.detect` per (model, target) pair (the place to swap in
-    :func:`recontour.detect_many`)."""
+    """Detection of every (model, target) pair of a frame, in parallel on Rust threads
+    (:func:`recontour.detect_many`, the GIL released)."""
     import recontour
 
-    return [
-        recontour.detect(m, t, params=params, allow_mirror=False)
-        for m, t in zip(models, targets, strict=True)
-    ]
+    if not targets:
+        return []
+    return recontour.detect_many(list(models), list(targets), params=params, allow_mirror=False)
 
 
 def track(
