@@ -10,7 +10,8 @@
 //! Edge cases: all weights zero, or all source points coincident, is an error; fewer than 2
 //! points is an error.
 //!
-//! Complexity: O(n) per fit, O(n log n) per robust iteration (a sort).
+//! Complexity: O(n) per fit and per robust iteration (the trimmed set and the median are
+//! selections, not sorts).
 
 use crate::contour::{dist, Point};
 use crate::error::{ContourError, Result};

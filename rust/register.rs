@@ -16,8 +16,9 @@
 //! Edge cases: fewer than 3 inliers ends the iteration with the last good warp; a failed spline
 //! fit (degenerate inliers) does the same.
 //!
-//! Complexity: O(I (n m + c^3)) for I iterations, n model points, m target points, c spline
-//! controls.
+//! Complexity: O(I (n q + c^3 + n c)) for I iterations, n model points, c spline controls and
+//! q the cost of one closest-point query: O(1) expected near the target with the grid index
+//! ([`crate::nearest`]), O(m) at worst.
 
 use crate::align::{fit_similarity_robust, median, Similarity};
 use crate::contour::{dist, Point};
