@@ -229,16 +229,8 @@ pub fn run_len(run: (usize, usize), n: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fixtures::circle;
     use approx::assert_relative_eq;
-
-    fn circle(n: usize, r: f64) -> Vec<Point> {
-        (0..n)
-            .map(|i| {
-                let a = i as f64 / n as f64 * TAU;
-                [r * a.cos(), r * a.sin()]
-            })
-            .collect()
-    }
 
     #[test]
     fn similarity_transforms_change_nothing() {

@@ -135,21 +135,26 @@ impl Detection {
     }
 }
 
-/// Matches two prepared shapes.
-///
-/// # Errors
-/// [`ContourError::Mismatch`] when they were described with different radii.
-pub fn match_prepared(model: &Prepared, target: &Prepared, params: &Params) -> Result<Match> {
+/// The matching options of `params`, once the two shapes are known to be comparable.
+fn match_options(model: &Prepared, target: &Prepared, params: &Params) -> Result<MatchOptions> {
     if model.radii != target.radii {
         return Err(ContourError::Mismatch {
             what: "prepared shapes",
             reason: "model and target were described with different LAII radii".into(),
         });
     }
-    let opts = MatchOptions {
+    Ok(MatchOptions {
         allow_mirror: params.allow_mirror,
         candidates: params.match_candidates,
-    };
+    })
+}
+
+/// Matches two prepared shapes.
+///
+/// # Errors
+/// [`ContourError::Mismatch`] when they were described with different radii.
+pub fn match_prepared(model: &Prepared, target: &Prepared, params: &Params) -> Result<Match> {
+    let opts = match_options(model, target, params)?;
     match_signatures(&model.laii, &target.laii, model.k(), &opts)
 }
 
@@ -375,16 +380,7 @@ fn best_aligned(
     target: &Prepared,
     params: &Params,
 ) -> Result<(Match, Vec<Point>)> {
-    if model.radii != target.radii {
-        return Err(ContourError::Mismatch {
-            what: "prepared shapes",
-            reason: "model and target were described with different LAII radii".into(),
-        });
-    }
-    let opts = MatchOptions {
-        allow_mirror: params.allow_mirror,
-        candidates: params.match_candidates,
-    };
+    let opts = match_options(model, target, params)?;
     // The dynamic programs' correspondences follow an added pseudo-contour; the rigid ones
     // hold better across a cut. Ours screens both; the paper's method starts from the former.
     let mut candidates: Vec<(Match, bool)> =

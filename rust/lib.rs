@@ -29,6 +29,8 @@ pub mod changes;
 pub mod contour;
 pub mod detect;
 pub mod error;
+#[cfg(test)]
+mod fixtures;
 pub mod laii;
 pub mod matching;
 pub mod morph;

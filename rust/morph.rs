@@ -227,6 +227,7 @@ pub fn morph(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fixtures::circle_at as circle;
     use approx::assert_relative_eq;
 
     fn opts() -> MorphOptions {
@@ -238,15 +239,6 @@ mod tests {
             max_steps: 500,
             smooth_sigma: 1.0,
         }
-    }
-
-    fn circle(n: usize, r: f64, c: Point) -> Vec<Point> {
-        (0..n)
-            .map(|i| {
-                let a = i as f64 / n as f64 * std::f64::consts::TAU;
-                [c[0] + r * a.cos(), c[1] + r * a.sin()]
-            })
-            .collect()
     }
 
     #[test]

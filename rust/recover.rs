@@ -220,15 +220,7 @@ pub fn splice(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn circle(n: usize, r: f64) -> Vec<Point> {
-        (0..n)
-            .map(|i| {
-                let a = i as f64 / n as f64 * std::f64::consts::TAU;
-                [r * a.cos(), r * a.sin()]
-            })
-            .collect()
-    }
+    use crate::fixtures::circle;
 
     #[test]
     fn no_region_returns_the_target() {

@@ -92,16 +92,8 @@ pub fn arc_lengths(points: &[Point]) -> (Vec<f64>, f64) {
 mod tests {
     use super::*;
     use crate::contour::perimeter;
+    use crate::fixtures::circle;
     use approx::assert_relative_eq;
-
-    fn circle(n: usize, r: f64) -> Vec<Point> {
-        (0..n)
-            .map(|i| {
-                let a = i as f64 / n as f64 * std::f64::consts::TAU;
-                [r * a.cos(), r * a.sin()]
-            })
-            .collect()
-    }
 
     #[test]
     fn equal_spacing_on_a_square() {
