@@ -413,6 +413,76 @@ fn dissimilarities<'py>(
     Ok(PyArray1::from_vec(py, d))
 }
 
+/// A set of models validated, resampled and described once, for matching many targets against
+/// all of them (model selection in a video: every person of every frame).
+#[pyclass(frozen, module = "recontour._core")]
+struct ModelSet {
+    models: Vec<Prepared>,
+    params: Params,
+}
+
+#[pymethods]
+impl ModelSet {
+    #[new]
+    fn new(
+        py: Python<'_>,
+        models: Vec<PyReadonlyArray2<'_, f64>>,
+        params: &Bound<'_, PyDict>,
+    ) -> PyResult<Self> {
+        let params = params_from(params)?;
+        let pts: Vec<Vec<Point>> = models
+            .iter()
+            .enumerate()
+            .map(|(i, m)| points(&format!("models[{i}]"), m))
+            .collect::<PyResult<_>>()?;
+        if pts.is_empty() {
+            return Err(PyValueError::new_err(
+                "a model set needs at least one model",
+            ));
+        }
+        let models = py
+            .detach(|| {
+                pts.iter()
+                    .map(|m| Prepared::new(m, params.n, &params.radii))
+                    .collect::<crate::Result<Vec<_>>>()
+            })
+            .map_err(err)?;
+        Ok(Self { models, params })
+    }
+
+    /// Number of models.
+    fn __len__(&self) -> usize {
+        self.models.len()
+    }
+
+    /// The LAII match of `target` against every model (the target described once), as dicts
+    /// like `match_`'s, in the models' order.
+    fn match_all<'py>(
+        &self,
+        py: Python<'py>,
+        target: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyList>> {
+        let t = points("target", &target)?;
+        let p = &self.params;
+        let (pt, found) = py
+            .detach(|| {
+                let pt = Prepared::new(&t, p.target_points(), &p.radii)?;
+                let found = self
+                    .models
+                    .iter()
+                    .map(|m| match_prepared(m, &pt, p))
+                    .collect::<crate::Result<Vec<_>>>()?;
+                Ok((pt, found))
+            })
+            .map_err(err)?;
+        let out = PyList::empty(py);
+        for (m, model) in found.iter().zip(&self.models) {
+            out.append(match_dict(py, m, model, &pt)?)?;
+        }
+        Ok(out)
+    }
+}
+
 /// The compiled core of recontour.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -425,5 +495,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(detect, m)?)?;
     m.add_function(wrap_pyfunction!(detect_many, m)?)?;
     m.add_function(wrap_pyfunction!(dissimilarities, m)?)?;
+    m.add_class::<ModelSet>()?;
     Ok(())
 }

@@ -7,6 +7,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "ContourError",
+    "ModelSet",
     "__version__",
     "default_params",
     "detect",
@@ -43,3 +44,12 @@ def detect_many(
 def dissimilarities(
     models: list[NDArray[np.float64]], target: NDArray[np.float64], params: dict[str, Any]
 ) -> NDArray[np.float64]: ...
+
+class ModelSet:
+    """Models validated, resampled and described once, matched against many targets."""
+
+    def __new__(
+        cls, models: list[NDArray[np.float64]], params: dict[str, Any]
+    ) -> ModelSet: ...
+    def __len__(self) -> int: ...
+    def match_all(self, target: NDArray[np.float64]) -> list[dict[str, Any]]: ...

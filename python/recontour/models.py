@@ -54,6 +54,7 @@ import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import cv2
@@ -1000,13 +1001,36 @@ def rank_models(
     if not chosen:
         raise ValueError("no models to select from")
     scored = []
-    for m in chosen:
-        found = recontour.match(m.points, pts, params=params, allow_mirror=False)
-        score = float(found.dissimilarity)
+    matches = _model_set(chosen, params).match_all(recontour.as_contour(pts, name="target"))
+    for m, found in zip(chosen, matches, strict=True):
+        score = float(found["dissimilarity"])
         if shape_weight:
-            score += shape_weight * _shape_residual(found)
+            score += shape_weight * _shape_residual(SimpleNamespace(**found))
         scored.append((m, score))
     return sorted(scored, key=lambda md: md[1])
+
+
+#: Compiled model sets by (models, parameters): each model is described once, not once per call.
+_MODEL_SETS: dict[tuple[Any, ...], Any] = {}
+
+
+def _model_set(models: Sequence[PedestrianModel], params: Any) -> Any:
+    """The :class:`recontour._core.ModelSet` of ``models`` (mirroring off), cached."""
+    from recontour import _core
+    from recontour._api import _params
+
+    settings = _params(params, {"allow_mirror": False})
+    key = (
+        tuple((m.name, np.asarray(m.points, dtype=np.float64).tobytes()) for m in models),
+        tuple(sorted((k, repr(v)) for k, v in settings.items())),
+    )
+    found = _MODEL_SETS.get(key)
+    if found is None:
+        if len(_MODEL_SETS) >= 8:
+            _MODEL_SETS.clear()
+        arrays = [np.ascontiguousarray(m.points, dtype=np.float64) for m in models]
+        found = _MODEL_SETS[key] = _core.ModelSet(arrays, settings)
+    return found
 
 
 def select_model(
