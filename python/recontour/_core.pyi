@@ -1,6 +1,6 @@
 """Type stubs of the compiled core (rust/python.rs)."""
 
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,11 +45,10 @@ def dissimilarities(
     models: list[NDArray[np.float64]], target: NDArray[np.float64], params: dict[str, Any]
 ) -> NDArray[np.float64]: ...
 
+@final
 class ModelSet:
     """Models validated, resampled and described once, matched against many targets."""
 
-    def __new__(
-        cls, models: list[NDArray[np.float64]], params: dict[str, Any]
-    ) -> ModelSet: ...
+    def __new__(cls, models: list[NDArray[np.float64]], params: dict[str, Any]) -> ModelSet: ...
     def __len__(self) -> int: ...
     def match_all(self, target: NDArray[np.float64]) -> list[dict[str, Any]]: ...
