@@ -1,29 +1,36 @@
 //! The whole method: occlusion detection and recovery of one target against one model (paper
-//! §3, Figures 6–7).
+//! §3, Figures 6–7), and recontour's own detector beside it.
 //!
 //! 1. Both contours are validated ([`crate::contour`]), resampled to `n` and `m` points
 //!    ([`crate::resample`]) and described by their LAII at radii relative to their own scale
 //!    ([`crate::laii`]). A [`Prepared`] shape keeps this, so a model set is described once.
-//! 2. LAII matching gives the initial correspondence ([`crate::matching`]); a robust similarity
-//!    aligns the model onto the target ([`crate::align`]), with a reflection when the match is
-//!    mirrored.
+//! 2. LAII matching gives candidate correspondences ([`crate::matching`]); each is turned into a
+//!    robust similarity alignment ([`crate::align`], a reflection when the match is mirrored),
+//!    the most promising are refined by trimmed ICP ([`crate::register::refine_similarity`]),
+//!    and the one that fits the target outline best wins (LAII alone cannot tell a shape from its
+//!    mirror image).
 //! 3. The correspondence is refined (§3.2): a thin plate spline on it warps the aligned model, and
 //!    each point's target becomes the target point nearest its warped position.
-//! 4. The aligned model morphs into those targets ([`crate::stiffness`], [`crate::morph`]); the
-//!    abrupt changes between consecutive contours of (aligned model, intermediates, targets)
-//!    accumulate into evidence ([`crate::changes`]), which marks the occluded regions.
-//! 5. The occluded part is recovered ([`crate::recover`]).
+//! 4. [`Method::Paper`]: the aligned model morphs into those targets ([`crate::stiffness`],
+//!    [`crate::morph`]); the abrupt changes between consecutive contours of (aligned model,
+//!    intermediates, targets) accumulate into evidence ([`crate::changes`]), which marks the
+//!    occluded regions; the occluded part is recovered by §3.4's spline ([`crate::recover`]).
+//!    [`Method::Crude`] replaces the morph by the paper's "crude method" (the evidence is each
+//!    point's distance to its refined target); `morph = false` keeps only the pair (aligned
+//!    model, targets).
+//! 5. [`Method::Ours`]: the aligned model is registered onto the visible outline by an annealed,
+//!    trimmed TPS-ICP ([`crate::register`]); long runs of large residuals on both contours are
+//!    the occluded parts ([`crate::residual`]); the registered model is spliced in over them
+//!    ([`crate::recover::splice`]). The evidence is the model's residual over sqrt(area).
 //!
-//! [`Method::Crude`] replaces 4 by the paper's "crude method": the evidence is each point's
-//! distance to its refined target. `morph = false` keeps 4 but with the single pair (aligned
-//! model, targets).
+//! Edge cases: every input error of the steps above is returned, never a panic; a degenerate
+//! candidate or spline degrades (skipped, or the model placed by its moments) rather than
+//! failing. A target may have any number of points (10^6 costs one O(N) pass before resampling).
 //!
-//! Edge cases: every input error of the steps above is returned, never a panic. A target may
-//! have any number of points (10^6 costs one O(N) pass before resampling).
-//!
-//! Complexity: O(N + M) for validation and resampling, then O(n^2 K) LAII, O(c n m K) matching,
-//! O(c^3) splines on c controls, O(h n) morphing and evidence; n = m = 100 is well under a
-//! millisecond.
+//! Complexity: O(N + M) for validation and resampling, then O(n m K) LAII (see [`crate::laii`]),
+//! O(c n m) matching for c start points, O(c^3) splines on c controls, O(I n) ICP and
+//! registration steps with the grid index, O(h n) morphing and evidence; at n = m = 100 about
+//! 2 ms (benches/).
 
 use crate::align::{fit_similarity_robust, Similarity};
 use crate::changes::{above_threshold, accumulate, in_run, occluded_runs, ChangeOptions};

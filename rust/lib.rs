@@ -8,7 +8,9 @@
 //! ([`laii`], [`matching`]), aligned ([`align`]), and morphed into the target by a spring-mass model
 //! ([`stiffness`], [`morph`]) whose consecutive shapes are compared for abrupt changes ([`changes`]);
 //! points that change abruptly again and again form the occluded regions, and the hidden part of the
-//! target is recovered by a thin plate spline ([`tps`], [`recover`]). [`detect()`] runs it all.
+//! target is recovered by a thin plate spline ([`tps`], [`recover`]). recontour's own detector
+//! registers the model on the visible outline instead ([`register`], [`nearest`]) and reads the
+//! occluded parts off the residuals ([`residual`]). [`detect()`] runs either.
 //!
 //! The crate needs no Python: the bindings live behind the `python` feature in one module.
 //!
