@@ -16,3 +16,16 @@ pub fn circle_at(n: usize, r: f64, c: Point) -> Vec<Point> {
 pub fn circle(n: usize, r: f64) -> Vec<Point> {
     circle_at(n, r, [0.0, 0.0])
 }
+
+/// Small deterministic generator (xorshift64*), uniform in [0, 1).
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// The next value in [0, 1).
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

@@ -786,16 +786,7 @@ mod tests {
         total
     }
 
-    /// Small deterministic generator (xorshift64*), uniform in [0, 1).
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::fixtures::Rng;
 
     /// A random star-shaped (simple, positively oriented) polygon around `c`.
     fn random_star(rng: &mut Rng, n: usize, c: Point) -> Vec<Point> {

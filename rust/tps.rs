@@ -619,15 +619,7 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::fixtures::Rng;
 
     fn random_points(rng: &mut Rng, n: usize, scale: f64) -> Vec<Point> {
         (0..n)

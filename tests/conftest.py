@@ -2,25 +2,20 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-#: ``../shared/data`` beside the project, or ``$RECONTOUR_DATA``.
-DATA = Path(
-    os.environ.get("RECONTOUR_DATA", Path(__file__).resolve().parents[1].parent / "shared" / "data")
-)
+from _data import MPEG7, ROOT
 
 
 @pytest.fixture(scope="session")
 def mpeg7() -> Path:
     """The MPEG-7 CE-Shape-1 folder; tests that need it are skipped when it is absent."""
-    path = DATA / "mpeg7"
-    if not path.is_dir():
-        pytest.skip(f"MPEG-7 data not found at {path} (set RECONTOUR_DATA)")
-    return path
+    if MPEG7 is None:
+        pytest.skip(f"MPEG-7 data not found at {ROOT / 'mpeg7'} (set RECONTOUR_DATA)")
+    return MPEG7
 
 
 @pytest.fixture

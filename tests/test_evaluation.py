@@ -14,22 +14,10 @@ from typing import Any
 import numpy as np
 import pytest
 
+from _data import MPEG7 as DATA
+from _data import needs_mpeg7 as needs_data
 from recontour import evaluation as ev
 from recontour.occlusion import Occlusion, arc_weights
-
-
-def _data() -> Path | None:
-    here = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "mpeg7"
-    if here.is_dir():
-        return here
-    env = os.environ.get("RECONTOUR_DATA")
-    return Path(env) if env and Path(env).is_dir() else None
-
-
-DATA = _data()
-needs_data = pytest.mark.skipif(
-    DATA is None, reason="MPEG-7 data not found (../shared/data/mpeg7 or $RECONTOUR_DATA)"
-)
 
 
 def _core_available() -> bool:

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from _data import ROOT as DATA
 from recontour import cli
 from recontour.models import (
     MODEL_NAMES,
@@ -27,13 +27,6 @@ from recontour.models import (
 )
 from recontour.walkers import figure_parts, make_scene
 
-
-def _data() -> Path:
-    env = os.environ.get("RECONTOUR_DATA")
-    return Path(env) if env else Path(__file__).resolve().parents[1].parent / "shared" / "data"
-
-
-DATA = _data()
 needs_data = pytest.mark.skipif(not (DATA / "gait").is_dir(), reason=f"no data at {DATA}")
 
 

@@ -2,28 +2,13 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from _data import MPEG7 as DATA
+from _data import needs_mpeg7 as needs_data
 from recontour import occlusion as occ
 from recontour.io import contour_from_mask, read_mask
-
-
-def _data() -> Path | None:
-    here = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "mpeg7"
-    if here.is_dir():
-        return here
-    env = os.environ.get("RECONTOUR_DATA")
-    return Path(env) if env and Path(env).is_dir() else None
-
-
-DATA = _data()
-needs_data = pytest.mark.skipif(
-    DATA is None, reason="MPEG-7 data not found (../shared/data/mpeg7 or $RECONTOUR_DATA)"
-)
 
 
 def _square(lo: int, hi: int, size: int = 100) -> np.ndarray:

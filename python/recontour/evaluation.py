@@ -526,51 +526,24 @@ def _score_case(
     weights = arc_weights(target)
     total = float(weights.sum())
     tf = float(weights[truth].sum() / total) if total > 0 else math.nan
-    if det is None:
+
+    def failed(why: str) -> CaseResult:
+        # no usable detection: a failure with no scores
+        nan = math.nan
         return CaseResult(
-            task.class_name,
-            task.member,
-            kind,
-            task.mode,
-            level,
-            achieved,
-            method,
-            False,
-            math.nan,
-            math.nan,
-            tf,
-            math.nan,
-            False,
-            math.nan,
-            occluded_error,
-            seconds,
-            error,
-        )
+            task.class_name, task.member, kind, task.mode, level, achieved, method,
+            False, nan, nan, tf, nan, False, nan, occluded_error, seconds, why,
+        )  # fmt: skip
+
+    if det is None:
+        return failed(error)
     try:
         detected = _detected_on(target, det, target_field)
         score = score_flags(truth, detected, weights)
         recovered = np.asarray(det.recovered, dtype=np.float64).reshape(-1, 2)
         rec = _distance_via_field(recovered, original_field, original) / math.sqrt(area)
     except Exception as exc:  # a malformed detection is a failed case too
-        return CaseResult(
-            task.class_name,
-            task.member,
-            kind,
-            task.mode,
-            level,
-            achieved,
-            method,
-            False,
-            math.nan,
-            math.nan,
-            tf,
-            math.nan,
-            False,
-            math.nan,
-            occluded_error,
-            seconds,
-            f"{type(exc).__name__}: {exc}",
-        )
+        return failed(f"{type(exc).__name__}: {exc}")
     success = (not bool(det.occluded)) if task.mode == "none" else score.success
     return CaseResult(
         class_name=task.class_name,
@@ -1524,9 +1497,9 @@ def _markdown(summary: Summary) -> str:
 
 
 def _default_data() -> Path | None:
-    env = os.environ.get("RECONTOUR_DATA")
+    env = os.environ.get("RECONTOUR_DATA")  # the data root, as for the tests: mpeg7/ inside
     if env:
-        return Path(env)
+        return Path(env) / "mpeg7" if (Path(env) / "mpeg7").is_dir() else Path(env)
     for candidate in (
         Path("../shared/data/mpeg7"),
         Path(__file__).resolve().parents[3] / "shared" / "data" / "mpeg7",
