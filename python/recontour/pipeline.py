@@ -116,6 +116,14 @@ class TrackConfig:
         flagged lay at the pole on the demo scene (0.42 vs 0.20).
     template_max_age : int
         Frames after which a personal template is too old to use.
+    steady_factor : float
+        A person whose region is alone and steady (no merge, growth or shrinkage: no event) needs
+        residuals this many times larger (``residual_high``/``residual_low`` of the "ours"
+        detector) to be called occluded. 1: the same evidence for everyone. Measured at 1.25 on
+        the pipeline test's scene: pole frames found 10 of 12 either way, false alarms 25 -> 12 of
+        57; on the demo scene pole 18 -> 17 of 21, false alarms 43 -> 31 of 132. At 1.5 the share
+        of found frames whose flagged points reach the pole fell below 0.6; at 2 the pole was
+        found in 7 of 12.
     area_window : int
         Frames of area history.
     """
@@ -138,6 +146,7 @@ class TrackConfig:
     area_window: int = 6
     personal_template: bool = False
     template_max_age: int = 10
+    steady_factor: float = 1.25
 
 
 @dataclass(frozen=True, eq=False)
@@ -538,6 +547,28 @@ def _runs(flags: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return runs
 
 
+def _detect_split(pending: Sequence[Any], params: Any, steady_factor: float) -> list[Any]:
+    """Detections for a frame's pending targets, in order; those without an area event get
+    thresholds ``steady_factor`` times higher (see :attr:`TrackConfig.steady_factor`)."""
+    import recontour
+
+    base = params or recontour.Params()
+    strict = base.replace(
+        residual_high=base.residual_high * steady_factor,
+        residual_low=base.residual_low * steady_factor,
+    )
+    out: list[Any] = [None] * len(pending)
+    for group, p in ((False, base), (True, strict)):
+        idx = [i for i, q in enumerate(pending) if (q[4] is None and steady_factor != 1.0) == group]
+        if idx:
+            found = _detect_all(
+                [pending[i][5] for i in idx], [pending[i][0].contour for i in idx], p
+            )
+            for i, det in zip(idx, found, strict=True):
+                out[i] = det
+    return out
+
+
 def _detect_all(models: Sequence[Any], targets: Sequence[FloatArray], params: Any) -> list[Any]:
     """Detection of every (model, target) pair of a frame, in parallel on Rust threads
     (:func:`recontour.detect_many`, the GIL released)."""
@@ -660,7 +691,7 @@ def track(
             if event is None and len(group) == 1:
                 main.template, main.template_frame = region.contour, index
             pending.append((region, group, model, dissimilarity, event, reference))
-        detections = _detect_all([p[5] for p in pending], [p[0].contour for p in pending], params)
+        detections = _detect_split(pending, params, cfg.steady_factor)
         for (region, group, model, dissimilarity, event, _), det in zip(
             pending, detections, strict=True
         ):
