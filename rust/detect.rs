@@ -45,9 +45,15 @@ use crate::nearest::{distances_to_polygon, SegmentIndex};
 use crate::params::{Method, Params, StiffnessMode};
 use crate::recover::{recover, splice, RecoveryInput};
 use crate::register::{refine_similarity, register, RegisterOptions};
-use crate::residual::hysteresis_runs;
+use crate::residual::graded_runs;
 use crate::stiffness::stiffness;
 use crate::tps::Tps;
+
+/// `Ours`: a run of at least this fraction of T_n counts when its peak residual reaches
+/// [`STRONG_RESIDUAL`] times the seed threshold.
+const SHORT_RUN: f64 = 0.5;
+/// See [`SHORT_RUN`].
+const STRONG_RESIDUAL: f64 = 3.0;
 
 /// Robust re-weightings of the similarity alignment.
 const ALIGN_ITERATIONS: usize = 6;
@@ -336,9 +342,25 @@ fn detect_ours(
     let spread = 1.4826 * crate::align::median(&model_res);
     let lift = (params.residual_sigmas * spread / params.residual_high).max(1.0);
     let (high, low) = (params.residual_high * lift, params.residual_low * lift);
-    let (model_occluded, regions) = hysteresis_runs(&model_res, high, low, params.min_run());
+    let short = |len: usize| (len as f64 * SHORT_RUN).ceil() as usize;
+    let strong = STRONG_RESIDUAL * high;
+    let (model_occluded, regions) = graded_runs(
+        &model_res,
+        high,
+        low,
+        params.min_run(),
+        short(params.min_run()),
+        strong,
+    );
     let target_min = ((params.tn_fraction * m as f64).ceil() as usize).max(1);
-    let (target_occluded, target_runs) = hysteresis_runs(&target_res, high, low, target_min);
+    let (target_occluded, target_runs) = graded_runs(
+        &target_res,
+        high,
+        low,
+        target_min,
+        short(target_min),
+        strong,
+    );
     // Both contours must agree that something is hidden.
     let (model_occluded, regions, target_occluded) = if regions.is_empty() || target_runs.is_empty()
     {

@@ -5,7 +5,9 @@
 //! outline) and target points far from the registered model (the occluder's pseudo-contour, or
 //! the cut edge). [`hysteresis_runs`] marks a cyclic run where the residual exceeds `high`,
 //! extended on both sides while it stays above `low` (so a run reaches the junctions where the
-//! pseudo-contour leaves the outline at a shallow angle), and keeps runs at least `min_len` long.
+//! pseudo-contour leaves the outline at a shallow angle), and keeps runs at least `min_len` long;
+//! [`graded_runs`] also keeps a shorter run (down to `short_len`) whose peak is strong: two or three
+//! occluders split the hidden part into pieces shorter than T_n, but each is unmistakable.
 //!
 //! Complexity: O(n).
 
@@ -18,6 +20,19 @@ pub fn hysteresis_runs(
     high: f64,
     low: f64,
     min_len: usize,
+) -> (Vec<bool>, Vec<(usize, usize)>) {
+    graded_runs(values, high, low, min_len, min_len, f64::INFINITY)
+}
+
+/// [`hysteresis_runs`], but a run shorter than `min_len` is kept too when it is at least
+/// `short_len` long and its peak reaches `strong`: strong evidence needs less extent.
+pub fn graded_runs(
+    values: &[f64],
+    high: f64,
+    low: f64,
+    min_len: usize,
+    short_len: usize,
+    strong: f64,
 ) -> (Vec<bool>, Vec<(usize, usize)>) {
     let n = values.len();
     let seeds: Vec<bool> = values.iter().map(|&v| v > high).collect();
@@ -39,7 +54,13 @@ pub fn hysteresis_runs(
             }
         }
     }
-    let runs = occluded_runs(&mask, min_len);
+    let runs: Vec<(usize, usize)> = occluded_runs(&mask, short_len.min(min_len))
+        .into_iter()
+        .filter(|&r| {
+            let len = crate::changes::run_len(r, n);
+            len >= min_len || (0..len).any(|i| values[(r.0 + i) % n] >= strong)
+        })
+        .collect();
     let mut kept = vec![false; n];
     for &r in &runs {
         for i in 0..crate::changes::run_len(r, n) {
@@ -62,6 +83,16 @@ mod tests {
         // The isolated 0.6 at 7 is not a seed; too short runs are dropped.
         let (_, runs) = hysteresis_runs(&v, 0.8, 0.5, 4);
         assert!(runs.is_empty());
+    }
+
+    #[test]
+    fn strong_short_runs_count() {
+        let v = [0.0, 0.9, 0.9, 0.0, 0.0, 3.5, 0.9, 0.0, 0.0, 0.0];
+        // Two runs of two: only the one that peaks at the strong level is kept.
+        let (_, runs) = graded_runs(&v, 0.8, 0.5, 4, 2, 3.0);
+        assert_eq!(runs, vec![(5, 7)]);
+        // Without a strong level it is the plain rule: nothing reaches 4.
+        assert!(hysteresis_runs(&v, 0.8, 0.5, 4).1.is_empty());
     }
 
     #[test]
