@@ -55,6 +55,24 @@ const SHORT_RUN: f64 = 0.5;
 /// See [`SHORT_RUN`].
 const STRONG_RESIDUAL: f64 = 3.0;
 
+/// The larger of the target outline's turning angles near the two ends of run `r`: at each end,
+/// the largest turn between the segments two points before and two points after any of the
+/// three points around the boundary.
+fn junction_turn(tp: &[Point], r: (usize, usize)) -> f64 {
+    let m = tp.len() as isize;
+    let at = |i: isize| tp[i.rem_euclid(m) as usize];
+    let turn = |i: isize| {
+        let (a, b, c) = (at(i - 2), at(i), at(i + 2));
+        let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+        (u[0] * v[1] - u[1] * v[0])
+            .atan2(u[0] * v[0] + u[1] * v[1])
+            .abs()
+    };
+    let near = |e: isize| (e - 1..=e + 1).map(turn).fold(0.0, f64::max);
+    let (start, stop) = (r.0 as isize, r.1 as isize);
+    near(start).max(near(stop))
+}
+
 /// Robust re-weightings of the similarity alignment.
 const ALIGN_ITERATIONS: usize = 6;
 
@@ -361,6 +379,18 @@ fn detect_ours(
         short(target_min),
         strong,
     );
+    // An occluder's outline meets the object's at a corner; a deformation blends in smoothly.
+    let target_runs: Vec<(usize, usize)> = if params.junction_angle > 0.0 {
+        target_runs
+            .into_iter()
+            .filter(|&r| junction_turn(tp, r) >= params.junction_angle)
+            .collect()
+    } else {
+        target_runs
+    };
+    let target_occluded: Vec<bool> = (0..m)
+        .map(|j| target_occluded[j] && target_runs.iter().any(|&r| crate::changes::in_run(j, r, m)))
+        .collect();
     // Both contours must agree that something is hidden.
     let (model_occluded, regions, target_occluded) = if regions.is_empty() || target_runs.is_empty()
     {

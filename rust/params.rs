@@ -105,6 +105,12 @@ pub struct Params {
     pub residual_high: f64,
     /// `Ours`: an occluded run extends while the residual stays above this.
     pub residual_low: f64,
+    /// `Ours`: a target run counts only if the outline turns by at least this angle (radians)
+    /// near one of its ends: an occluder's outline meets the object's at a corner, a deformation
+    /// blends in. 0 turns the test off. Measured at 0.6 on the 5-member sweep: unoccluded members
+    /// judged unoccluded 0.87 -> 0.93 (six paper classes) and 0.77 -> 0.87 (six others), success
+    /// at 20 % add 0.37 -> 0.33 and 0.23 -> 0.23, cut 0.30 -> 0.31 and 0.11 -> 0.11.
+    pub junction_angle: f64,
     /// `Ours`: both residual thresholds are raised, if need be, so that `residual_high` is at
     /// least this many robust standard deviations (1.4826 x median) of the model's residuals;
     /// 0 keeps them fixed. Off by default: at 4 the six other classes' unoccluded members were
@@ -147,6 +153,7 @@ impl Default for Params {
             residual_high: 0.05,
             residual_low: 0.015,
             residual_sigmas: 0.0,
+            junction_angle: 0.6,
         }
     }
 }
@@ -275,6 +282,14 @@ impl Params {
         finite_at_least("residual_high", self.residual_high, 0.0, false)?;
         finite_at_least("residual_low", self.residual_low, 0.0, true)?;
         finite_at_least("residual_sigmas", self.residual_sigmas, 0.0, true)?;
+        if !(self.junction_angle.is_finite()
+            && (0.0..=std::f64::consts::PI).contains(&self.junction_angle))
+        {
+            return Err(invalid(
+                "junction_angle",
+                format!("must be in [0, pi] radians, got {}", self.junction_angle),
+            ));
+        }
         if self.residual_low > self.residual_high {
             return Err(invalid(
                 "residual_low",

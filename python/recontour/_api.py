@@ -93,6 +93,9 @@ class Params:
     residual_sigmas : float
         ``"ours"``: raise both thresholds, if need be, so that ``residual_high`` is at least this
         many robust standard deviations of the model's residuals (0: fixed thresholds).
+    junction_angle : float
+        ``"ours"``: a target run counts only if the outline turns by at least this many radians
+        near one of its ends (an occluder meets the object at a corner; 0: no test).
     """
 
     n: int = 100
@@ -126,6 +129,7 @@ class Params:
     residual_high: float = 0.05
     residual_low: float = 0.015
     residual_sigmas: float = 0.0
+    junction_angle: float = 0.6
 
     def replace(self, **changes: Any) -> Params:
         """A copy with some fields changed (unknown names raise :class:`TypeError`)."""

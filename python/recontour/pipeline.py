@@ -116,6 +116,10 @@ class TrackConfig:
         flagged lay at the pole on the demo scene (0.42 vs 0.20).
     template_max_age : int
         Frames after which a personal template is too old to use.
+    junction_angle : float
+        The detector's corner test at the ends of an occluded run (``Params.junction_angle``),
+        off for people: on silhouettes a hundred pixels tall a pole's cut meets the outline too
+        gently (with 0.6 the pipeline test's scene found the pole in 6 of 12 frames, not 10).
     steady_factor : float
         A person whose region is alone and steady (no merge, growth or shrinkage: no event) needs
         residuals this many times larger (``residual_high``/``residual_low`` of the "ours"
@@ -147,6 +151,7 @@ class TrackConfig:
     personal_template: bool = False
     template_max_age: int = 10
     steady_factor: float = 1.25
+    junction_angle: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -547,12 +552,14 @@ def _runs(flags: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return runs
 
 
-def _detect_split(pending: Sequence[Any], params: Any, steady_factor: float) -> list[Any]:
+def _detect_split(
+    pending: Sequence[Any], params: Any, steady_factor: float, junction_angle: float
+) -> list[Any]:
     """Detections for a frame's pending targets, in order; those without an area event get
     thresholds ``steady_factor`` times higher (see :attr:`TrackConfig.steady_factor`)."""
     import recontour
 
-    base = params or recontour.Params()
+    base = (params or recontour.Params()).replace(junction_angle=junction_angle)
     strict = base.replace(
         residual_high=base.residual_high * steady_factor,
         residual_low=base.residual_low * steady_factor,
@@ -691,7 +698,7 @@ def track(
             if event is None and len(group) == 1:
                 main.template, main.template_frame = region.contour, index
             pending.append((region, group, model, dissimilarity, event, reference))
-        detections = _detect_split(pending, params, cfg.steady_factor)
+        detections = _detect_split(pending, params, cfg.steady_factor, cfg.junction_angle)
         for (region, group, model, dissimilarity, event, _), det in zip(
             pending, detections, strict=True
         ):
