@@ -40,17 +40,7 @@ impl Contour {
     /// [`ContourError::NonFiniteCoordinate`], [`ContourError::TooFewPoints`] or
     /// [`ContourError::ZeroArea`].
     pub fn new(points: &[Point]) -> Result<Self> {
-        if let Some((index, p)) = points
-            .iter()
-            .enumerate()
-            .find(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
-        {
-            return Err(ContourError::NonFiniteCoordinate {
-                index,
-                x: p[0],
-                y: p[1],
-            });
-        }
+        check_finite(points)?;
         let mut pts: Vec<Point> = Vec::with_capacity(points.len());
         for &p in points {
             if pts.last() != Some(&p) {
@@ -114,6 +104,30 @@ impl Contour {
     /// Whether the input was clockwise (negative area) and so was reversed.
     pub fn reversed(&self) -> bool {
         self.reversed
+    }
+}
+
+/// The first point with a NaN or infinite coordinate, and its index.
+pub fn first_non_finite(points: &[Point]) -> Option<(usize, Point)> {
+    points
+        .iter()
+        .copied()
+        .enumerate()
+        .find(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
+}
+
+/// [`ContourError::NonFiniteCoordinate`] for the first non-finite point, if any.
+///
+/// # Errors
+/// As said.
+pub fn check_finite(points: &[Point]) -> Result<()> {
+    match first_non_finite(points) {
+        Some((index, p)) => Err(ContourError::NonFiniteCoordinate {
+            index,
+            x: p[0],
+            y: p[1],
+        }),
+        None => Ok(()),
     }
 }
 

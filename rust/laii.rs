@@ -262,17 +262,7 @@ impl Poly {
         if n < 3 {
             return Err(ContourError::TooFewPoints { found: n });
         }
-        if let Some((index, p)) = polygon
-            .iter()
-            .enumerate()
-            .find(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
-        {
-            return Err(ContourError::NonFiniteCoordinate {
-                index,
-                x: p[0],
-                y: p[1],
-            });
-        }
+        crate::contour::check_finite(polygon)?;
         let (lo, hi) = crate::contour::bounding_box(polygon);
         let max_abs = [lo[0], lo[1], hi[0], hi[1]]
             .iter()

@@ -243,11 +243,7 @@ fn validate(src: &[Point], dst: &[Point]) -> Result<()> {
         });
     }
     for (name, pts) in [("src", src), ("dst", dst)] {
-        if let Some((i, p)) = pts
-            .iter()
-            .enumerate()
-            .find(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
-        {
+        if let Some((i, p)) = crate::contour::first_non_finite(pts) {
             return Err(ContourError::InvalidParameter {
                 name,
                 reason: format!("point {i} is ({}, {}); points must be finite", p[0], p[1]),

@@ -763,26 +763,17 @@ def annotate(result: FrameResult) -> Image:
                 cv2.polylines(canvas, [_poly(t.contour[idx])], False, _RED, 2, cv2.LINE_AA)
         x, y, _, _ = t.bbox
         label = f"{t.id} {t.model}"
-        cv2.putText(
-            canvas,
-            label,
-            (x, max(10, y - 3)),
-            cv2.FONT_HERSHEY_SIMPLEX,
-            0.35,
-            (255, 255, 255),
-            2,
-            cv2.LINE_AA,
-        )
-        cv2.putText(
-            canvas,
-            label,
-            (x, max(10, y - 3)),
-            cv2.FONT_HERSHEY_SIMPLEX,
-            0.35,
-            (0, 0, 0),
-            1,
-            cv2.LINE_AA,
-        )
+        for colour, thickness in (((255, 255, 255), 2), ((0, 0, 0), 1)):  # outlined text
+            cv2.putText(
+                canvas,
+                label,
+                (x, max(10, y - 3)),
+                cv2.FONT_HERSHEY_SIMPLEX,
+                0.35,
+                colour,
+                thickness,
+                cv2.LINE_AA,
+            )
     cv2.putText(
         canvas,
         f"frame {result.frame}",
