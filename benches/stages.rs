@@ -18,6 +18,7 @@ use criterion::{
     criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion, Throughput,
 };
 use recontour::align::fit_similarity_robust;
+use recontour::arcs::{arc_hypotheses, ArcOptions};
 use recontour::changes::{accumulate, ChangeOptions};
 use recontour::detect::{detect_prepared, Prepared};
 use recontour::laii::laii_at_vertices;
@@ -191,6 +192,24 @@ fn bench_align(c: &mut Criterion, all: &[Inputs]) {
                 )
                 .unwrap()
             })
+        });
+    }
+    g.finish();
+}
+
+fn bench_arcs(c: &mut Criterion, all: &[Inputs]) {
+    let mut g = configure(c, "arcs");
+    for inp in all {
+        let m = inp.target.points.len();
+        let opts = ArcOptions {
+            arc: (m / 5).max(3),
+            stride: 2,
+            per_arc: 2,
+            allow_mirror: inp.params.allow_mirror,
+            ratio: 1.0,
+        };
+        g.bench_with_input(BenchmarkId::from_parameter(inp.n), inp, |b, inp| {
+            b.iter(|| arc_hypotheses(black_box(&inp.model.points), &inp.target.points, &opts))
         });
     }
     g.finish();
@@ -396,6 +415,7 @@ fn stages(c: &mut Criterion) {
     bench_laii(c, &all);
     bench_matching(c, &all);
     bench_align(c, &all);
+    bench_arcs(c, &all);
     bench_stiffness(c, &all);
     bench_morph(c, &all);
     bench_changes(c, &all);

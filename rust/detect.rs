@@ -8,7 +8,8 @@
 //!    robust similarity alignment ([`crate::align`], a reflection when the match is mirrored),
 //!    the most promising are refined by trimmed ICP ([`crate::register::refine_similarity`]),
 //!    and the one that fits the target outline best wins (LAII alone cannot tell a shape from its
-//!    mirror image).
+//!    mirror image). [`Method::Ours`] adds alignments hypothesised from single arcs of the
+//!    outline ([`crate::arcs`]) and ranks by the fraction of the model the alignment explains.
 //! 3. The correspondence is refined (§3.2): a thin plate spline on it warps the aligned model, and
 //!    each point's target becomes the target point nearest its warped position.
 //! 4. [`Method::Paper`]: the aligned model morphs into those targets ([`crate::stiffness`],
@@ -33,6 +34,7 @@
 //! 2 ms (benches/).
 
 use crate::align::{fit_similarity_robust, Similarity};
+use crate::arcs::{arc_hypotheses, ArcOptions};
 use crate::changes::{above_threshold, accumulate, in_run, occluded_runs, ChangeOptions};
 use crate::contour::{dist, mean_point, signed_area, Contour, Point};
 use crate::error::{ContourError, Result};
@@ -425,6 +427,18 @@ const MIN_RELATIVE_SCALE: f64 = 0.05;
 /// A screened candidate is refined by ICP only if its fit is within this factor of the best's.
 const SCREEN_MARGIN: f64 = 3.0;
 
+/// `Ours`: a model point within this fraction of the aligned model's sqrt(area) of the target
+/// is explained by an alignment; the candidate explaining most wins (see [`best_aligned`]).
+const INLIER_TOLERANCE: f64 = 0.03;
+
+/// `Ours`: arc hypotheses ([`crate::arcs`]) use arcs of this fraction of the target's points,
+/// every [`ARC_STRIDE`] points, keeping [`ARC_PER_ARC`] model arcs each.
+const ARC_FRACTION: f64 = 0.2;
+/// See [`ARC_FRACTION`].
+const ARC_STRIDE: usize = 2;
+/// See [`ARC_FRACTION`].
+const ARC_PER_ARC: usize = 2;
+
 /// Screened candidates refined by ICP and compared (see [`best_aligned`]).
 const GEOMETRIC_CANDIDATES: usize = 4;
 
@@ -454,10 +468,17 @@ fn best_aligned(
     let tp = &target.points;
     let fit_of = |sim: &Similarity, aligned: &[Point]| {
         let mut d: Vec<f64> = aligned.iter().map(|&p| target.index.closest(p).1).collect();
+        let size = sim.scale * model.scale;
+        if params.method == Method::Ours {
+            // The fraction of the model left unexplained: under heavy occlusion the trimmed mean
+            // below rewards fitting the occluder as much as the object.
+            let inliers = d.iter().filter(|&&x| x < INLIER_TOLERANCE * size).count();
+            return 1.0 - inliers as f64 / d.len() as f64;
+        }
         let keep = (d.len() * 3).div_ceil(5).max(1);
         d.select_nth_unstable_by(keep - 1, f64::total_cmp);
         // Relative to the aligned model's own size, or shrinking the model would always win.
-        d[..keep].iter().sum::<f64>() / keep as f64 / (sim.scale * model.scale)
+        d[..keep].iter().sum::<f64>() / keep as f64 / size
     };
     let collapsed =
         |sim: &Similarity| !(sim.scale * model.scale > MIN_RELATIVE_SCALE * target.scale);
@@ -479,6 +500,32 @@ fn best_aligned(
             ))
         })
         .collect();
+    // Ours also hypothesises alignments from single arcs of the outline (see `crate::arcs`),
+    // which survive occlusions that corrupt the whole-contour descriptors; the best few by fit
+    // are refined below with the others.
+    let mut arc_sims: Vec<(f64, Similarity)> = Vec::new();
+    if params.method == Method::Ours && params.arc_candidates > 0 {
+        let m = tp.len();
+        let spacing = |p: &[Point]| crate::contour::perimeter(p) / p.len() as f64;
+        let sigma = target.scale / model.scale;
+        let opts = ArcOptions {
+            arc: ((ARC_FRACTION * m as f64).round() as usize).max(3),
+            stride: ARC_STRIDE,
+            per_arc: ARC_PER_ARC,
+            allow_mirror: params.allow_mirror,
+            ratio: spacing(tp) / sigma / spacing(&model.points),
+        };
+        arc_sims = arc_hypotheses(&model.points, tp, &opts)
+            .into_iter()
+            .filter(|h| !collapsed(&h.similarity))
+            .map(|h| {
+                let aligned = h.similarity.apply_all(&model.points);
+                (fit_of(&h.similarity, &aligned), h.similarity)
+            })
+            .collect();
+        arc_sims.sort_by(|x, y| x.0.total_cmp(&y.0));
+        arc_sims.truncate(params.arc_candidates);
+    }
     screened.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut best: Option<(f64, Match, Vec<Point>)> = None;
     let mut best_rigid = false;
@@ -506,6 +553,27 @@ fn best_aligned(
         if best.as_ref().is_none_or(|(f, ..)| fit < *f) {
             best = Some((fit, mt, aligned));
             best_rigid = rigid;
+        }
+    }
+    let mut arc_best: Option<(f64, Vec<Point>, bool)> = None;
+    for (_, sim) in arc_sims {
+        let reflect = sim.reflects();
+        let sim = refine_similarity(&model.points, &target.index, sim, reflect, ICP_ITERATIONS);
+        if collapsed(&sim) {
+            continue;
+        }
+        let aligned = sim.apply_all(&model.points);
+        let fit = fit_of(&sim, &aligned);
+        if arc_best.as_ref().is_none_or(|(f, ..)| fit < *f) {
+            arc_best = Some((fit, aligned, reflect));
+        }
+    }
+    if let Some((fit, aligned, reflect)) = arc_best {
+        if best.as_ref().is_none_or(|(f, ..)| fit < *f) {
+            let mut mt = match_from_alignment(&aligned, tp, dissimilarity);
+            mt.mirrored = reflect;
+            best = Some((fit, mt, aligned));
+            best_rigid = false;
         }
     }
     // A rigid winner gets its dynamic program now, for the dissimilarity and the positions.

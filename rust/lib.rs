@@ -27,6 +27,7 @@
 //! ```
 
 pub mod align;
+pub mod arcs;
 pub mod changes;
 pub mod contour;
 pub mod detect;

@@ -52,6 +52,9 @@ pub struct Params {
     /// Cyclic start points kept (per orientation) from the correlation pre-pass for the full
     /// dynamic-programming match.
     pub match_candidates: usize,
+    /// `Ours`: alignments hypothesised from single arcs of the outline ([`crate::arcs`]) that
+    /// are refined and compared with the whole-contour candidates (0: none).
+    pub arc_candidates: usize,
     /// Thin-plate-spline regularisation of the correspondence refinement (§3.2), dimensionless
     /// (scaled by the squared mean control spacing).
     pub refine_lambda: f64,
@@ -128,6 +131,7 @@ impl Default for Params {
             allow_mirror: true,
             upright: false,
             match_candidates: 3,
+            arc_candidates: 8,
             refine_lambda: 0.05,
             recover_lambda: 0.01,
             tps_max_controls: 50,

@@ -73,6 +73,7 @@ fn params_from(d: &Bound<'_, PyDict>) -> PyResult<Params> {
             "allow_mirror" => p.allow_mirror = get!(bool, "a bool"),
             "upright" => p.upright = get!(bool, "a bool"),
             "match_candidates" => p.match_candidates = get!(usize, "a positive int"),
+            "arc_candidates" => p.arc_candidates = get!(usize, "a non-negative int"),
             "refine_lambda" => p.refine_lambda = get!(f64, "a float"),
             "recover_lambda" => p.recover_lambda = get!(f64, "a float"),
             "tps_max_controls" => p.tps_max_controls = get!(usize, "a positive int"),
@@ -138,6 +139,7 @@ fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("allow_mirror", p.allow_mirror)?;
     d.set_item("upright", p.upright)?;
     d.set_item("match_candidates", p.match_candidates)?;
+    d.set_item("arc_candidates", p.arc_candidates)?;
     d.set_item("refine_lambda", p.refine_lambda)?;
     d.set_item("recover_lambda", p.recover_lambda)?;
     d.set_item("tps_max_controls", p.tps_max_controls)?;

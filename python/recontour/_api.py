@@ -59,6 +59,10 @@ class Params:
         beside the LAII candidates; the best geometric fit wins.
     match_candidates : int
         Cyclic start points per direction given a full dynamic-programming match.
+    arc_candidates : int
+        ``method="ours"``: alignments hypothesised from single arcs of the outline (a fifth of
+        the target each, fitted by Procrustes to every model arc) refined beside the
+        whole-contour candidates; 0 turns them off.
     refine_lambda, recover_lambda : float
         Thin-plate-spline regularisation of the refinement (§3.2) and recovery (§3.4) warps.
     tps_max_controls : int
@@ -104,6 +108,7 @@ class Params:
     allow_mirror: bool = True
     upright: bool = False
     match_candidates: int = 3
+    arc_candidates: int = 8
     refine_lambda: float = 0.05
     recover_lambda: float = 0.01
     tps_max_controls: int = 50

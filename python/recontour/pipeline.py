@@ -120,6 +120,12 @@ class TrackConfig:
         The detector's corner test at the ends of an occluded run (``Params.junction_angle``),
         off for people: on silhouettes a hundred pixels tall a pole's cut meets the outline too
         gently (with 0.6 the pipeline test's scene found the pole in 6 of 12 frames, not 10).
+    arc_candidates : int
+        The detector's alignments from single arcs of the outline (``Params.arc_candidates``),
+        off for people: built for heavy occlusions of rigid shapes, on the generated scenes they
+        made the recovered outline worse (demo scene: 17.8 px from the truth vs 14.0 px without;
+        the pipeline test's scene 17.7 vs 14.4 px), found the pole in as many frames (18 of 21;
+        11 of 12) with as many false alarms (33 vs 32 of 132; 10 vs 10 of 57).
     steady_factor : float
         A person whose region is alone and steady (no merge, growth or shrinkage: no event) needs
         residuals this many times larger (``residual_high``/``residual_low`` of the "ours"
@@ -152,6 +158,7 @@ class TrackConfig:
     template_max_age: int = 10
     steady_factor: float = 1.25
     junction_angle: float = 0.0
+    arc_candidates: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -552,14 +559,15 @@ def _runs(flags: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return runs
 
 
-def _detect_split(
-    pending: Sequence[Any], params: Any, steady_factor: float, junction_angle: float
-) -> list[Any]:
+def _detect_split(pending: Sequence[Any], params: Any, cfg: TrackConfig) -> list[Any]:
     """Detections for a frame's pending targets, in order; those without an area event get
     thresholds ``steady_factor`` times higher (see :attr:`TrackConfig.steady_factor`)."""
     import recontour
 
-    base = (params or recontour.Params()).replace(junction_angle=junction_angle)
+    steady_factor = cfg.steady_factor
+    base = (params or recontour.Params()).replace(
+        junction_angle=cfg.junction_angle, arc_candidates=cfg.arc_candidates
+    )
     strict = base.replace(
         residual_high=base.residual_high * steady_factor,
         residual_low=base.residual_low * steady_factor,
@@ -698,7 +706,7 @@ def track(
             if event is None and len(group) == 1:
                 main.template, main.template_frame = region.contour, index
             pending.append((region, group, model, dissimilarity, event, reference))
-        detections = _detect_split(pending, params, cfg.steady_factor, cfg.junction_angle)
+        detections = _detect_split(pending, params, cfg)
         for (region, group, model, dissimilarity, event, _), det in zip(
             pending, detections, strict=True
         ):

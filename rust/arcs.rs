@@ -1,0 +1,319 @@
+//! Alignment hypotheses from matched contour arcs (recontour's own step, `Method::Ours`; it goes
+//! beyond the paper's §3.2, whose whole-contour LAII match assumes most of the target is the
+//! object).
+//!
+//! Under heavy occlusion a whole-contour match fails: the target's scale (its area) and its
+//! descriptors are the occluder's as much as the object's. Any stretch of the visible outline,
+//! though, is a similarity image of a stretch of the model. [`arc_hypotheses`] slides an arc of
+//! `arc` target points along the target and, for every model start point, several arc-length
+//! ratios and both orientations (when a mirror is allowed), fits the least-squares similarity
+//! of the model arc onto the target arc in closed form (2-D Procrustes); the fraction of the
+//! target arc's variance left unexplained scores the pair. Nearly straight target arcs fit any
+//! straight model stretch and carry no information: they are skipped. Each target arc keeps its
+//! best pairs; the caller verifies the hypotheses on the whole contours.
+//!
+//! Edge cases: fewer than 3 points on either side, or `arc` < 3, gives no hypothesis; a model
+//! arc that collapses to a point is skipped.
+//!
+//! Complexity: each arc is sampled at [`SAMPLES`] points and at most [`MODEL_STARTS`] model
+//! starts and 100 / `stride` target starts are tried, so the search costs O(R S 10^4 /
+//! stride) whatever m and n (R ratios, S samples: about 10^6 multiply-adds), plus O(m + n).
+
+use crate::align::Similarity;
+use crate::contour::Point;
+
+/// Arc-length ratios tried, relative to the ratio the two perimeters and areas suggest.
+pub const RATIOS: [f64; 7] = [0.55, 0.67, 0.8, 1.0, 1.2, 1.45, 1.75];
+
+/// Points sampled along each arc, whatever its length.
+pub const SAMPLES: usize = 12;
+
+/// Model start points tried: every `ceil(n / MODEL_STARTS)`-th point.
+pub const MODEL_STARTS: usize = 100;
+
+/// A target arc whose smaller principal variance is below this fraction of its total is straight.
+pub const STRAIGHT: f64 = 0.004;
+
+/// One hypothesis: a similarity of the model onto the target and its arc fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArcHypothesis {
+    /// The model-to-target similarity.
+    pub similarity: Similarity,
+    /// Unexplained fraction of the target arc's variance (0 = exact).
+    pub residual: f64,
+    /// Whether the similarity reflects.
+    pub mirrored: bool,
+}
+
+/// Options of [`arc_hypotheses`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArcOptions {
+    /// Arc length in target points.
+    pub arc: usize,
+    /// Step between target arcs.
+    pub stride: usize,
+    /// Hypotheses kept per target arc.
+    pub per_arc: usize,
+    /// Try reflections too.
+    pub allow_mirror: bool,
+    /// Expected model points per target point (perimeter and scale ratio).
+    pub ratio: f64,
+}
+
+fn lerp_closed(p: &[Point], x: f64) -> Point {
+    let n = p.len() as f64;
+    let x = x.rem_euclid(n);
+    let i = x.floor() as usize % p.len();
+    let u = x - x.floor();
+    let (a, b) = (p[i], p[(i + 1) % p.len()]);
+    [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]
+}
+
+/// Centred copy of `pts` and its centroid.
+fn centred(pts: &[Point]) -> (Vec<Point>, Point) {
+    let k = pts.len() as f64;
+    let c = pts
+        .iter()
+        .fold([0.0, 0.0], |a, p| [a[0] + p[0] / k, a[1] + p[1] / k]);
+    (pts.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect(), c)
+}
+
+/// The similarity hypotheses of `model` (n points) onto `target` (m points); see the module
+/// documentation. Best first.
+pub fn arc_hypotheses(model: &[Point], target: &[Point], opts: &ArcOptions) -> Vec<ArcHypothesis> {
+    let (n, m, l) = (model.len(), target.len(), opts.arc);
+    if n < 3 || m < 3 || l < 3 || l > m || opts.stride == 0 || !(opts.ratio > 0.0) {
+        return Vec::new();
+    }
+    // Model arcs, centred, for every start, ratio and direction: (points, centroid, |A|^2).
+    struct Arc {
+        pts: Vec<Point>,
+        centre: Point,
+        norm: f64,
+        mirrored: bool,
+    }
+    let mut arcs: Vec<Arc> = Vec::new();
+    let dirs: &[bool] = if opts.allow_mirror {
+        &[false, true]
+    } else {
+        &[false]
+    };
+    // Both arcs are sampled at SAMPLES points, `du` target points apart.
+    let samples = SAMPLES.min(l);
+    let du = (l - 1) as f64 / (samples - 1) as f64;
+    for &ratio in &RATIOS {
+        let step = ratio * opts.ratio * du;
+        for &mirrored in dirs {
+            for j in (0..n).step_by(n.div_ceil(MODEL_STARTS)) {
+                let raw: Vec<Point> = (0..samples)
+                    .map(|k| {
+                        let x = if mirrored {
+                            j as f64 - k as f64 * step
+                        } else {
+                            j as f64 + k as f64 * step
+                        };
+                        let p = lerp_closed(model, x);
+                        // A reflection is a rotation of the y-flipped model.
+                        if mirrored {
+                            [p[0], -p[1]]
+                        } else {
+                            p
+                        }
+                    })
+                    .collect();
+                let (pts, centre) = centred(&raw);
+                let norm: f64 = pts.iter().map(|p| p[0] * p[0] + p[1] * p[1]).sum();
+                if norm > 0.0 {
+                    arcs.push(Arc {
+                        pts,
+                        centre,
+                        norm,
+                        mirrored,
+                    });
+                }
+            }
+        }
+    }
+    let mut out: Vec<ArcHypothesis> = Vec::new();
+    // (residual, arc, a, b) per model arc, for the current target arc.
+    let mut best: Vec<(f64, usize, f64, f64)> = Vec::new();
+    // Target arcs start every `stride` points at m = 100, proportionally more apart beyond.
+    for i in (0..m).step_by(opts.stride * m.div_ceil(100)) {
+        let raw: Vec<Point> = (0..samples)
+            .map(|k| lerp_closed(target, i as f64 + k as f64 * du))
+            .collect();
+        let (tb, tc) = centred(&raw);
+        let (sxx, syy, sxy) = tb.iter().fold((0.0, 0.0, 0.0), |s, p| {
+            (s.0 + p[0] * p[0], s.1 + p[1] * p[1], s.2 + p[0] * p[1])
+        });
+        let total = sxx + syy;
+        let det = ((sxx - syy) * (sxx - syy) + 4.0 * sxy * sxy).sqrt();
+        if !(total > 0.0) || (total - det) / 2.0 < STRAIGHT * total {
+            continue;
+        }
+        best.clear();
+        for (ai, arc) in arcs.iter().enumerate() {
+            let (mut a, mut b) = (0.0, 0.0);
+            for (p, q) in arc.pts.iter().zip(&tb) {
+                a += p[0] * q[0] + p[1] * q[1];
+                b += p[0] * q[1] - p[1] * q[0];
+            }
+            let residual = 1.0 - (a * a + b * b) / (arc.norm * total);
+            best.push((residual, ai, a, b));
+        }
+        let keep = opts.per_arc.min(best.len());
+        if keep == 0 {
+            continue;
+        }
+        best.select_nth_unstable_by(keep - 1, |x, y| x.0.total_cmp(&y.0));
+        for &(residual, ai, a, b) in &best[..keep] {
+            let arc = &arcs[ai];
+            let r = (a * a + b * b).sqrt();
+            let (c, s) = (a / r, b / r);
+            let scale = r / arc.norm;
+            // Rotation [[c, -s], [s, c]], after the y-flip when mirrored.
+            let matrix = if arc.mirrored {
+                [[c, s], [s, -c]]
+            } else {
+                [[c, -s], [s, c]]
+            };
+            let mut sim = Similarity {
+                scale,
+                matrix,
+                translation: [0.0, 0.0],
+            };
+            // The arc's centroid was taken after the flip: map the unflipped centroid.
+            let cm = if arc.mirrored {
+                [arc.centre[0], -arc.centre[1]]
+            } else {
+                arc.centre
+            };
+            let mc = sim.apply(cm);
+            sim.translation = [tc[0] - mc[0], tc[1] - mc[1]];
+            out.push(ArcHypothesis {
+                similarity: sim,
+                residual,
+                mirrored: arc.mirrored,
+            });
+        }
+    }
+    out.sort_by(|x, y| x.residual.total_cmp(&y.residual));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixtures::Rng;
+
+    fn blob(n: usize) -> Vec<Point> {
+        (0..n)
+            .map(|i| {
+                let t = i as f64 / n as f64 * std::f64::consts::TAU;
+                let r = 10.0 + 3.0 * (3.0 * t).cos() + 1.5 * (5.0 * t + 1.0).sin();
+                [r * t.cos(), r * t.sin()]
+            })
+            .collect()
+    }
+
+    fn transformed(p: &[Point], sim: &Similarity) -> Vec<Point> {
+        sim.apply_all(p)
+    }
+
+    #[test]
+    fn recovers_a_similarity_from_any_arc() {
+        let model = blob(100);
+        let truth = Similarity {
+            scale: 2.0,
+            matrix: [[0.6, -0.8], [0.8, 0.6]],
+            translation: [30.0, -5.0],
+        };
+        // Start the target elsewhere along the contour.
+        let mut target = transformed(&model, &truth);
+        target.rotate_left(37);
+        let opts = ArcOptions {
+            arc: 20,
+            stride: 5,
+            per_arc: 2,
+            allow_mirror: true,
+            ratio: 1.0,
+        };
+        let hyps = arc_hypotheses(&model, &target, &opts);
+        let best = hyps[0];
+        assert!(best.residual < 1e-9, "{}", best.residual);
+        assert!(!best.mirrored);
+        for p in &model {
+            let (a, b) = (best.similarity.apply(*p), truth.apply(*p));
+            assert!(crate::contour::dist(a, b) < 1e-6);
+        }
+    }
+
+    #[test]
+    fn recovers_a_reflection() {
+        let model = blob(100);
+        let truth = Similarity {
+            scale: 0.5,
+            matrix: [[0.0, 1.0], [1.0, 0.0]],
+            translation: [3.0, 4.0],
+        };
+        // A reflected contour has the opposite orientation: walk it backwards.
+        let mut target = transformed(&model, &truth);
+        target.reverse();
+        let opts = ArcOptions {
+            arc: 20,
+            stride: 7,
+            per_arc: 1,
+            allow_mirror: true,
+            ratio: 1.0,
+        };
+        let best = arc_hypotheses(&model, &target, &opts)[0];
+        assert!(best.mirrored && best.similarity.reflects());
+        for p in &model {
+            assert!(crate::contour::dist(best.similarity.apply(*p), truth.apply(*p)) < 1e-6);
+        }
+    }
+
+    #[test]
+    fn straight_arcs_give_nothing() {
+        let square: Vec<Point> = (0..400)
+            .map(|i| {
+                let (side, u) = (i / 100, (i % 100) as f64);
+                match side {
+                    0 => [u, 0.0],
+                    1 => [100.0, u],
+                    2 => [100.0 - u, 100.0],
+                    _ => [0.0, 100.0 - u],
+                }
+            })
+            .collect();
+        let mut rng = Rng(7);
+        let model: Vec<Point> = blob(50)
+            .into_iter()
+            .map(|p| [p[0] + 0.01 * rng.next(), p[1]])
+            .collect();
+        let opts = ArcOptions {
+            arc: 20,
+            stride: 1,
+            per_arc: 1,
+            allow_mirror: false,
+            ratio: 1.0,
+        };
+        // Only the arcs over a corner are curved enough.
+        let hyps = arc_hypotheses(&model, &square, &opts);
+        assert!(hyps.len() <= 4 * 19, "{}", hyps.len());
+        assert!(!hyps.is_empty());
+    }
+
+    #[test]
+    fn degenerate_inputs_give_nothing() {
+        let opts = ArcOptions {
+            arc: 20,
+            stride: 1,
+            per_arc: 1,
+            allow_mirror: false,
+            ratio: 1.0,
+        };
+        assert!(arc_hypotheses(&blob(10), &blob(10), &opts).is_empty());
+        assert!(arc_hypotheses(&blob(2), &blob(100), &opts).is_empty());
+    }
+}
