@@ -143,3 +143,58 @@ def test_detect_many_matches_detect_in_order() -> None:
     per_pair = recontour.detect_many([pair.model] * 3, targets, threads=1)
     assert [d.regions for d in per_pair] == [d.regions for d in many]
     assert recontour.detect_many(pair.model, []) == []
+
+
+def _circle(n: int = 200, r: float = 50.0, c: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.c_[c[0] + r * np.cos(t), c[1] + r * np.sin(t)]
+
+
+def test_misfit_is_zero_on_the_model_and_one_when_all_is_occluded() -> None:
+    circle = _circle()
+    det = recontour.detect(circle, circle)
+    assert recontour.misfit(det) == pytest.approx(0.0, abs=1e-6)
+    everything = dataclasses.replace(
+        det, regions=[(0, 1)], target_occluded=np.ones(len(det.target_points), bool)
+    )
+    assert recontour.misfit(everything) == 1.0
+
+
+def test_misfit_grows_with_the_distance_then_saturates() -> None:
+    # The aligned model moved by d along x: points at the far sides are about d off.
+    det = recontour.detect(_circle(), _circle())
+    size = np.sqrt(np.pi) * 50.0
+    costs = []
+    for d in (0.01, 0.02, 0.04, 5.0):
+        shift = np.array([d * size, 0.0])
+        moved = dataclasses.replace(det, aligned_model=det.aligned_model + shift)
+        costs.append(recontour.misfit(moved, tolerance=0.05))
+    assert costs == sorted(costs)
+    assert costs[0] < 0.05 < costs[2] < 1.0
+    assert costs[3] == pytest.approx(1.0)
+
+
+def test_detect_best_keeps_the_model_that_explains_the_target() -> None:
+    ellipse = _circle() * [1.0, 0.6]
+    circle = _circle()
+    target = ellipse * 1.7 + [300.0, 40.0]
+    best = recontour.detect_best([circle, ellipse, square(80.0)], target)
+    assert isinstance(best, recontour.BestDetection)
+    assert best.index == 1
+    assert best.misfits.shape == (3,)
+    assert best.misfits[1] == best.misfits.min() < 0.05
+    assert not best.detection.occluded
+
+
+def test_detect_best_bad_inputs() -> None:
+    circle = _circle()
+    with pytest.raises(recontour.ContourError, match="at least one model"):
+        recontour.detect_best([], circle)
+    with pytest.raises(recontour.ContourError, match="sequence of contours"):
+        recontour.detect_best(circle, circle)
+    with pytest.raises(recontour.ContourError, match="tolerance"):
+        recontour.detect_best([circle], circle, tolerance=0.0)
+    with pytest.raises(recontour.ContourError, match=r"pair 1: .*at least 3"):
+        recontour.detect_best([circle, [[0, 0], [1, 1]]], circle)
+    with pytest.raises(recontour.ContourError, match="tolerance"):
+        recontour.misfit(recontour.detect(circle, circle), tolerance=float("nan"))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import json
 import math
 import os
@@ -440,3 +441,13 @@ def test_cli_real_detector_small_run(tmp_path: Path, capsys: pytest.CaptureFixtu
         assert r["error"] == ""
         assert 0.0 <= float(r["detected_fraction"]) <= 1.0
         assert float(r["recovery_error"]) >= 0.0
+
+
+def test_extra_templates_are_the_first_members_but_never_the_target() -> None:
+    members = ("c-1", "c-2", "c-3", "c-4", "c-5")
+    task = ev._Task("c", 2, "c-2", "c-1", "add", (), (), (), 0, None, members)
+    assert ev._templates(task, 1) == ["c-1"]
+    assert ev._templates(task, 3) == ["c-1", "c-3", "c-4"]
+    late = dataclasses.replace(task, member=5, path="c-5")
+    assert ev._templates(late, 3) == ["c-1", "c-2", "c-3"]
+    assert ev.METHODS["ours-3"] == {"method": "ours", "templates": 3}

@@ -5,15 +5,18 @@ Environments", Computational and Mathematical Methods in Medicine 2012, doi:10.1
 """
 
 from recontour._api import (
+    BestDetection,
     ContourError,
     Detection,
     Match,
     Params,
     as_contour,
     detect,
+    detect_best,
     detect_many,
     laii,
     match,
+    misfit,
     resample,
 )
 from recontour._core import __version__
@@ -22,6 +25,7 @@ from recontour.pipeline import track
 
 __all__ = [
     "NOT_A_PERSON",
+    "BestDetection",
     "ContourError",
     "Detection",
     "Match",
@@ -30,9 +34,11 @@ __all__ = [
     "__version__",
     "as_contour",
     "detect",
+    "detect_best",
     "detect_many",
     "laii",
     "match",
+    "misfit",
     "pedestrian_models",
     "resample",
     "select_model",

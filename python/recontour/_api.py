@@ -8,6 +8,7 @@ of parameters; this module turns array-likes into those, with a clear :class:`Co
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal, cast
@@ -19,15 +20,18 @@ from recontour import _core
 from recontour._core import ContourError
 
 __all__ = [
+    "BestDetection",
     "ContourError",
     "Detection",
     "Match",
     "Params",
     "as_contour",
     "detect",
+    "detect_best",
     "detect_many",
     "laii",
     "match",
+    "misfit",
     "resample",
 ]
 
@@ -466,6 +470,142 @@ def detect_many(
         return []
     out = _core.detect_many(model_list, target_list, _params(params, overrides), threads=threads)
     return [_detection(d) for d in out]
+
+
+#: Distance (relative to the aligned model's sqrt(area)) at which a target point costs as much in
+#: :func:`misfit` as an occluded one.
+MISFIT_TOLERANCE = 0.05
+
+
+def _distances_to_polygon(points: FloatArray, polygon: FloatArray) -> FloatArray:
+    """Each point's distance to the closed polygon (O(len(points) len(polygon)) memory)."""
+    a = polygon
+    ab = np.roll(polygon, -1, axis=0) - a
+    length2 = np.maximum((ab**2).sum(axis=1), np.finfo(float).tiny)
+    ap = points[:, None, :] - a[None, :, :]
+    u = np.clip((ap * ab[None]).sum(axis=-1) / length2[None], 0.0, 1.0)
+    gap = ap - u[..., None] * ab[None]
+    return cast(FloatArray, np.sqrt((gap**2).sum(axis=-1)).min(axis=1))
+
+
+def _check_tolerance(tolerance: object) -> None:
+    ok = isinstance(tolerance, int | float) and not isinstance(tolerance, bool)
+    if not (ok and math.isfinite(cast(float, tolerance)) and cast(float, tolerance) > 0):
+        raise ContourError(f"tolerance must be a positive finite number, got {tolerance!r}")
+
+
+def misfit(detection: Detection, *, tolerance: float = MISFIT_TOLERANCE) -> float:
+    """How badly a detection's model, as placed, explains its target: lower is better.
+
+    The mean over the resampled target points of ``min((d / (tolerance * s))^2, 1)``, ``d`` the
+    point's distance to the similarity-aligned model and ``s`` that model's sqrt(area), where a
+    point the detection calls occluded costs 1: every point either fits the model as aligned, or
+    costs as much as an occluded one. The aligned model, not the registered one, is measured, so
+    a model that must bend to explain the target scores worse than one that need not. Used by
+    :func:`detect_best` to choose among models.
+
+    Parameters
+    ----------
+    detection : Detection
+        A result of :func:`detect`.
+    tolerance : float, keyword-only
+        Distance, relative to the aligned model's sqrt(area), at which a point costs 1.
+
+    Returns
+    -------
+    float
+        In [0, 1]: 0 when every target point lies on the aligned model, 1 when none is within
+        ``tolerance`` or all are occluded.
+    """
+    _check_tolerance(tolerance)
+    model = np.asarray(detection.aligned_model, dtype=np.float64)
+    target = np.asarray(detection.target_points, dtype=np.float64)
+    x, y = model[:, 0], model[:, 1]
+    size = math.sqrt(abs(float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))) / 2.0)
+    if not size > 0:
+        return 1.0
+    cost = np.minimum((_distances_to_polygon(target, model) / (tolerance * size)) ** 2, 1.0)
+    if detection.occluded:
+        cost[np.asarray(detection.target_occluded, dtype=np.bool_)] = 1.0
+    return float(cost.mean())
+
+
+@dataclass(frozen=True, slots=True)
+class BestDetection:
+    """What :func:`detect_best` finds.
+
+    Attributes
+    ----------
+    index : int
+        The chosen model's position in ``models``.
+    detection : Detection
+        Its detection.
+    misfits : ndarray of shape (k,)
+        :func:`misfit` of every model's detection, in the order of ``models``.
+    """
+
+    index: int
+    detection: Detection
+    misfits: FloatArray
+
+
+def detect_best(
+    models: Sequence[ArrayLike],
+    target: ArrayLike,
+    *,
+    params: Params | None = None,
+    threads: int | None = None,
+    tolerance: float = MISFIT_TOLERANCE,
+    **overrides: Any,
+) -> BestDetection:
+    """:func:`detect` against several models (e.g. several templates of a class), keeping the
+    detection whose model explains the target best (least :func:`misfit`).
+
+    Several templates cover a class's variation that one cannot: with one, a member's own
+    proportions read as occlusion. The detections run in parallel (:func:`detect_many`).
+
+    Parameters
+    ----------
+    models : sequence of array-like of shape (N, 2)
+        At least one model contour.
+    target : array-like of shape (M, 2)
+        The target contour.
+    params : Params, optional
+        Parameters, shared by every model.
+    threads : int, optional
+        Worker threads (default: one per core).
+    tolerance : float, keyword-only
+        See :func:`misfit`.
+    **overrides
+        Fields of :class:`Params` to change.
+
+    Returns
+    -------
+    BestDetection
+        The chosen model's index, its detection and every model's misfit.
+
+    Examples
+    --------
+    >>> import numpy as np, recontour
+    >>> t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    >>> circle = np.c_[np.cos(t), np.sin(t)] * 50
+    >>> square = np.array([[-50, -50], [50, -50], [50, 50], [-50, 50]], float)
+    >>> recontour.detect_best([square, circle], circle).index
+    1
+    """
+    if isinstance(models, np.ndarray) or _is_single_contour(models):
+        raise ContourError("models must be a sequence of contours; for one model use detect()")
+    model_list = [as_contour(m, name=f"models[{i}]") for i, m in enumerate(models)]
+    if not model_list:
+        raise ContourError("models is empty: give at least one model contour")
+    one = as_contour(target, name="target")
+    _check_tolerance(tolerance)
+    dets = detect_many(
+        model_list, [one] * len(model_list), params=params, threads=threads, **overrides
+    )
+    scores = np.array([misfit(d, tolerance=tolerance) for d in dets])
+    best = int(np.argmin(scores))
+    return BestDetection(best, dets[best], scores)
 
 
 def _is_single_contour(x: Any) -> bool:

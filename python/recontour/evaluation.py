@@ -92,10 +92,14 @@ ArrayLikeFloat = NDArray[np.floating] | Sequence[float]
 #: The configurations compared in one run: name -> overrides of ``recontour.Params`` (passed to
 #: ``recontour.detect(model, target, **overrides)``). Adding a method is one line. Each entry
 #: names its ``method`` explicitly: the ablations are ablations of the paper's method, whatever
-#: the library's default is.
+#: the library's default is. The key ``templates`` (not a parameter) gives a method k templates
+#: per class: member ``template`` and the k - 1 lowest-numbered members other than it and the
+#: target, the detection kept being the one of least ``recontour.misfit`` (as
+#: ``recontour.detect_best`` does).
 METHODS: dict[str, dict[str, Any]] = {
     "paper": {"method": "paper"},  # the paper's method as written
     "ours": {"method": "ours"},  # the improved method (recontour's default)
+    "ours-3": {"method": "ours", "templates": 3},  # ... with three templates per class
     "crude": {"method": "crude"},  # §3's crude method: match, threshold displacements
     "no-morph": {"method": "paper", "morph": False},  # ablation: only (aligned model, target)
     "uniform": {"method": "paper", "stiffness": "uniform"},  # ablation: every spring alpha
@@ -425,6 +429,7 @@ class _Task:
     methods: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...]
     seed: int
     detector: Detector | None
+    members: tuple[str, ...] = ()  # every member of the class, by number (extra templates)
 
 
 @dataclass
@@ -482,6 +487,38 @@ def _resolve_detector(detector: Detector | None) -> Detector:
 
     found: Detector = recontour.detect
     return found
+
+
+def _templates(task: _Task, count: int) -> list[str]:
+    """Member ``template`` and the ``count - 1`` lowest-numbered others that are not the target."""
+    others = [p for p in task.members if p not in (task.template, task.path)]
+    return [task.template, *others[: count - 1]]
+
+
+def _evaluate_best(
+    detector: Detector,
+    templates: Sequence[str],
+    target: FloatArray,
+    overrides: Mapping[str, Any],
+) -> tuple[DetectionLike | None, float, str]:
+    """The detection of least misfit over several templates (a failed one never wins)."""
+    from recontour import misfit
+
+    best: tuple[float, DetectionLike | None, str] = (math.inf, None, "")
+    seconds = 0.0
+    for path in templates:
+        det, s, error = _evaluate_one(detector, _template(path), target, overrides)
+        seconds += s
+        if det is None:
+            best = best if best[1] is not None else (math.inf, None, error)
+            continue
+        try:
+            score = misfit(det)  # type: ignore[arg-type]
+        except Exception:  # a detection-like without what misfit reads: rank it last
+            score = math.inf
+        if best[1] is None or score < best[0]:
+            best = (score, det, "")
+    return best[1], seconds, best[2]
 
 
 def _evaluate_one(
@@ -607,7 +644,14 @@ def _run_task(task: _Task) -> _TaskResult:
             )
             gen += time.perf_counter() - t0
         for name, overrides in task.methods:
-            det, seconds, error = _evaluate_one(detector, model, target, dict(overrides))
+            options = dict(overrides)
+            count = int(options.pop("templates", 1))
+            if count > 1:
+                det, seconds, error = _evaluate_best(
+                    detector, _templates(task, count), target, options
+                )
+            else:
+                det, seconds, error = _evaluate_one(detector, model, target, options)
             rows.append(
                 _score_case(
                     task=task,
@@ -1318,6 +1362,7 @@ def evaluate_mpeg7(
                         method_items,
                         seed,
                         detector,
+                        tuple(str(files[k]) for k in sorted(files)),
                     )
                 )
     per_task = {
