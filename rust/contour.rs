@@ -131,6 +131,23 @@ pub fn check_finite(points: &[Point]) -> Result<()> {
     }
 }
 
+/// Whether `p` lies inside the closed polygon `poly` (even-odd rule; a point on an edge may go
+/// either way). O(len(poly)).
+pub fn contains(poly: &[Point], p: Point) -> bool {
+    let n = poly.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if p[0] < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
 /// Signed shoelace area of a closed polygon (no closing point needed); positive when
 /// counter-clockwise in a y-up frame.
 pub fn signed_area(points: &[Point]) -> f64 {
@@ -186,6 +203,18 @@ pub fn mean_point(points: &[Point]) -> Point {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn contains_is_inside_outside() {
+        let square = [[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]];
+        assert!(contains(&square, [2.0, 2.0]));
+        assert!(contains(&square, [0.1, 3.9]));
+        assert!(!contains(&square, [5.0, 2.0]));
+        assert!(!contains(&square, [-0.1, 2.0]));
+        // Orientation does not matter.
+        let cw: Vec<Point> = square.iter().rev().copied().collect();
+        assert!(contains(&cw, [2.0, 2.0]) && !contains(&cw, [2.0, 4.5]));
+    }
     use approx::assert_relative_eq;
 
     const SQUARE: [Point; 4] = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];

@@ -21,7 +21,8 @@
 //!    model, targets).
 //! 5. [`Method::Ours`]: the aligned model is registered onto the visible outline by an annealed,
 //!    trimmed TPS-ICP ([`crate::register`]); long runs of large residuals on both contours are
-//!    the occluded parts ([`crate::residual`]); the registered model is spliced in over them
+//!    the occluded parts ([`crate::residual`]), with the short pieces an occluder leaves where it
+//!    re-emerges beside them; the registered model is spliced in over them
 //!    ([`crate::recover::splice`]). The evidence is the model's residual over sqrt(area).
 //!
 //! Edge cases: every input error of the steps above is returned, never a panic; a degenerate
@@ -73,6 +74,65 @@ fn junction_turn(tp: &[Point], r: (usize, usize)) -> f64 {
     let near = |e: isize| (e - 1..=e + 1).map(turn).fold(0.0, f64::max);
     let (start, stop) = (r.0 as isize, r.1 as isize);
     near(start).max(near(stop))
+}
+
+/// `Ours`: a secondary run needs at least this many target points (see [`with_secondary_runs`]).
+const SECONDARY_MIN: usize = 2;
+
+/// `runs` (the target's occluded runs) and, when there is one, the short runs an occluder leaves
+/// beside it: one that crosses a part of the object re-emerges on the far side as a small bump
+/// (add) or notch (cut), far shorter than T_n. A run of at least [`SECONDARY_MIN`] target points
+/// above `high` (grown through `low`) counts when the model is unexplained there too (one of the
+/// three registered-model points nearest its peak has a residual above `high`) and it lies on the
+/// same side of the registered model as most of the main runs (outside for an added occluder,
+/// inside for a cut). Runs cyclic half-open, residuals relative to the target's scale.
+fn with_secondary_runs(
+    runs: Vec<(usize, usize)>,
+    target_res: &[f64],
+    model_res: &[f64],
+    tp: &[Point],
+    reg: &[Point],
+    high: f64,
+    low: f64,
+) -> Vec<(usize, usize)> {
+    if runs.is_empty() {
+        return runs;
+    }
+    let (m, n) = (tp.len(), reg.len());
+    let outside = |i: usize| !crate::contour::contains(reg, tp[i]);
+    let (mut out, mut total) = (0usize, 0usize);
+    for &r in &runs {
+        for i in 0..crate::changes::run_len(r, m) {
+            total += 1;
+            out += usize::from(outside((r.0 + i) % m));
+        }
+    }
+    let main_outside = 2 * out >= total;
+    let (_, candidates) = graded_runs(
+        target_res,
+        high,
+        low,
+        SECONDARY_MIN,
+        SECONDARY_MIN,
+        f64::INFINITY,
+    );
+    let mut all = runs.clone();
+    for r in candidates {
+        if runs.iter().any(|&k| in_run(r.0, k, m)) {
+            continue;
+        }
+        let len = crate::changes::run_len(r, m);
+        let peak = (0..len)
+            .map(|i| (r.0 + i) % m)
+            .max_by(|&a, &b| target_res[a].total_cmp(&target_res[b]))
+            .unwrap_or(r.0);
+        let j = nearest(reg, tp[peak]);
+        let unexplained = (0..3).any(|d| model_res[(j + n + d - 1) % n] > high);
+        if unexplained && outside(peak) == main_outside {
+            all.push(r);
+        }
+    }
+    all
 }
 
 /// Robust re-weightings of the similarity alignment.
@@ -373,7 +433,7 @@ fn detect_ours(
         strong,
     );
     let target_min = ((params.tn_fraction * m as f64).ceil() as usize).max(1);
-    let (target_occluded, target_runs) = graded_runs(
+    let (_, target_runs) = graded_runs(
         &target_res,
         high,
         low,
@@ -390,8 +450,10 @@ fn detect_ours(
     } else {
         target_runs
     };
+    let target_runs =
+        with_secondary_runs(target_runs, &target_res, &model_res, tp, &reg, high, low);
     let target_occluded: Vec<bool> = (0..m)
-        .map(|j| target_occluded[j] && target_runs.iter().any(|&r| crate::changes::in_run(j, r, m)))
+        .map(|j| target_runs.iter().any(|&r| crate::changes::in_run(j, r, m)))
         .collect();
     // Both contours must agree that something is hidden.
     let (model_occluded, regions, target_occluded) = if regions.is_empty() || target_runs.is_empty()
@@ -723,6 +785,62 @@ mod tests {
         assert!(detect(&s[..2], &s, &Params::default()).is_err());
         let nan = vec![[f64::NAN, 0.0]; 10];
         assert!(detect(&s, &nan, &Params::default()).is_err());
+    }
+
+    #[test]
+    fn a_secondary_run_needs_the_model_unexplained_and_the_main_runs_side() {
+        // Target: a circle of radius 10 bulging out to 14 over points 10..30 (the main run) and
+        // to `bump` over 60..63; the registered model is the circle itself.
+        let reg = crate::fixtures::circle(100, 10.0);
+        let target = |bump: f64| -> Vec<Point> {
+            reg.iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let k = if (10..30).contains(&i) {
+                        1.4
+                    } else if (60..63).contains(&i) {
+                        bump / 10.0
+                    } else {
+                        1.0
+                    };
+                    [p[0] * k, p[1] * k]
+                })
+                .collect()
+        };
+        let scale = 10.0 * std::f64::consts::PI.sqrt();
+        let res = |tp: &[Point]| -> Vec<f64> {
+            tp.iter()
+                .map(|p| (p[0].hypot(p[1]) - 10.0).abs() / scale)
+                .collect()
+        };
+        let (high, low) = (0.05, 0.015);
+        let main = vec![(10, 30)];
+        let mut model_res = vec![0.0; 100];
+        model_res[61] = 0.2;
+        let out = target(12.0);
+        let runs = with_secondary_runs(main.clone(), &res(&out), &model_res, &out, &reg, high, low);
+        assert_eq!(runs, vec![(10, 30), (60, 63)]);
+        // The model explained there: a deformation, not the occluder re-emerging.
+        let runs =
+            with_secondary_runs(main.clone(), &res(&out), &[0.0; 100], &out, &reg, high, low);
+        assert_eq!(runs, main);
+        // A notch where the main run bulges: the other side of the model.
+        let notch = target(8.0);
+        let runs = with_secondary_runs(
+            main.clone(),
+            &res(&notch),
+            &model_res,
+            &notch,
+            &reg,
+            high,
+            low,
+        );
+        assert_eq!(runs, main);
+        // No main run, no secondary one.
+        assert!(
+            with_secondary_runs(Vec::new(), &res(&out), &model_res, &out, &reg, high, low)
+                .is_empty()
+        );
     }
 
     #[test]
