@@ -85,14 +85,8 @@ pub fn arc_hypotheses(model: &[Point], target: &[Point], opts: &ArcOptions) -> V
     if n < 3 || m < 3 || l < 3 || l > m || opts.stride == 0 || !(opts.ratio > 0.0) {
         return Vec::new();
     }
-    // Model arcs, centred, for every start, ratio and direction: (points, centroid, |A|^2).
-    struct Arc {
-        pts: Vec<Point>,
-        centre: Point,
-        norm: f64,
-        mirrored: bool,
-    }
-    let mut arcs: Vec<Arc> = Vec::new();
+    // Model arcs, centred, for every start, ratio and direction, flat (structure of arrays):
+    // sample k of arc a at `xs[a * samples + k]`, its centroid, |A|^2 and direction.
     let dirs: &[bool] = if opts.allow_mirror {
         &[false, true]
     } else {
@@ -101,78 +95,83 @@ pub fn arc_hypotheses(model: &[Point], target: &[Point], opts: &ArcOptions) -> V
     // Both arcs are sampled at SAMPLES points, `du` target points apart.
     let samples = SAMPLES.min(l);
     let du = (l - 1) as f64 / (samples - 1) as f64;
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    let (mut centres, mut norms, mut flips) = (Vec::new(), Vec::new(), Vec::new());
+    let mut raw = vec![[0.0, 0.0]; samples];
     for &ratio in &RATIOS {
         let step = ratio * opts.ratio * du;
         for &mirrored in dirs {
             for j in (0..n).step_by(n.div_ceil(MODEL_STARTS)) {
-                let raw: Vec<Point> = (0..samples)
-                    .map(|k| {
-                        let x = if mirrored {
-                            j as f64 - k as f64 * step
-                        } else {
-                            j as f64 + k as f64 * step
-                        };
-                        let p = lerp_closed(model, x);
-                        // A reflection is a rotation of the y-flipped model.
-                        if mirrored {
-                            [p[0], -p[1]]
-                        } else {
-                            p
-                        }
-                    })
-                    .collect();
+                for (k, r) in raw.iter_mut().enumerate() {
+                    let x = if mirrored {
+                        j as f64 - k as f64 * step
+                    } else {
+                        j as f64 + k as f64 * step
+                    };
+                    let p = lerp_closed(model, x);
+                    // A reflection is a rotation of the y-flipped model.
+                    *r = if mirrored { [p[0], -p[1]] } else { p };
+                }
                 let (pts, centre) = centred(&raw);
                 let norm: f64 = pts.iter().map(|p| p[0] * p[0] + p[1] * p[1]).sum();
                 if norm > 0.0 {
-                    arcs.push(Arc {
-                        pts,
-                        centre,
-                        norm,
-                        mirrored,
-                    });
+                    xs.extend(pts.iter().map(|p| p[0]));
+                    ys.extend(pts.iter().map(|p| p[1]));
+                    centres.push(centre);
+                    norms.push(norm);
+                    flips.push(mirrored);
                 }
             }
         }
     }
+    let keep = opts.per_arc.min(norms.len());
     let mut out: Vec<ArcHypothesis> = Vec::new();
-    // (residual, arc, a, b) per model arc, for the current target arc.
-    let mut best: Vec<(f64, usize, f64, f64)> = Vec::new();
+    // The `keep` best (explained fraction, arc, a, b) for the current target arc, best first.
+    let mut best: Vec<(f64, usize, f64, f64)> = Vec::with_capacity(keep + 1);
+    let (mut tx, mut ty) = (vec![0.0; samples], vec![0.0; samples]);
     // Target arcs start every `stride` points at m = 100, proportionally more apart beyond.
     for i in (0..m).step_by(opts.stride * m.div_ceil(100)) {
-        let raw: Vec<Point> = (0..samples)
-            .map(|k| lerp_closed(target, i as f64 + k as f64 * du))
-            .collect();
+        for (k, r) in raw.iter_mut().enumerate() {
+            *r = lerp_closed(target, i as f64 + k as f64 * du);
+        }
         let (tb, tc) = centred(&raw);
         let (sxx, syy, sxy) = tb.iter().fold((0.0, 0.0, 0.0), |s, p| {
             (s.0 + p[0] * p[0], s.1 + p[1] * p[1], s.2 + p[0] * p[1])
         });
         let total = sxx + syy;
         let det = ((sxx - syy) * (sxx - syy) + 4.0 * sxy * sxy).sqrt();
-        if !(total > 0.0) || (total - det) / 2.0 < STRAIGHT * total {
+        if keep == 0 || !(total > 0.0) || (total - det) / 2.0 < STRAIGHT * total {
             continue;
+        }
+        for (k, q) in tb.iter().enumerate() {
+            (tx[k], ty[k]) = (q[0], q[1]);
         }
         best.clear();
-        for (ai, arc) in arcs.iter().enumerate() {
+        for (ai, norm) in norms.iter().enumerate() {
+            let (px, py) = (
+                &xs[ai * samples..][..samples],
+                &ys[ai * samples..][..samples],
+            );
             let (mut a, mut b) = (0.0, 0.0);
-            for (p, q) in arc.pts.iter().zip(&tb) {
-                a += p[0] * q[0] + p[1] * q[1];
-                b += p[0] * q[1] - p[1] * q[0];
+            for k in 0..samples {
+                a += px[k] * tx[k] + py[k] * ty[k];
+                b += px[k] * ty[k] - py[k] * tx[k];
             }
-            let residual = 1.0 - (a * a + b * b) / (arc.norm * total);
-            best.push((residual, ai, a, b));
+            let explained = (a * a + b * b) / norm;
+            if best.len() == keep && explained <= best[keep - 1].0 {
+                continue;
+            }
+            let at = best.partition_point(|x| x.0 >= explained);
+            best.insert(at, (explained, ai, a, b));
+            best.truncate(keep);
         }
-        let keep = opts.per_arc.min(best.len());
-        if keep == 0 {
-            continue;
-        }
-        best.select_nth_unstable_by(keep - 1, |x, y| x.0.total_cmp(&y.0));
-        for &(residual, ai, a, b) in &best[..keep] {
-            let arc = &arcs[ai];
+        for &(explained, ai, a, b) in &best {
             let r = (a * a + b * b).sqrt();
             let (c, s) = (a / r, b / r);
-            let scale = r / arc.norm;
+            let scale = r / norms[ai];
             // Rotation [[c, -s], [s, c]], after the y-flip when mirrored.
-            let matrix = if arc.mirrored {
+            let mirrored = flips[ai];
+            let matrix = if mirrored {
                 [[c, s], [s, -c]]
             } else {
                 [[c, -s], [s, c]]
@@ -183,17 +182,17 @@ pub fn arc_hypotheses(model: &[Point], target: &[Point], opts: &ArcOptions) -> V
                 translation: [0.0, 0.0],
             };
             // The arc's centroid was taken after the flip: map the unflipped centroid.
-            let cm = if arc.mirrored {
-                [arc.centre[0], -arc.centre[1]]
+            let cm = if mirrored {
+                [centres[ai][0], -centres[ai][1]]
             } else {
-                arc.centre
+                centres[ai]
             };
             let mc = sim.apply(cm);
             sim.translation = [tc[0] - mc[0], tc[1] - mc[1]];
             out.push(ArcHypothesis {
                 similarity: sim,
-                residual,
-                mirrored: arc.mirrored,
+                residual: 1.0 - explained / total,
+                mirrored,
             });
         }
     }

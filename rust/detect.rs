@@ -577,16 +577,40 @@ fn best_aligned(
             allow_mirror: params.allow_mirror,
             ratio: spacing(tp) / sigma / spacing(&model.points),
         };
-        arc_sims = arc_hypotheses(&model.points, tp, &opts)
+        // The `arc_candidates` hypotheses explaining most of the model (the fit of `fit_of`).
+        // Counting stops once a hypothesis cannot beat the worst of those kept so far: exact,
+        // and most hypotheses are abandoned after a few points.
+        let n = model.points.len();
+        let keep = params.arc_candidates;
+        let mut kept: Vec<(usize, Similarity)> = Vec::with_capacity(keep + 1);
+        for h in arc_hypotheses(&model.points, tp, &opts) {
+            let sim = h.similarity;
+            if collapsed(&sim) {
+                continue;
+            }
+            let bar = if kept.len() < keep {
+                0
+            } else {
+                kept[keep - 1].0 + 1
+            };
+            let tol = INLIER_TOLERANCE * sim.scale * model.scale;
+            let mut inliers = 0;
+            for (i, &p) in model.points.iter().enumerate() {
+                if inliers + (n - i) < bar {
+                    break;
+                }
+                inliers += usize::from(target.index.closest(sim.apply(p)).1 < tol);
+            }
+            if inliers >= bar {
+                let at = kept.partition_point(|k| k.0 >= inliers);
+                kept.insert(at, (inliers, sim));
+                kept.truncate(keep);
+            }
+        }
+        arc_sims = kept
             .into_iter()
-            .filter(|h| !collapsed(&h.similarity))
-            .map(|h| {
-                let aligned = h.similarity.apply_all(&model.points);
-                (fit_of(&h.similarity, &aligned), h.similarity)
-            })
+            .map(|(inliers, sim)| (1.0 - inliers as f64 / n as f64, sim))
             .collect();
-        arc_sims.sort_by(|x, y| x.0.total_cmp(&y.0));
-        arc_sims.truncate(params.arc_candidates);
     }
     screened.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut best: Option<(f64, Match, Vec<Point>)> = None;
