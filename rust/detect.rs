@@ -76,6 +76,36 @@ fn junction_turn(tp: &[Point], r: (usize, usize)) -> f64 {
     near(start).max(near(stop))
 }
 
+/// Whether flagged target points and flagged (registered) model points lie on opposite sides of
+/// each other's outline, as an occlusion puts them: an added occluder's outline runs outside the
+/// model while the model's hidden part lies inside the target (within the occluder); a cut's edge
+/// runs inside the model while the hidden part lies outside the target. A part of the object in
+/// another pose (a limb moved, a tail longer) puts each outside the other, and is deformation,
+/// not occlusion. Decided by the majority of each side's flagged points; true when either has
+/// none.
+fn sides_consistent(
+    tp: &[Point],
+    reg: &[Point],
+    target_flags: &[bool],
+    model_flags: &[bool],
+) -> bool {
+    let outside_share = |flags: &[bool], pts: &[Point], poly: &[Point]| {
+        let (mut out, mut all) = (0usize, 0usize);
+        for (p, _) in pts.iter().zip(flags).filter(|(_, &f)| f) {
+            all += 1;
+            out += usize::from(!crate::contour::contains(poly, *p));
+        }
+        (all > 0).then(|| out as f64 / all as f64)
+    };
+    match (
+        outside_share(target_flags, tp, reg),
+        outside_share(model_flags, reg, tp),
+    ) {
+        (Some(t), Some(m)) => (t > 0.5) != (m > 0.5),
+        _ => true,
+    }
+}
+
 /// `Ours`: a secondary run needs at least this many target points (see [`with_secondary_runs`]).
 const SECONDARY_MIN: usize = 2;
 
@@ -455,8 +485,10 @@ fn detect_ours(
     let target_occluded: Vec<bool> = (0..m)
         .map(|j| target_runs.iter().any(|&r| crate::changes::in_run(j, r, m)))
         .collect();
-    // Both contours must agree that something is hidden.
-    let (model_occluded, regions, target_occluded) = if regions.is_empty() || target_runs.is_empty()
+    // Both contours must agree that something is hidden, on opposite sides of each other.
+    let (model_occluded, regions, target_occluded) = if regions.is_empty()
+        || target_runs.is_empty()
+        || (params.opposite_sides && !sides_consistent(tp, &reg, &target_occluded, &model_occluded))
     {
         (vec![false; n], Vec::new(), vec![false; m])
     } else {
@@ -865,6 +897,44 @@ mod tests {
             with_secondary_runs(Vec::new(), &res(&out), &model_res, &out, &reg, high, low)
                 .is_empty()
         );
+    }
+
+    #[test]
+    fn occlusion_sides_are_opposite_and_deformation_sides_are_not() {
+        let c = crate::fixtures::circle(100, 10.0);
+        let bulge = |k: f64| -> Vec<Point> {
+            c.iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let s = if (10..30).contains(&i) { k } else { 1.0 };
+                    [p[0] * s, p[1] * s]
+                })
+                .collect()
+        };
+        let flags: Vec<bool> = (0..100).map(|i| (10..30).contains(&i)).collect();
+        // Added: the target bulges out, the model's part lies inside it.
+        let (t, r) = (bulge(1.4), c.clone());
+        assert!(sides_consistent(&t, &r, &flags, &flags));
+        // Cut: the target's edge inside the model, the model's part outside the target.
+        let (t, r) = (bulge(0.7), c.clone());
+        assert!(sides_consistent(&t, &r, &flags, &flags));
+        // Moved: the target's part outside the model, the model's part outside the target.
+        let t = bulge(1.4);
+        let moved: Vec<Point> = c
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                if (60..80).contains(&i) {
+                    [p[0] * 1.4, p[1] * 1.4]
+                } else {
+                    *p
+                }
+            })
+            .collect();
+        let model_flags: Vec<bool> = (0..100).map(|i| (60..80).contains(&i)).collect();
+        assert!(!sides_consistent(&t, &moved, &flags, &model_flags));
+        // Nothing flagged on one side: no opinion.
+        assert!(sides_consistent(&t, &moved, &flags, &[false; 100]));
     }
 
     #[test]

@@ -114,6 +114,11 @@ pub struct Params {
     /// judged unoccluded 0.87 -> 0.93 (six paper classes) and 0.77 -> 0.87 (six others), success
     /// at 20 % add 0.37 -> 0.33 and 0.23 -> 0.23, cut 0.30 -> 0.31 and 0.11 -> 0.11.
     pub junction_angle: f64,
+    /// `Ours`: call a target occluded only when its flagged points and the model's lie on
+    /// opposite sides of each other's outline, as an occlusion puts them (outside the model and
+    /// inside the target when added, the reverse when cut); both outside is a part in another
+    /// pose.
+    pub opposite_sides: bool,
     /// `Ours`: both residual thresholds are raised, if need be, so that `residual_high` is at
     /// least this many robust standard deviations (1.4826 x median) of the model's residuals;
     /// 0 keeps them fixed. Off by default: at 4 the six other classes' unoccluded members were
@@ -158,6 +163,7 @@ impl Default for Params {
             residual_low: 0.015,
             residual_sigmas: 0.0,
             junction_angle: 0.6,
+            opposite_sides: true,
         }
     }
 }

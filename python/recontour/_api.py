@@ -104,6 +104,11 @@ class Params:
     junction_angle : float
         ``"ours"``: a target run counts only if the outline turns by at least this many radians
         near one of its ends (an occluder meets the object at a corner; 0: no test).
+    opposite_sides : bool
+        ``"ours"``: call the target occluded only when most flagged target points and most
+        flagged model points lie on opposite sides of each other's outline (added: the target's
+        outside the model, the model's inside the target; cut: the reverse); both outside is a
+        part in another pose.
     """
 
     n: int = 100
@@ -139,6 +144,7 @@ class Params:
     residual_low: float = 0.015
     residual_sigmas: float = 0.0
     junction_angle: float = 0.6
+    opposite_sides: bool = True
 
     def replace(self, **changes: Any) -> Params:
         """A copy with some fields changed (unknown names raise :class:`TypeError`)."""

@@ -126,6 +126,11 @@ class TrackConfig:
         made the recovered outline worse (demo scene: 17.8 px from the truth vs 14.0 px without;
         the pipeline test's scene 17.7 vs 14.4 px), found the pole in as many frames (18 of 21;
         11 of 12) with as many false alarms (33 vs 32 of 132; 10 vs 10 of 57).
+    opposite_sides : bool
+        The detector's side test (``Params.opposite_sides``), off for people: limbs that the
+        average models do not explain outvote the pole's cut, and with it on the demo scene found
+        the pole in 5 of 21 frames, not 18 (false alarms 11 vs 32 of 132); the pipeline test's
+        scene 5 of 12, not 11.
     steady_factor : float
         A person whose region is alone and steady (no merge, growth or shrinkage: no event) needs
         residuals this many times larger (``residual_high``/``residual_low`` of the "ours"
@@ -159,6 +164,7 @@ class TrackConfig:
     steady_factor: float = 1.25
     junction_angle: float = 0.0
     arc_candidates: int = 0
+    opposite_sides: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -566,7 +572,9 @@ def _detect_split(pending: Sequence[Any], params: Any, cfg: TrackConfig) -> list
 
     steady_factor = cfg.steady_factor
     base = (params or recontour.Params()).replace(
-        junction_angle=cfg.junction_angle, arc_candidates=cfg.arc_candidates
+        junction_angle=cfg.junction_angle,
+        arc_candidates=cfg.arc_candidates,
+        opposite_sides=cfg.opposite_sides,
     )
     strict = base.replace(
         residual_high=base.residual_high * steady_factor,
