@@ -21,18 +21,7 @@ use recontour::params::Method;
 use recontour::{detect, Params, Point};
 
 mod common;
-use common::{cut, shape};
-
-const PAIRS: [(&str, &str); 8] = [
-    ("camel-1", "camel-2"),
-    ("horse-1", "horse-2"),
-    ("apple-1", "apple-3"),
-    ("bird-1", "bird-2"),
-    ("deer-1", "deer-4"),
-    ("octopus-1", "octopus-2"),
-    ("children-1", "children-2"),
-    ("elephant-1", "elephant-2"),
-];
+use common::{cut_pair_target, shape, PAIRS};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -65,7 +54,7 @@ fn main() {
         .map(|(a, b)| {
             let (m, t) = (shape(a), shape(b));
             eprintln!("pair {a} / {b} (cut): {} and {}", m.source, t.source);
-            (m.points, cut(&t.points, 0.1, 0.3))
+            (m.points, cut_pair_target(&t.points))
         })
         .collect();
     let models: Vec<Prepared> = pairs

@@ -19,20 +19,20 @@ use criterion::{
 };
 use recontour::align::fit_similarity_robust;
 use recontour::arcs::{arc_hypotheses, ArcOptions};
-use recontour::changes::{accumulate, ChangeOptions};
+use recontour::changes::accumulate;
 use recontour::detect::{detect_prepared, Prepared};
 use recontour::laii::laii_at_vertices;
-use recontour::matching::{match_candidates, match_signatures, MatchOptions};
-use recontour::morph::{morph, MorphOptions};
+use recontour::matching::{match_candidates, match_signatures};
+use recontour::morph::morph;
 use recontour::params::Method;
-use recontour::register::{register, RegisterOptions};
+use recontour::register::register;
 use recontour::resample::resample;
 use recontour::stiffness::stiffness;
 use recontour::tps::Tps;
 use recontour::{detect, Params, Point};
 
 mod common;
-use common::{cut, shape};
+use common::{cut, cut_pair_target, shape, PAIRS};
 
 /// Sizes every stage is measured at.
 const SIZES: [usize; 5] = [64, 128, 256, 512, 1024];
@@ -75,11 +75,8 @@ fn inputs(n: usize) -> Inputs {
     let model = Prepared::new(&model_raw, n, &p.radii).expect("model");
     let target = Prepared::new(&target_raw, n, &p.radii).expect("target");
     let abs_radii = p.radii.iter().map(|r| r * model.scale).collect();
-    let opts = MatchOptions {
-        allow_mirror: p.allow_mirror,
-        candidates: p.match_candidates,
-    };
-    let mt = match_signatures(&model.laii, &target.laii, model.k(), &opts).expect("match");
+    let mt =
+        match_signatures(&model.laii, &target.laii, model.k(), &p.match_options()).expect("match");
     let initial = mt
         .correspondence
         .iter()
@@ -164,10 +161,7 @@ fn bench_laii(c: &mut Criterion, all: &[Inputs]) {
 fn bench_matching(c: &mut Criterion, all: &[Inputs]) {
     let mut g = configure(c, "matching");
     for inp in all {
-        let opts = MatchOptions {
-            allow_mirror: inp.params.allow_mirror,
-            candidates: inp.params.match_candidates,
-        };
+        let opts = inp.params.match_options();
         let k = inp.model.k();
         g.bench_with_input(BenchmarkId::new("signatures", inp.n), inp, |b, inp| {
             b.iter(|| match_signatures(black_box(&inp.model.laii), &inp.target.laii, k, &opts))
@@ -226,21 +220,10 @@ fn bench_stiffness(c: &mut Criterion, all: &[Inputs]) {
     g.finish();
 }
 
-fn morph_options(p: &Params) -> MorphOptions {
-    MorphOptions {
-        beta: p.beta,
-        mass: p.mass,
-        friction: p.friction,
-        dt: p.dt,
-        max_steps: p.max_steps,
-        smooth_sigma: p.smooth_sigma,
-    }
-}
-
 fn bench_morph(c: &mut Criterion, all: &[Inputs]) {
     let mut g = configure(c, "morph");
     for inp in all {
-        let opts = morph_options(&inp.params);
+        let opts = inp.params.morph_options();
         let steps = morph(&inp.aligned, &inp.goal, &inp.springs, &opts)
             .unwrap()
             .steps;
@@ -258,11 +241,7 @@ fn bench_changes(c: &mut Criterion, all: &[Inputs]) {
     let mut g = configure(c, "changes");
     for inp in all {
         let p = &inp.params;
-        let opts = ChangeOptions {
-            k: p.k,
-            robust: p.robust_change,
-            ts_sigmas: p.ts_sigmas,
-        };
+        let opts = p.change_options();
         let pairs = inp.path.len() + 1;
         eprintln!("changes/{}: {pairs} contour pairs (h + 1)", inp.n);
         g.throughput(Throughput::Elements((pairs * inp.n) as u64));
@@ -319,13 +298,7 @@ fn bench_register(c: &mut Criterion, all: &[Inputs]) {
     let mut g = configure(c, "register");
     for inp in all {
         let p = &inp.params;
-        let opts = RegisterOptions {
-            iterations: p.register_iterations,
-            lambda: p.register_lambda,
-            inlier_sigmas: p.inlier_sigmas,
-            max_residual: p.residual_high,
-            max_controls: p.tps_max_controls,
-        };
+        let opts = p.register_options();
         // The target's closest-point index is built once per target (`Prepared::new`).
         g.bench_with_input(BenchmarkId::from_parameter(inp.n), inp, |b, inp| {
             b.iter(|| {
@@ -365,23 +338,10 @@ fn bench_detect(c: &mut Criterion, all: &[Inputs]) {
     }
 }
 
-/// Pairs of the same MPEG-7 class (the second one with a cut occlusion) for the headline
-/// per-pair number at the paper's n = 100.
-const PAIRS: [(&str, &str); 8] = [
-    ("camel-1", "camel-2"),
-    ("horse-1", "horse-2"),
-    ("apple-1", "apple-3"),
-    ("bird-1", "bird-2"),
-    ("deer-1", "deer-4"),
-    ("octopus-1", "octopus-2"),
-    ("children-1", "children-2"),
-    ("elephant-1", "elephant-2"),
-];
-
 fn bench_detect_pairs(c: &mut Criterion) {
     let pairs: Vec<(Vec<Point>, Vec<Point>)> = PAIRS
         .iter()
-        .map(|(a, b)| (shape(a).points, cut(&shape(b).points, 0.1, 0.3)))
+        .map(|(a, b)| (shape(a).points, cut_pair_target(&shape(b).points)))
         .collect();
     let mut g = configure(c, "detect_pairs_n100");
     g.throughput(Throughput::Elements(pairs.len() as u64));

@@ -215,6 +215,17 @@ mod tests {
             .collect()
     }
 
+    /// Arcs of 20 points, at the true length ratio.
+    fn opts(stride: usize, per_arc: usize, allow_mirror: bool) -> ArcOptions {
+        ArcOptions {
+            arc: 20,
+            stride,
+            per_arc,
+            allow_mirror,
+            ratio: 1.0,
+        }
+    }
+
     fn transformed(p: &[Point], sim: &Similarity) -> Vec<Point> {
         sim.apply_all(p)
     }
@@ -230,13 +241,7 @@ mod tests {
         // Start the target elsewhere along the contour.
         let mut target = transformed(&model, &truth);
         target.rotate_left(37);
-        let opts = ArcOptions {
-            arc: 20,
-            stride: 5,
-            per_arc: 2,
-            allow_mirror: true,
-            ratio: 1.0,
-        };
+        let opts = opts(5, 2, true);
         let hyps = arc_hypotheses(&model, &target, &opts);
         let best = hyps[0];
         assert!(best.residual < 1e-9, "{}", best.residual);
@@ -258,13 +263,7 @@ mod tests {
         // A reflected contour has the opposite orientation: walk it backwards.
         let mut target = transformed(&model, &truth);
         target.reverse();
-        let opts = ArcOptions {
-            arc: 20,
-            stride: 7,
-            per_arc: 1,
-            allow_mirror: true,
-            ratio: 1.0,
-        };
+        let opts = opts(7, 1, true);
         let best = arc_hypotheses(&model, &target, &opts)[0];
         assert!(best.mirrored && best.similarity.reflects());
         for p in &model {
@@ -290,13 +289,7 @@ mod tests {
             .into_iter()
             .map(|p| [p[0] + 0.01 * rng.next(), p[1]])
             .collect();
-        let opts = ArcOptions {
-            arc: 20,
-            stride: 1,
-            per_arc: 1,
-            allow_mirror: false,
-            ratio: 1.0,
-        };
+        let opts = opts(1, 1, false);
         // Only the arcs over a corner are curved enough.
         let hyps = arc_hypotheses(&model, &square, &opts);
         assert!(hyps.len() <= 4 * 19, "{}", hyps.len());
@@ -305,13 +298,7 @@ mod tests {
 
     #[test]
     fn degenerate_inputs_give_nothing() {
-        let opts = ArcOptions {
-            arc: 20,
-            stride: 1,
-            per_arc: 1,
-            allow_mirror: false,
-            ratio: 1.0,
-        };
+        let opts = opts(1, 1, false);
         assert!(arc_hypotheses(&blob(10), &blob(10), &opts).is_empty());
         assert!(arc_hypotheses(&blob(2), &blob(100), &opts).is_empty());
     }

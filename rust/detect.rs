@@ -36,18 +36,18 @@
 
 use crate::align::{fit_similarity_robust, Similarity};
 use crate::arcs::{arc_hypotheses, ArcOptions};
-use crate::changes::{above_threshold, accumulate, in_run, occluded_runs, ChangeOptions};
+use crate::changes::{above_threshold, accumulate, in_run, occluded_runs};
 use crate::contour::{dist, mean_point, signed_area, Contour, Point};
 use crate::error::{ContourError, Result};
 use crate::laii::laii_at_vertices;
 use crate::matching::{
     match_at, match_candidates, match_signatures, rigid_candidates, Match, MatchOptions,
 };
-use crate::morph::{morph, MorphOptions};
+use crate::morph::morph;
 use crate::nearest::{distances_to_polygon, SegmentIndex};
 use crate::params::{Method, Params, StiffnessMode};
 use crate::recover::{recover, splice, RecoveryInput};
-use crate::register::{refine_similarity, register, RegisterOptions};
+use crate::register::{refine_similarity, register};
 use crate::residual::graded_runs;
 use crate::stiffness::stiffness;
 use crate::tps::Tps;
@@ -76,6 +76,16 @@ fn junction_turn(tp: &[Point], r: (usize, usize)) -> f64 {
     near(start).max(near(stop))
 }
 
+/// The share of the flagged points of `pts` outside the closed polygon `poly` (None: none flagged).
+fn outside_share(pts: &[Point], flags: &[bool], poly: &[Point]) -> Option<f64> {
+    let (mut out, mut all) = (0usize, 0usize);
+    for (p, _) in pts.iter().zip(flags).filter(|(_, &f)| f) {
+        all += 1;
+        out += usize::from(!crate::contour::contains(poly, *p));
+    }
+    (all > 0).then(|| out as f64 / all as f64)
+}
+
 /// Whether flagged target points and flagged (registered) model points lie on opposite sides of
 /// each other's outline, as an occlusion puts them: an added occluder's outline runs outside the
 /// model while the model's hidden part lies inside the target (within the occluder); a cut's edge
@@ -89,17 +99,9 @@ fn sides_consistent(
     target_flags: &[bool],
     model_flags: &[bool],
 ) -> bool {
-    let outside_share = |flags: &[bool], pts: &[Point], poly: &[Point]| {
-        let (mut out, mut all) = (0usize, 0usize);
-        for (p, _) in pts.iter().zip(flags).filter(|(_, &f)| f) {
-            all += 1;
-            out += usize::from(!crate::contour::contains(poly, *p));
-        }
-        (all > 0).then(|| out as f64 / all as f64)
-    };
     match (
-        outside_share(target_flags, tp, reg),
-        outside_share(model_flags, reg, tp),
+        outside_share(tp, target_flags, reg),
+        outside_share(reg, model_flags, tp),
     ) {
         (Some(t), Some(m)) => (t > 0.5) != (m > 0.5),
         _ => true,
@@ -130,14 +132,10 @@ fn with_secondary_runs(
     }
     let (m, n) = (tp.len(), reg.len());
     let outside = |i: usize| !crate::contour::contains(reg, tp[i]);
-    let (mut out, mut total) = (0usize, 0usize);
-    for &r in &runs {
-        for i in 0..crate::changes::run_len(r, m) {
-            total += 1;
-            out += usize::from(outside((r.0 + i) % m));
-        }
-    }
-    let main_outside = 2 * out >= total;
+    let in_main: Vec<bool> = (0..m)
+        .map(|j| runs.iter().any(|&r| in_run(j, r, m)))
+        .collect();
+    let main_outside = outside_share(tp, &in_main, reg).is_none_or(|s| s >= 0.5);
     let (_, candidates) = graded_runs(
         target_res,
         high,
@@ -266,10 +264,7 @@ fn match_options(model: &Prepared, target: &Prepared, params: &Params) -> Result
             reason: "model and target were described with different LAII radii".into(),
         });
     }
-    Ok(MatchOptions {
-        allow_mirror: params.allow_mirror,
-        candidates: params.match_candidates,
-    })
+    Ok(params.match_options())
 }
 
 /// Matches two prepared shapes.
@@ -333,23 +328,11 @@ pub fn detect_prepared(model: &Prepared, target: &Prepared, params: &Params) -> 
     let (evidence, intermediate) = match params.method {
         Method::Paper => {
             let path = if params.morph {
-                let opts = MorphOptions {
-                    beta: params.beta,
-                    mass: params.mass,
-                    friction: params.friction,
-                    dt: params.dt,
-                    max_steps: params.max_steps,
-                    smooth_sigma: params.smooth_sigma,
-                };
-                morph(&aligned, &goal, &springs, &opts)?.path
+                morph(&aligned, &goal, &springs, &params.morph_options())?.path
             } else {
                 Vec::new()
             };
-            let opts = ChangeOptions {
-                k: params.k,
-                robust: params.robust_change,
-                ts_sigmas: params.ts_sigmas,
-            };
+            let opts = params.change_options();
             let sequence = std::iter::once(aligned.as_slice())
                 .chain(path.iter().map(Vec::as_slice))
                 .chain(std::iter::once(goal.as_slice()));
@@ -427,14 +410,12 @@ fn detect_ours(
     let n = model.points.len();
     let m = target.points.len();
     let tp = &target.points;
-    let opts = RegisterOptions {
-        iterations: params.register_iterations,
-        lambda: params.register_lambda,
-        inlier_sigmas: params.inlier_sigmas,
-        max_residual: params.residual_high,
-        max_controls: params.tps_max_controls,
-    };
-    let reg = match register(&aligned, &target.index, target.scale, &opts) {
+    let reg = match register(
+        &aligned,
+        &target.index,
+        target.scale,
+        &params.register_options(),
+    ) {
         Ok(r) => r.warped,
         Err(_) => aligned.clone(),
     };
@@ -560,15 +541,28 @@ fn best_aligned(
         candidates.extend(rigid.into_iter().map(|mt| (mt, true)));
     }
     let tp = &target.points;
+    let n = model.points.len();
+    // The model points `sim` explains (within INLIER_TOLERANCE of its sqrt(area) of the target);
+    // counting stops as soon as `bar` can no longer be reached (the count is then below it).
+    let explained = |sim: &Similarity, bar: usize| {
+        let tol = INLIER_TOLERANCE * sim.scale * model.scale;
+        let mut inliers = 0;
+        for (i, &p) in model.points.iter().enumerate() {
+            if inliers + (n - i) < bar {
+                break;
+            }
+            inliers += usize::from(target.index.closest(sim.apply(p)).1 < tol);
+        }
+        inliers
+    };
     let fit_of = |sim: &Similarity, aligned: &[Point]| {
-        let mut d: Vec<f64> = aligned.iter().map(|&p| target.index.closest(p).1).collect();
-        let size = sim.scale * model.scale;
         if params.method == Method::Ours {
             // The fraction of the model left unexplained: under heavy occlusion the trimmed mean
             // below rewards fitting the occluder as much as the object.
-            let inliers = d.iter().filter(|&&x| x < INLIER_TOLERANCE * size).count();
-            return 1.0 - inliers as f64 / d.len() as f64;
+            return 1.0 - explained(sim, 0) as f64 / n as f64;
         }
+        let mut d: Vec<f64> = aligned.iter().map(|&p| target.index.closest(p).1).collect();
+        let size = sim.scale * model.scale;
         let keep = (d.len() * 3).div_ceil(5).max(1);
         d.select_nth_unstable_by(keep - 1, f64::total_cmp);
         // Relative to the aligned model's own size, or shrinking the model would always win.
@@ -612,7 +606,6 @@ fn best_aligned(
         // The `arc_candidates` hypotheses explaining most of the model (the fit of `fit_of`).
         // Counting stops once a hypothesis cannot beat the worst of those kept so far: exact,
         // and most hypotheses are abandoned after a few points.
-        let n = model.points.len();
         let keep = params.arc_candidates;
         let mut kept: Vec<(usize, Similarity)> = Vec::with_capacity(keep + 1);
         for h in arc_hypotheses(&model.points, tp, &opts) {
@@ -625,14 +618,7 @@ fn best_aligned(
             } else {
                 kept[keep - 1].0 + 1
             };
-            let tol = INLIER_TOLERANCE * sim.scale * model.scale;
-            let mut inliers = 0;
-            for (i, &p) in model.points.iter().enumerate() {
-                if inliers + (n - i) < bar {
-                    break;
-                }
-                inliers += usize::from(target.index.closest(sim.apply(p)).1 < tol);
-            }
+            let inliers = explained(&sim, bar);
             if inliers >= bar {
                 let at = kept.partition_point(|k| k.0 >= inliers);
                 kept.insert(at, (inliers, sim));

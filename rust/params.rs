@@ -7,7 +7,11 @@
 //!
 //! [`Params::validate`] checks every range and names the offending field in its error.
 
+use crate::changes::ChangeOptions;
 use crate::error::{ContourError, Result};
+use crate::matching::MatchOptions;
+use crate::morph::MorphOptions;
+use crate::register::RegisterOptions;
 
 /// How spring stiffness is assigned (eqs. 1–3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -195,6 +199,47 @@ impl Params {
             self.n
         } else {
             self.target_n
+        }
+    }
+
+    /// The options of LAII matching ([`crate::matching`]).
+    pub fn match_options(&self) -> MatchOptions {
+        MatchOptions {
+            allow_mirror: self.allow_mirror,
+            candidates: self.match_candidates,
+        }
+    }
+
+    /// The options of the spring-mass morph ([`crate::morph`]).
+    pub fn morph_options(&self) -> MorphOptions {
+        MorphOptions {
+            beta: self.beta,
+            mass: self.mass,
+            friction: self.friction,
+            dt: self.dt,
+            max_steps: self.max_steps,
+            smooth_sigma: self.smooth_sigma,
+        }
+    }
+
+    /// The options of change accumulation ([`crate::changes`]).
+    pub fn change_options(&self) -> ChangeOptions {
+        ChangeOptions {
+            k: self.k,
+            robust: self.robust_change,
+            ts_sigmas: self.ts_sigmas,
+        }
+    }
+
+    /// The options of `Ours`' registration ([`crate::register`]): its largest inlier residual is
+    /// the occlusion threshold `residual_high`.
+    pub fn register_options(&self) -> RegisterOptions {
+        RegisterOptions {
+            iterations: self.register_iterations,
+            lambda: self.register_lambda,
+            inlier_sigmas: self.inlier_sigmas,
+            max_residual: self.residual_high,
+            max_controls: self.tps_max_controls,
         }
     }
 

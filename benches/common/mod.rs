@@ -65,6 +65,24 @@ pub fn generated(n: usize, seed: u64) -> Vec<Point> {
         .collect()
 }
 
+/// Pairs of the same MPEG-7 class for the headline per-pair detection numbers at the paper's
+/// n = 100: the first is the model, the second the target (with [`cut_pair_target`]'s cut).
+pub const PAIRS: [(&str, &str); 8] = [
+    ("camel-1", "camel-2"),
+    ("horse-1", "horse-2"),
+    ("apple-1", "apple-3"),
+    ("bird-1", "bird-2"),
+    ("deer-1", "deer-4"),
+    ("octopus-1", "octopus-2"),
+    ("children-1", "children-2"),
+    ("elephant-1", "elephant-2"),
+];
+
+/// The target of a [`PAIRS`] pair: cut over 10–30 % of its outline.
+pub fn cut_pair_target(points: &[Point]) -> Vec<Point> {
+    cut(points, 0.1, 0.3)
+}
+
 /// `points` with a cut occlusion: the stretch between fractions `from` and `to` of the contour
 /// replaced by the straight chord between its ends (what a box hiding a part leaves).
 pub fn cut(points: &[Point], from: f64, to: f64) -> Vec<Point> {
