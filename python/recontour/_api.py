@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from recontour import _core
 from recontour._core import ContourError
+from recontour._geometry import distances_to_polygon, signed_area
 
 __all__ = [
     "BestDetection",
@@ -483,17 +484,6 @@ def detect_many(
 MISFIT_TOLERANCE = 0.05
 
 
-def _distances_to_polygon(points: FloatArray, polygon: FloatArray) -> FloatArray:
-    """Each point's distance to the closed polygon (O(len(points) len(polygon)) memory)."""
-    a = polygon
-    ab = np.roll(polygon, -1, axis=0) - a
-    length2 = np.maximum((ab**2).sum(axis=1), np.finfo(float).tiny)
-    ap = points[:, None, :] - a[None, :, :]
-    u = np.clip((ap * ab[None]).sum(axis=-1) / length2[None], 0.0, 1.0)
-    gap = ap - u[..., None] * ab[None]
-    return cast(FloatArray, np.sqrt((gap**2).sum(axis=-1)).min(axis=1))
-
-
 def _check_tolerance(tolerance: object) -> None:
     ok = isinstance(tolerance, int | float) and not isinstance(tolerance, bool)
     if not (ok and math.isfinite(cast(float, tolerance)) and cast(float, tolerance) > 0):
@@ -526,11 +516,10 @@ def misfit(detection: Detection, *, tolerance: float = MISFIT_TOLERANCE) -> floa
     _check_tolerance(tolerance)
     model = np.asarray(detection.aligned_model, dtype=np.float64)
     target = np.asarray(detection.target_points, dtype=np.float64)
-    x, y = model[:, 0], model[:, 1]
-    size = math.sqrt(abs(float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))) / 2.0)
+    size = math.sqrt(abs(signed_area(model)))
     if not size > 0:
         return 1.0
-    cost = np.minimum((_distances_to_polygon(target, model) / (tolerance * size)) ** 2, 1.0)
+    cost = np.minimum((distances_to_polygon(target, model) / (tolerance * size)) ** 2, 1.0)
     if detection.occluded:
         cost[np.asarray(detection.target_occluded, dtype=np.bool_)] = 1.0
     return float(cost.mean())

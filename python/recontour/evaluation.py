@@ -60,6 +60,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recontour import occlusion as occ_mod
+from recontour._geometry import distances_to_polygon
 from recontour.io import read_mask, read_shape
 from recontour.occlusion import KINDS, LEVELS, MODES, Occlusion, Shape, arc_weights
 
@@ -337,21 +338,6 @@ def _resample(contour: FloatArray, count: int) -> FloatArray:
     return np.stack([x, y], axis=1)
 
 
-def _to_polygon(points: FloatArray, polygon: FloatArray) -> FloatArray:
-    """Distance of each point to a closed polygon's segments (all pairs, by matrix products)."""
-    a = np.asarray(polygon, dtype=np.float64)
-    centre = a.mean(axis=0)  # centred, the expanded squares below keep their precision
-    a = a - centre
-    p = np.asarray(points, dtype=np.float64) - centre
-    ab = np.roll(a, -1, axis=0) - a
-    denom = np.maximum((ab * ab).sum(1), 1e-12)
-    proj = p @ ab.T - (a * ab).sum(1)  # (p - a) . ab
-    t = np.clip(proj / denom, 0.0, 1.0)
-    pa2 = (p * p).sum(1)[:, None] - 2.0 * (p @ a.T) + (a * a).sum(1)[None, :]  # |p - a|^2
-    d2 = pa2 - 2.0 * t * proj + t * t * denom
-    return np.asarray(np.sqrt(np.maximum(d2.min(axis=1), 0.0)), dtype=np.float64)
-
-
 def contour_distance(
     a: NDArray[np.floating], b: NDArray[np.floating], *, samples: int = _SAMPLES
 ) -> float:
@@ -369,7 +355,7 @@ def contour_distance(
     if len(pa) < 3 or len(pb) < 3 or not (np.isfinite(pa).all() and np.isfinite(pb).all()):
         return math.nan
     ra, rb = _resample(pa, samples), _resample(pb, samples)
-    return 0.5 * float(_to_polygon(ra, pb).mean() + _to_polygon(rb, pa).mean())
+    return 0.5 * float(distances_to_polygon(ra, pb).mean() + distances_to_polygon(rb, pa).mean())
 
 
 def _distance_via_field(other: FloatArray, field_: _Field, own: FloatArray) -> float:
@@ -378,7 +364,7 @@ def _distance_via_field(other: FloatArray, field_: _Field, own: FloatArray) -> f
         return math.nan
     r = _resample(other, _SAMPLES)
     there = float(field_.distance(r).mean())
-    back = float(_to_polygon(_resample(own, _SAMPLES), other).mean())
+    back = float(distances_to_polygon(_resample(own, _SAMPLES), other).mean())
     return 0.5 * (there + back)
 
 

@@ -61,6 +61,7 @@ import cv2
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from recontour._geometry import signed_area
 from recontour.cli import UserError
 from recontour.io import contour_from_mask
 
@@ -292,9 +293,7 @@ def orient(points: ArrayLike) -> FloatArray:
     one orientation, so that matching without mirroring can tell a left view from a right one.
     """
     pts = np.asarray(points, dtype=np.float64)
-    x, y = pts[:, 0], pts[:, 1]
-    area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-    return pts if area >= 0 else pts[::-1].copy()
+    return pts if signed_area(pts) >= 0 else pts[::-1].copy()
 
 
 def _resample_closed(points: FloatArray, n: int) -> FloatArray:

@@ -56,6 +56,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from recontour._geometry import signed_area
 from recontour.io import contour_from_mask
 
 __all__ = [
@@ -429,10 +430,8 @@ def _normals(contour: NDArray[np.intp], step: int = 3) -> FloatArray:
     tangent = np.roll(p, -step, axis=0) - np.roll(p, step, axis=0)
     n = np.stack([tangent[:, 1], -tangent[:, 0]], axis=1)
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
-    x, y = p[:, 0], p[:, 1]
-    signed_area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-    # In image coordinates (y down) this rotation points outwards for signed_area > 0.
-    return n if signed_area > 0 else -n
+    # In image coordinates (y down) this rotation points outwards for a positive signed area.
+    return n if signed_area(p) > 0 else -n
 
 
 def _inradius(poly: FloatArray) -> float:

@@ -26,6 +26,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from recontour._geometry import distances_to_polygon
 from recontour.io import contour_from_mask
 
 __all__ = [
@@ -633,18 +634,6 @@ class SceneScore:
         return {k: (round(v, 3) if isinstance(v, float) else v) for k, v in vars(self).items()}
 
 
-def _distances(points: FloatArray, curve: FloatArray) -> FloatArray:
-    """Distance from each point to a closed polyline."""
-    a = curve
-    b = np.roll(curve, -1, axis=0)
-    ab = b - a
-    denom = np.maximum(np.sum(ab * ab, axis=1), 1e-12)
-    ap = points[:, None, :] - a[None, :, :]
-    t = np.clip(np.sum(ap * ab[None], axis=2) / denom[None], 0.0, 1.0)
-    nearest = a[None] + t[..., None] * ab[None]
-    return np.asarray(np.min(np.linalg.norm(points[:, None, :] - nearest, axis=2), axis=1))
-
-
 def score(
     scene: Scene,
     results: Iterable[Any],
@@ -715,8 +704,8 @@ def score(
                     ti = truth.astype(int)
                     hidden = truth[pole[ti[:, 1], ti[:, 0]]]
                     if len(hidden):
-                        rec_err.append(float(_distances(hidden, target.recovered).mean()))
-                        vis_err.append(float(_distances(hidden, target.contour).mean()))
+                        rec_err.append(float(distances_to_polygon(hidden, target.recovered).mean()))
+                        vis_err.append(float(distances_to_polygon(hidden, target.contour).mean()))
     out.people = len(present)
     out.people_found = sum(1 for k, n in present.items() if covered.get(k, 0) >= 0.5 * n)
     out.pole_located = float(np.mean(located)) if located else 0.0
