@@ -9,7 +9,9 @@
 //!    the most promising are refined by trimmed ICP ([`crate::register::refine_similarity`]),
 //!    and the one that fits the target outline best wins (LAII alone cannot tell a shape from its
 //!    mirror image). [`Method::Ours`] adds alignments hypothesised from single arcs of the
-//!    outline ([`crate::arcs`]) and ranks by the fraction of the model the alignment explains.
+//!    outline ([`crate::arcs`]), ends every ICP with a gated one
+//!    ([`crate::register::refine_similarity_gated`]) and ranks by the model points the alignment
+//!    explains less those that contradict an occlusion (far from the target on both sides).
 //! 3. The correspondence is refined (§3.2): a thin plate spline on it warps the aligned model, and
 //!    each point's target becomes the target point nearest its warped position.
 //! 4. [`Method::Paper`]: the aligned model morphs into those targets ([`crate::stiffness`],
@@ -47,7 +49,7 @@ use crate::morph::morph;
 use crate::nearest::{distances_to_polygon, SegmentIndex};
 use crate::params::{Method, Params, StiffnessMode};
 use crate::recover::{recover, splice, RecoveryInput};
-use crate::register::{refine_similarity, register};
+use crate::register::{refine_similarity, refine_similarity_gated, register};
 use crate::residual::graded_runs;
 use crate::stiffness::stiffness;
 use crate::tps::Tps;
@@ -506,6 +508,15 @@ const SCREEN_MARGIN: f64 = 3.0;
 /// is explained by an alignment; the candidate explaining most wins (see [`best_aligned`]).
 const INLIER_TOLERANCE: f64 = 0.03;
 
+/// `Ours`: each candidate's ICP ends with [`refine_similarity_gated`] at this gate (a fraction of
+/// the aligned model's sqrt(area)): past ~40 % occlusion the trimmed ICP follows the occluder's
+/// outline, the gated one keeps the hypothesis that fits the visible part.
+const ICP_GATE: f64 = 0.15;
+
+/// `Ours`: a model point farther than this many [`INLIER_TOLERANCE`]s from the target counts
+/// for [`best_aligned`]'s contradiction test (nearer, it is read as deformation).
+const CONTRADICTION_FAR: f64 = 3.0;
+
 /// `Ours`: arc hypotheses ([`crate::arcs`]) use arcs of this fraction of the target's points,
 /// every [`ARC_STRIDE`] points, keeping [`ARC_PER_ARC`] model arcs each.
 const ARC_FRACTION: f64 = 0.2;
@@ -555,11 +566,32 @@ fn best_aligned(
         }
         inliers
     };
+    // The model points far from the target that contradict an occlusion: an added occluder
+    // leaves the hidden part of the model inside the target, a cut leaves it outside, so an
+    // alignment with far points on both sides is wrong by the smaller of the two counts (a model
+    // scaled up onto the union of object and occluder, say).
+    let contradicted = |sim: &Similarity| {
+        let far = CONTRADICTION_FAR * INLIER_TOLERANCE * sim.scale * model.scale;
+        let (mut inside, mut outside) = (0usize, 0usize);
+        for &p in &model.points {
+            let p = sim.apply(p);
+            if target.index.closest(p).1 >= far {
+                if crate::contour::contains(tp, p) {
+                    inside += 1;
+                } else {
+                    outside += 1;
+                }
+            }
+        }
+        inside.min(outside)
+    };
+    // Ours scores an alignment by the model points it explains less those that contradict it.
+    let support = |sim: &Similarity| explained(sim, 0).saturating_sub(contradicted(sim));
     let fit_of = |sim: &Similarity, aligned: &[Point]| {
         if params.method == Method::Ours {
-            // The fraction of the model left unexplained: under heavy occlusion the trimmed mean
-            // below rewards fitting the occluder as much as the object.
-            return 1.0 - explained(sim, 0) as f64 / n as f64;
+            // The fraction of the model left unexplained or contradicted: under heavy occlusion
+            // the trimmed mean below rewards fitting the occluder as much as the object.
+            return 1.0 - support(sim) as f64 / n as f64;
         }
         let mut d: Vec<f64> = aligned.iter().map(|&p| target.index.closest(p).1).collect();
         let size = sim.scale * model.scale;
@@ -567,6 +599,10 @@ fn best_aligned(
         d.select_nth_unstable_by(keep - 1, f64::total_cmp);
         // Relative to the aligned model's own size, or shrinking the model would always win.
         d[..keep].iter().sum::<f64>() / keep as f64 / size
+    };
+    let gated = |sim: Similarity, reflect: bool| {
+        let (pts, index) = (&model.points, &target.index);
+        refine_similarity_gated(pts, index, sim, reflect, ICP_ITERATIONS, ICP_GATE)
     };
     let collapsed =
         |sim: &Similarity| !(sim.scale * model.scale > MIN_RELATIVE_SCALE * target.scale);
@@ -618,8 +654,9 @@ fn best_aligned(
             } else {
                 kept[keep - 1].0 + 1
             };
-            let inliers = explained(&sim, bar);
-            if inliers >= bar {
+            // The contradictions only lower a count, so the bar still applies to `explained`.
+            if explained(&sim, bar) >= bar {
+                let inliers = support(&sim);
                 let at = kept.partition_point(|k| k.0 >= inliers);
                 kept.insert(at, (inliers, sim));
                 kept.truncate(keep);
@@ -642,13 +679,16 @@ fn best_aligned(
         .take(GEOMETRIC_CANDIDATES)
         .take_while(|c| c.0 <= reach)
     {
-        let sim = refine_similarity(
+        let mut sim = refine_similarity(
             &model.points,
             &target.index,
             sim,
             mt.mirrored,
             ICP_ITERATIONS,
         );
+        if params.method == Method::Ours {
+            sim = gated(sim, mt.mirrored);
+        }
         if collapsed(&sim) {
             continue; // collapsed towards a point: no alignment at all
         }
@@ -662,7 +702,8 @@ fn best_aligned(
     let mut arc_best: Option<(f64, Vec<Point>, bool)> = None;
     for (_, sim) in arc_sims {
         let reflect = sim.reflects();
-        let sim = refine_similarity(&model.points, &target.index, sim, reflect, ICP_ITERATIONS);
+        // An arc hypothesis fits a part of the outline already: only the gated ICP keeps it there.
+        let sim = gated(sim, reflect);
         if collapsed(&sim) {
             continue;
         }

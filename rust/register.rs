@@ -11,6 +11,9 @@
 //! cut removed them; an occluder's outline passes beside them), so they drop out of the fit and
 //! the spline follows only the visible outline: an iterated, trimmed TPS-ICP.
 //!
+//! The similarity ICPs that place the model before it is registered are here too: a trimmed one
+//! ([`refine_similarity`]) and one with a fixed distance gate ([`refine_similarity_gated`]).
+//!
 //! Closest points come from [`crate::nearest`]'s grid index, built once per target.
 //!
 //! Edge cases: fewer than 3 inliers ends the iteration with the last good warp; a failed spline
@@ -51,6 +54,52 @@ pub fn refine_similarity(
             *c = target.closest(sim.apply(p)).0;
         }
         let Ok(next) = fit_similarity_robust(src, &closest, reflect, 2) else {
+            break;
+        };
+        let moved = (next.scale / sim.scale - 1.0).abs()
+            + (next.matrix[0][0] - sim.matrix[0][0]).abs()
+            + (next.matrix[1][0] - sim.matrix[1][0]).abs()
+            + dist(next.translation, sim.translation) / (next.scale * size).max(f64::MIN_POSITIVE);
+        sim = next;
+        if moved < ICP_TOLERANCE {
+            break;
+        }
+    }
+    sim
+}
+
+/// ICP over similarities with a fixed gate: like [`refine_similarity`], but each pair is weighted
+/// by Tukey's biweight of its distance over `gate` times the aligned `src`'s sqrt(area), a scale
+/// that does not grow with the outliers. An M-estimator with a known scale converges to the
+/// alignment nearest its start, so a hypothesis that already fits the visible outline keeps it
+/// however much of the model is hidden (the trimmed fit above follows the majority, which past
+/// ~40 % occlusion is the occluder's outline). Stops, keeping the last similarity, when fewer
+/// than 3 pairs are inside the gate.
+pub fn refine_similarity_gated(
+    src: &[Point],
+    target: &SegmentIndex,
+    mut sim: Similarity,
+    reflect: bool,
+    iterations: usize,
+    gate: f64,
+) -> Similarity {
+    let mut closest = vec![[0.0, 0.0]; src.len()];
+    let mut weights = vec![0.0; src.len()];
+    let size = crate::contour::signed_area(src).abs().sqrt();
+    for _ in 0..iterations {
+        let cutoff = gate * sim.scale * size;
+        let mut inside = 0;
+        for ((c, w), &p) in closest.iter_mut().zip(weights.iter_mut()).zip(src) {
+            let (q, d) = target.closest(sim.apply(p));
+            *c = q;
+            let u = d / cutoff;
+            *w = if u < 1.0 { (1.0 - u * u).powi(2) } else { 0.0 };
+            inside += usize::from(u < 1.0);
+        }
+        if inside < 3 {
+            break;
+        }
+        let Ok(next) = crate::align::fit_similarity(src, &closest, Some(&weights), reflect) else {
             break;
         };
         let moved = (next.scale / sim.scale - 1.0).abs()
@@ -172,6 +221,51 @@ mod tests {
             "{:?}",
             d.iter().copied().fold(0.0, f64::max)
         );
+    }
+
+    #[test]
+    fn gated_icp_keeps_an_alignment_that_fits_the_visible_part() {
+        // An ellipse of which 60 % is cut away by the chord x = -2: the trimmed ICP (which
+        // keeps the 60 % best pairs) slides onto the cut edge, the gated one stays near the truth.
+        let model = ellipse(100, 10.0, 6.0);
+        let target: Vec<Point> = ellipse(400, 10.0, 6.0)
+            .into_iter()
+            .map(|p| [p[0].min(-2.0), p[1]])
+            .collect();
+        let index = SegmentIndex::new(&target);
+        let start = Similarity {
+            scale: 1.03,
+            matrix: [[1.0, 0.0], [0.0, 1.0]],
+            translation: [0.2, -0.1],
+        };
+        let error = |sim: &Similarity| {
+            model
+                .iter()
+                .map(|&p| dist(sim.apply(p), p))
+                .fold(0.0, f64::max)
+        };
+        let gated = refine_similarity_gated(&model, &index, start, false, 8, 0.15);
+        let trimmed = refine_similarity(&model, &index, start, false, 8);
+        // Within a tenth of the shape's sqrt(area) (13.7) at worst, against off by most of it.
+        let size = (std::f64::consts::PI * 60.0).sqrt();
+        assert!(error(&gated) < 0.1 * size, "gated: {}", error(&gated));
+        assert!(error(&trimmed) > 0.5 * size, "trimmed: {}", error(&trimmed));
+    }
+
+    #[test]
+    fn gated_icp_with_nothing_in_the_gate_keeps_its_start() {
+        let model = ellipse(50, 10.0, 6.0);
+        let far: Vec<Point> = ellipse(50, 1.0, 1.0)
+            .into_iter()
+            .map(|p| [p[0] + 100.0, p[1]])
+            .collect();
+        let start = Similarity {
+            scale: 1.0,
+            matrix: [[1.0, 0.0], [0.0, 1.0]],
+            translation: [0.0, 0.0],
+        };
+        let sim = refine_similarity_gated(&model, &SegmentIndex::new(&far), start, false, 8, 0.15);
+        assert_eq!(sim, start);
     }
 
     #[test]

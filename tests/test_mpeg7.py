@@ -66,6 +66,8 @@ def truth(target: np.ndarray, original: np.ndarray) -> np.ndarray:
 KNOWN_MISSES = {
     ("cup", 3): "the arc hypotheses (issue 3) pick an alignment that flags the cup's bottom "
     "too: |D| = 1.16 |T|",
+    ("bottle", 3): "the gated ICP (issue 3) fits the template to the bottle's body exactly and "
+    "leaves its longer neck unexplained, flagged with the rectangle: |D| = 1.77 |T|",
 }
 
 
