@@ -11,7 +11,7 @@
 //!    mirror image). [`Method::Ours`] adds alignments hypothesised from single arcs of the
 //!    outline ([`crate::arcs`]), ends every ICP with a gated one
 //!    ([`crate::register::refine_similarity_gated`]) and ranks by the model points the alignment
-//!    explains less those that contradict an occlusion (far from the target on both sides).
+//!    explains less the model and target points that contradict an occlusion.
 //! 3. The correspondence is refined (§3.2): a thin plate spline on it warps the aligned model, and
 //!    each point's target becomes the target point nearest its warped position.
 //! 4. [`Method::Paper`]: the aligned model morphs into those targets ([`crate::stiffness`],
@@ -513,8 +513,8 @@ const INLIER_TOLERANCE: f64 = 0.03;
 /// outline, the gated one keeps the hypothesis that fits the visible part.
 const ICP_GATE: f64 = 0.15;
 
-/// `Ours`: a model point farther than this many [`INLIER_TOLERANCE`]s from the target counts
-/// for [`best_aligned`]'s contradiction test (nearer, it is read as deformation).
+/// `Ours`: a point farther than this many [`INLIER_TOLERANCE`]s from the other outline counts for
+/// [`best_aligned`]'s contradiction test (nearer, it is read as deformation).
 const CONTRADICTION_FAR: f64 = 3.0;
 
 /// `Ours`: arc hypotheses ([`crate::arcs`]) use arcs of this fraction of the target's points,
@@ -566,24 +566,40 @@ fn best_aligned(
         }
         inliers
     };
-    // The model points far from the target that contradict an occlusion: an added occluder
-    // leaves the hidden part of the model inside the target, a cut leaves it outside, so an
-    // alignment with far points on both sides is wrong by the smaller of the two counts (a model
-    // scaled up onto the union of object and occluder, say).
+    // The points that contradict an occlusion, far from the other outline (see
+    // CONTRADICTION_FAR). An added occluder leaves the hidden part of the model inside the target
+    // and draws its own outline outside the model; a cut leaves the hidden part outside the
+    // target and draws its edge inside the model. An alignment is contradicted by the smaller of
+    // the two hypotheses' counts (model points on the wrong side plus target points on the wrong
+    // side, the latter weighted n/m): a model scaled up onto the union of object and occluder,
+    // say, has the object's own outline inside it.
     let contradicted = |sim: &Similarity| {
         let far = CONTRADICTION_FAR * INLIER_TOLERANCE * sim.scale * model.scale;
-        let (mut inside, mut outside) = (0usize, 0usize);
-        for &p in &model.points {
-            let p = sim.apply(p);
+        let aligned = sim.apply_all(&model.points);
+        let (mut model_in, mut model_out) = (0usize, 0usize);
+        for &p in &aligned {
             if target.index.closest(p).1 >= far {
                 if crate::contour::contains(tp, p) {
-                    inside += 1;
+                    model_in += 1;
                 } else {
-                    outside += 1;
+                    model_out += 1;
                 }
             }
         }
-        inside.min(outside)
+        let (mut target_in, mut target_out) = (0usize, 0usize);
+        for (&q, d) in tp.iter().zip(distances_to_polygon(tp, &aligned)) {
+            if d >= far {
+                if crate::contour::contains(&aligned, q) {
+                    target_in += 1;
+                } else {
+                    target_out += 1;
+                }
+            }
+        }
+        let k = n as f64 / tp.len() as f64;
+        let added = model_out as f64 + k * target_in as f64;
+        let cut = model_in as f64 + k * target_out as f64;
+        added.min(cut).round() as usize
     };
     // Ours scores an alignment by the model points it explains less those that contradict it.
     let support = |sim: &Similarity| explained(sim, 0).saturating_sub(contradicted(sim));
