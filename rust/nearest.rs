@@ -140,15 +140,39 @@ impl SegmentIndex {
         }
     }
 
+    /// The indexed polygon.
+    pub fn polygon(&self) -> &[Point] {
+        &self.poly
+    }
+
     /// The closest point to `p` on the polygon, and its distance (exact).
     pub fn closest(&self, p: Point) -> (Point, f64) {
+        self.closest_where(p, f64::INFINITY, |_| true)
+    }
+
+    /// The closest point to `p` on the edges `i` (from point `i` to `i + 1`) for which `keep(i)`
+    /// holds, and its distance, if it is within `within`; otherwise possibly `(p, inf)` (the
+    /// search stops once nothing nearer than `within` is left).
+    pub fn closest_where(
+        &self,
+        p: Point,
+        within: f64,
+        keep: impl Fn(usize) -> bool,
+    ) -> (Point, f64) {
         let m = self.poly.len();
         let fx = (p[0] - self.origin[0]) / self.cell;
         let fy = (p[1] - self.origin[1]) / self.cell;
         let (cols, rows) = (self.cols as isize, self.rows as isize);
         // Far outside the grid the rings would be many and empty: scan instead.
         if fx < -4.0 || fy < -4.0 || fx > (cols + 4) as f64 || fy > (rows + 4) as f64 {
-            return closest_on_polygon(&self.poly, p);
+            let mut best = (p, f64::INFINITY);
+            for e in (0..m).filter(|&e| keep(e)) {
+                let (q, d2) = closest_on_segment(self.poly[e], self.poly[(e + 1) % m], p);
+                if d2 < best.1 {
+                    best = (q, d2);
+                }
+            }
+            return (best.0, best.1.sqrt());
         }
         let (cx, cy) = (fx.floor() as isize, fy.floor() as isize);
         let border = (fx - fx.floor())
@@ -156,7 +180,7 @@ impl SegmentIndex {
             .min(fy - fy.floor())
             .min(fy.floor() + 1.0 - fy)
             .max(0.0);
-        let mut best = (self.poly[0], f64::INFINITY);
+        let mut best = (p, f64::INFINITY);
         let max_ring = cols.max(rows) + 5;
         for r in 0..=max_ring {
             for y in (cy - r)..=(cy + r) {
@@ -171,6 +195,9 @@ impl SegmentIndex {
                         for &e in &self.edges[self.starts[c] as usize..self.starts[c + 1] as usize]
                         {
                             let e = e as usize;
+                            if !keep(e) {
+                                continue;
+                            }
                             let (q, d2) =
                                 closest_on_segment(self.poly[e], self.poly[(e + 1) % m], p);
                             if d2 < best.1 {
@@ -185,7 +212,7 @@ impl SegmentIndex {
             // Every cell not yet scanned lies beyond ring r: at least r whole cells plus `p`'s
             // distance to the nearest side of its own cell away.
             let reach = (r as f64 + border) * self.cell;
-            if best.1.is_finite() && best.1 <= reach * reach {
+            if (best.1.is_finite() && best.1 <= reach * reach) || reach > within {
                 break;
             }
         }
@@ -197,6 +224,33 @@ impl SegmentIndex {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn closest_where_skips_the_edges_it_is_told_to() {
+        // The unit square, counter-clockwise: edge 0 is the bottom, 1 the right, 2 the top.
+        let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let index = SegmentIndex::new(&square);
+        let p = [0.5, 0.1];
+        assert_relative_eq!(index.closest(p).1, 0.1, epsilon = 1e-12);
+        let (q, d) = index.closest_where(p, f64::INFINITY, |e| e != 0);
+        assert_relative_eq!(d, 0.5, epsilon = 1e-12);
+        assert!(q == [0.0, 0.1] || q == [1.0, 0.1], "{q:?}");
+        let (q, d) = index.closest_where(p, f64::INFINITY, |e| e == 2);
+        assert_relative_eq!(d, 0.9, epsilon = 1e-12);
+        assert_eq!(q, [0.5, 1.0]);
+        // Far outside the grid the scan filters the same way.
+        assert_relative_eq!(
+            index
+                .closest_where([0.5, -100.0], f64::INFINITY, |e| e == 2)
+                .1,
+            101.0,
+            epsilon = 1e-9
+        );
+        assert_eq!(
+            index.closest_where(p, f64::INFINITY, |_| false).1,
+            f64::INFINITY
+        );
+    }
 
     #[test]
     fn closest_point_on_a_square() {

@@ -123,6 +123,15 @@ pub struct Params {
     /// inside the target when added, the reverse when cut); both outside is a part in another
     /// pose.
     pub opposite_sides: bool,
+    /// `Ours`: the registration pairs a model point only with target edges within this angle
+    /// (radians) of its own direction ([`crate::register::RegisterOptions::normal_cos`]); pi
+    /// pairs with any edge. An occluder's outline leaves the object's at a corner, so near a
+    /// junction the model's hidden part runs across it, not along it; pairing with it there
+    /// bends the model onto it and the occluded run starts late. Measured at pi/4 on the
+    /// 5-member sweep (levels 20-60 %): cut 0.38 0.38 0.36 0.34 0.25 -> 0.39 0.46 0.36 0.45
+    /// 0.27 (six paper classes), 0.20 0.23 0.19 0.28 0.26 -> 0.23 0.22 0.21 0.34 0.33 (six
+    /// others); add within -0.01 .. +0.06; unoccluded unchanged.
+    pub pairing_angle: f64,
     /// `Ours`: both residual thresholds are raised, if need be, so that `residual_high` is at
     /// least this many robust standard deviations (1.4826 x median) of the model's residuals;
     /// 0 keeps them fixed. Off by default: at 4 the six other classes' unoccluded members were
@@ -168,6 +177,7 @@ impl Default for Params {
             residual_sigmas: 0.0,
             junction_angle: 0.6,
             opposite_sides: true,
+            pairing_angle: std::f64::consts::FRAC_PI_4,
         }
     }
 }
@@ -240,6 +250,7 @@ impl Params {
             inlier_sigmas: self.inlier_sigmas,
             max_residual: self.residual_high,
             max_controls: self.tps_max_controls,
+            normal_cos: self.pairing_angle.cos(),
         }
     }
 
@@ -337,6 +348,14 @@ impl Params {
         finite_at_least("residual_high", self.residual_high, 0.0, false)?;
         finite_at_least("residual_low", self.residual_low, 0.0, true)?;
         finite_at_least("residual_sigmas", self.residual_sigmas, 0.0, true)?;
+        if !(self.pairing_angle.is_finite()
+            && (0.0..=std::f64::consts::PI).contains(&self.pairing_angle))
+        {
+            return Err(invalid(
+                "pairing_angle",
+                format!("must be in [0, pi] radians, got {}", self.pairing_angle),
+            ));
+        }
         if !(self.junction_angle.is_finite()
             && (0.0..=std::f64::consts::PI).contains(&self.junction_angle))
         {

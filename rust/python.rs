@@ -122,6 +122,7 @@ fn params_from(d: &Bound<'_, PyDict>) -> PyResult<Params> {
             "residual_sigmas" => p.residual_sigmas = get!(f64, "a float"),
             "junction_angle" => p.junction_angle = get!(f64, "a float"),
             "opposite_sides" => p.opposite_sides = get!(bool, "a bool"),
+            "pairing_angle" => p.pairing_angle = get!(f64, "a float"),
             _ => return Err(PyTypeError::new_err(format!("unknown parameter {key:?}"))),
         }
     }
@@ -175,6 +176,7 @@ fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("residual_sigmas", p.residual_sigmas)?;
     d.set_item("junction_angle", p.junction_angle)?;
     d.set_item("opposite_sides", p.opposite_sides)?;
+    d.set_item("pairing_angle", p.pairing_angle)?;
     Ok(d)
 }
 

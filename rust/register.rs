@@ -11,6 +11,9 @@
 //! cut removed them; an occluder's outline passes beside them), so they drop out of the fit and
 //! the spline follows only the visible outline: an iterated, trimmed TPS-ICP.
 //!
+//! Closest points may be restricted to target edges running the model point's way (within
+//! `normal_cos`): a pair across an occluder's edge near a junction would bend the model onto it.
+//!
 //! The similarity ICPs that place the model before it is registered are here too: a trimmed one
 //! ([`refine_similarity`]) and one with a fixed distance gate ([`refine_similarity_gated`]).
 //!
@@ -130,6 +133,10 @@ pub struct RegisterOptions {
     /// Largest inlier cut-off, relative to the shape's scale: a point this far off is never
     /// fitted (the occlusion threshold).
     pub max_residual: f64,
+    /// A model point pairs only with target edges whose direction is within this cosine of its
+    /// own tangent's (both walked the same way round; see `Params::pairing_angle`); `-1` (or
+    /// less) pairs with any edge.
+    pub normal_cos: f64,
     /// At most this many spline controls.
     pub max_controls: usize,
 }
@@ -159,9 +166,28 @@ pub fn register(
     let mut inliers = vec![true; n];
     let mut closest = vec![[0.0, 0.0]; n];
     let mut res = vec![0.0; n];
+    let poly = target.polygon();
+    let directions = unit_edges(poly);
+    let target_sign = crate::contour::signed_area(poly).signum();
+    // No cut-off below can exceed the largest residual; a point farther than this from any
+    // edge running its way has a residual above it, and the median and the inliers come out
+    // the same whatever above it is reported (so the search may stop there).
+    let within = (opts.max_residual * scale).max(MIN_INLIER_RESIDUAL * scale)
+        / (1.4826 * opts.inlier_sigmas).min(1.0);
     for it in 0..opts.iterations {
+        // Tangents walked the target's way round (a reflected alignment reverses the model's).
+        let sign = crate::contour::signed_area(&warped).signum() * target_sign;
         for i in 0..n {
-            let (c, d) = target.closest(warped[i]);
+            let (c, d) = if opts.normal_cos > -1.0 {
+                let (a, b) = (warped[(i + n - 1) % n], warped[(i + 1) % n]);
+                let u = [sign * (b[0] - a[0]), sign * (b[1] - a[1])];
+                let min_dot = opts.normal_cos * u[0].hypot(u[1]);
+                target.closest_where(warped[i], within, |e| {
+                    u[0] * directions[e][0] + u[1] * directions[e][1] >= min_dot
+                })
+            } else {
+                target.closest(warped[i])
+            };
             closest[i] = c;
             res[i] = d;
         }
@@ -190,6 +216,23 @@ pub fn register(
     Ok(Registration { warped, inliers })
 }
 
+/// The unit direction of each edge `i -> i + 1` of the closed polygon `poly` (zero for a
+/// repeated point).
+fn unit_edges(poly: &[Point]) -> Vec<Point> {
+    let m = poly.len();
+    (0..m)
+        .map(|e| {
+            let (a, b) = (poly[e], poly[(e + 1) % m]);
+            let l = dist(a, b);
+            if l > 0.0 {
+                [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
+            } else {
+                [0.0, 0.0]
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,6 +255,7 @@ mod tests {
             lambda: 0.01,
             inlier_sigmas: 3.0,
             max_residual: 0.1,
+            normal_cos: std::f64::consts::FRAC_1_SQRT_2,
             max_controls: 40,
         };
         let reg = register(&model, &SegmentIndex::new(&target), 20.0, &opts).unwrap();
@@ -281,6 +325,7 @@ mod tests {
             lambda: 0.1,
             inlier_sigmas: 3.0,
             max_residual: 0.05,
+            normal_cos: std::f64::consts::FRAC_1_SQRT_2,
             max_controls: 50,
         };
         let reg = register(&model, &SegmentIndex::new(&target), 17.7, &opts).unwrap();

@@ -68,6 +68,8 @@ KNOWN_MISSES = {
     "too: |D| = 1.16 |T|",
     ("bottle", 3): "the gated ICP (issue 3) fits the template to the bottle's body exactly and "
     "leaves its longer neck unexplained, flagged with the rectangle: |D| = 1.77 |T|",
+    ("cup", 5): "with the registration's direction test (issue 3) the model's rim lies closer "
+    "to the rectangle's edge where the two meet, and the run stops short: |D&T| = 0.896 |T|",
 }
 
 

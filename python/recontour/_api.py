@@ -110,6 +110,10 @@ class Params:
         flagged model points lie on opposite sides of each other's outline (added: the target's
         outside the model, the model's inside the target; cut: the reverse); both outside is a
         part in another pose.
+    pairing_angle : float
+        ``"ours"``: the registration pairs a model point only with target edges within this
+        many radians of its own direction (an occluder's edge near a junction runs across the
+        model's hidden part, not along it; pi: any edge).
     """
 
     n: int = 100
@@ -146,6 +150,7 @@ class Params:
     residual_sigmas: float = 0.0
     junction_angle: float = 0.6
     opposite_sides: bool = True
+    pairing_angle: float = math.pi / 4
 
     def replace(self, **changes: Any) -> Params:
         """A copy with some fields changed (unknown names raise :class:`TypeError`)."""

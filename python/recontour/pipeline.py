@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from collections.abc import Generator, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
@@ -131,6 +132,10 @@ class TrackConfig:
         average models do not explain outvote the pole's cut, and with it on the demo scene found
         the pole in 5 of 21 frames, not 18 (false alarms 11 vs 32 of 132); the pipeline test's
         scene 5 of 12, not 11.
+    pairing_angle : float
+        The registration's direction test (``Params.pairing_angle``), off (pi) for people: on
+        the demo scene it raised the false alarms to 41 of 132 from 32 (the pole found in 19 of
+        21 frames either way).
     steady_factor : float
         A person whose region is alone and steady (no merge, growth or shrinkage: no event) needs
         residuals this many times larger (``residual_high``/``residual_low`` of the "ours"
@@ -165,6 +170,7 @@ class TrackConfig:
     junction_angle: float = 0.0
     arc_candidates: int = 0
     opposite_sides: bool = False
+    pairing_angle: float = math.pi
 
 
 @dataclass(frozen=True, eq=False)
@@ -575,6 +581,7 @@ def _detect_split(pending: Sequence[Any], params: Any, cfg: TrackConfig) -> list
         junction_angle=cfg.junction_angle,
         arc_candidates=cfg.arc_candidates,
         opposite_sides=cfg.opposite_sides,
+        pairing_angle=cfg.pairing_angle,
     )
     strict = base.replace(
         residual_high=base.residual_high * steady_factor,
