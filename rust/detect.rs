@@ -553,32 +553,29 @@ fn best_aligned(
     }
     let tp = &target.points;
     let n = model.points.len();
-    // The model points `sim` explains (within INLIER_TOLERANCE of its sqrt(area) of the target);
-    // counting stops as soon as `bar` can no longer be reached (the count is then below it).
-    let explained = |sim: &Similarity, bar: usize| {
+    // An alignment's support: the model points it explains (within INLIER_TOLERANCE of its
+    // sqrt(area) of the target) less the points that contradict an occlusion (farther than
+    // CONTRADICTION_FAR of those from the other outline). An added occluder leaves the hidden
+    // part of the model inside the target and draws its own outline outside the model; a cut
+    // leaves the hidden part outside the target and draws its edge inside the model. The
+    // contradiction is the smaller of the two hypotheses' counts (model points on the wrong side
+    // plus target points on the wrong side, the latter weighted n/m): a model scaled up onto the
+    // union of object and occluder, say, has the object's own outline inside it. Counting stops
+    // as soon as `bar` can no longer be reached (the result is then below it), so most
+    // hypotheses of a search cost a few closest-point queries.
+    let support = |sim: &Similarity, bar: usize| {
         let tol = INLIER_TOLERANCE * sim.scale * model.scale;
-        let mut inliers = 0;
+        let far = CONTRADICTION_FAR * tol;
+        let (mut explained, mut model_in, mut model_out) = (0usize, 0usize, 0usize);
         for (i, &p) in model.points.iter().enumerate() {
-            if inliers + (n - i) < bar {
-                break;
+            if explained + (n - i) < bar {
+                return explained;
             }
-            inliers += usize::from(target.index.closest(sim.apply(p)).1 < tol);
-        }
-        inliers
-    };
-    // The points that contradict an occlusion, far from the other outline (see
-    // CONTRADICTION_FAR). An added occluder leaves the hidden part of the model inside the target
-    // and draws its own outline outside the model; a cut leaves the hidden part outside the
-    // target and draws its edge inside the model. An alignment is contradicted by the smaller of
-    // the two hypotheses' counts (model points on the wrong side plus target points on the wrong
-    // side, the latter weighted n/m): a model scaled up onto the union of object and occluder,
-    // say, has the object's own outline inside it.
-    let contradicted = |sim: &Similarity| {
-        let far = CONTRADICTION_FAR * INLIER_TOLERANCE * sim.scale * model.scale;
-        let aligned = sim.apply_all(&model.points);
-        let (mut model_in, mut model_out) = (0usize, 0usize);
-        for &p in &aligned {
-            if target.index.closest(p).1 >= far {
+            let p = sim.apply(p);
+            let d = target.index.closest(p).1;
+            if d < tol {
+                explained += 1;
+            } else if d >= far {
                 if crate::contour::contains(tp, p) {
                     model_in += 1;
                 } else {
@@ -586,6 +583,12 @@ fn best_aligned(
                 }
             }
         }
+        // The target's points add to both counts: with the model's alone the bar is out of reach.
+        let bound = explained - model_in.min(model_out).min(explained);
+        if bound < bar {
+            return bound;
+        }
+        let aligned = sim.apply_all(&model.points);
         let (mut target_in, mut target_out) = (0usize, 0usize);
         for (&q, d) in tp.iter().zip(distances_to_polygon(tp, &aligned)) {
             if d >= far {
@@ -599,15 +602,13 @@ fn best_aligned(
         let k = n as f64 / tp.len() as f64;
         let added = model_out as f64 + k * target_in as f64;
         let cut = model_in as f64 + k * target_out as f64;
-        added.min(cut).round() as usize
+        explained.saturating_sub(added.min(cut).round() as usize)
     };
-    // Ours scores an alignment by the model points it explains less those that contradict it.
-    let support = |sim: &Similarity| explained(sim, 0).saturating_sub(contradicted(sim));
     let fit_of = |sim: &Similarity, aligned: &[Point]| {
         if params.method == Method::Ours {
             // The fraction of the model left unexplained or contradicted: under heavy occlusion
             // the trimmed mean below rewards fitting the occluder as much as the object.
-            return 1.0 - support(sim) as f64 / n as f64;
+            return 1.0 - support(sim, 0) as f64 / n as f64;
         }
         let mut d: Vec<f64> = aligned.iter().map(|&p| target.index.closest(p).1).collect();
         let size = sim.scale * model.scale;
@@ -670,9 +671,8 @@ fn best_aligned(
             } else {
                 kept[keep - 1].0 + 1
             };
-            // The contradictions only lower a count, so the bar still applies to `explained`.
-            if explained(&sim, bar) >= bar {
-                let inliers = support(&sim);
+            let inliers = support(&sim, bar);
+            if inliers >= bar {
                 let at = kept.partition_point(|k| k.0 >= inliers);
                 kept.insert(at, (inliers, sim));
                 kept.truncate(keep);
