@@ -112,3 +112,39 @@ def mean_distance(a: np.ndarray, b: np.ndarray) -> float:
     """Symmetric mean closest-point distance between two point sets."""
     d = np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1))
     return float(0.5 * (d.min(axis=1).mean() + d.min(axis=0).mean()))
+
+
+#: Heavy occlusions by the benchmark's own generator (seed 0), one rectangle hiding half or more
+#: of the member's outline: (class, member, mode, level in percent). Before the gated ICP and the
+#: contradiction test of the alignment (issue 3) the detector missed every one of them (the
+#: trimmed ICP slid the model onto the occluder, or a model scaled up onto the union won); now
+#: each passes the paper's rule with a margin (recall >= 0.97, precision >= 0.95 when picked).
+HEAVY = [
+    ("children", 3, "cut", 60),
+    ("children", 4, "cut", 60),
+    ("car", 5, "cut", 60),
+    ("apple", 5, "cut", 60),
+    ("apple", 5, "add", 60),
+    ("children", 2, "add", 50),
+    ("car", 5, "add", 50),
+    ("device0", 6, "add", 50),
+]
+
+
+@pytest.mark.parametrize(("cls", "i", "mode", "level"), HEAVY, ids=lambda v: str(v))
+def test_heavy_rectangle_occlusion_is_found(
+    mpeg7: Path, cls: str, i: int, mode: str, level: int
+) -> None:
+    from recontour import evaluation as ev
+    from recontour.occlusion import arc_weights
+
+    path = str(member(mpeg7, cls, i))
+    case = ev.occlusion_case(path, cls, i, "rectangle", level, mode, 0)
+    assert case is not None
+    target, true = case.truth.target, case.truth.target_occluded
+    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+    det = recontour.detect(model, target)
+    assert det.occluded
+    found = ev.transfer_flags(target, det.target_points, det.target_occluded)
+    score = ev.score_flags(true, found, arc_weights(target))
+    assert score.success, (score.precision, score.recall)
