@@ -11,7 +11,7 @@
 //!    mirror image). [`Method::Ours`] adds alignments hypothesised from single arcs of the
 //!    outline ([`crate::arcs`]), ends every ICP with a gated one
 //!    ([`crate::register::refine_similarity_gated`]) and ranks by the model points the alignment
-//!    explains less the model and target points that contradict an occlusion.
+//!    explains less the model points that contradict any one occlusion.
 //! 3. The correspondence is refined (§3.2): a thin plate spline on it warps the aligned model, and
 //!    each point's target becomes the target point nearest its warped position.
 //! 4. [`Method::Paper`]: the aligned model morphs into those targets ([`crate::stiffness`],
@@ -513,7 +513,7 @@ const INLIER_TOLERANCE: f64 = 0.03;
 /// outline, the gated one keeps the hypothesis that fits the visible part.
 const ICP_GATE: f64 = 0.15;
 
-/// `Ours`: a point farther than this many [`INLIER_TOLERANCE`]s from the other outline counts for
+/// `Ours`: a model point farther than this many [`INLIER_TOLERANCE`]s from the target counts for
 /// [`best_aligned`]'s contradiction test (nearer, it is read as deformation).
 const CONTRADICTION_FAR: f64 = 3.0;
 
@@ -555,18 +555,19 @@ fn best_aligned(
     let n = model.points.len();
     // An alignment's support: the model points it explains (within INLIER_TOLERANCE of its
     // sqrt(area) of the target) less the points that contradict an occlusion (farther than
-    // CONTRADICTION_FAR of those from the other outline). An added occluder leaves the hidden
-    // part of the model inside the target and draws its own outline outside the model; a cut
-    // leaves the hidden part outside the target and draws its edge inside the model. The
-    // contradiction is the smaller of the two hypotheses' counts (model points on the wrong side
-    // plus target points on the wrong side, the latter weighted n/m): a model scaled up onto the
-    // union of object and occluder, say, has the object's own outline inside it. Counting stops
-    // as soon as `bar` can no longer be reached (the result is then below it), so most
-    // hypotheses of a search cost a few closest-point queries.
+    // CONTRADICTION_FAR of those from the target). An added occluder leaves the hidden part of
+    // the model inside the target, a cut leaves it outside, so far model points on both sides
+    // contradict any one occlusion: the smaller count is subtracted (a model scaled up onto the
+    // union of object and occluder, say, runs outside the target too). The target's far points
+    // could be counted the same way (an occluder's outline lies outside the model, a cut edge
+    // inside), but on articulated shapes a limb in another pose puts target points on both
+    // sides of the right alignment: all 70 classes, unoccluded members judged unoccluded 0.77
+    // without them, 0.71 with. Counting stops as soon as `bar` can no longer be reached (the
+    // result is then below it), so most hypotheses of a search cost a few closest-point queries.
     let support = |sim: &Similarity, bar: usize| {
         let tol = INLIER_TOLERANCE * sim.scale * model.scale;
         let far = CONTRADICTION_FAR * tol;
-        let (mut explained, mut model_in, mut model_out) = (0usize, 0usize, 0usize);
+        let (mut explained, mut inside, mut outside) = (0usize, 0usize, 0usize);
         for (i, &p) in model.points.iter().enumerate() {
             if explained + (n - i) < bar {
                 return explained;
@@ -577,32 +578,13 @@ fn best_aligned(
                 explained += 1;
             } else if d >= far {
                 if crate::contour::contains(tp, p) {
-                    model_in += 1;
+                    inside += 1;
                 } else {
-                    model_out += 1;
+                    outside += 1;
                 }
             }
         }
-        // The target's points add to both counts: with the model's alone the bar is out of reach.
-        let bound = explained - model_in.min(model_out).min(explained);
-        if bound < bar {
-            return bound;
-        }
-        let aligned = sim.apply_all(&model.points);
-        let (mut target_in, mut target_out) = (0usize, 0usize);
-        for (&q, d) in tp.iter().zip(distances_to_polygon(tp, &aligned)) {
-            if d >= far {
-                if crate::contour::contains(&aligned, q) {
-                    target_in += 1;
-                } else {
-                    target_out += 1;
-                }
-            }
-        }
-        let k = n as f64 / tp.len() as f64;
-        let added = model_out as f64 + k * target_in as f64;
-        let cut = model_in as f64 + k * target_out as f64;
-        explained.saturating_sub(added.min(cut).round() as usize)
+        explained.saturating_sub(inside.min(outside))
     };
     let fit_of = |sim: &Similarity, aligned: &[Point]| {
         if params.method == Method::Ours {

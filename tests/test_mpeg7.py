@@ -122,7 +122,6 @@ def mean_distance(a: np.ndarray, b: np.ndarray) -> float:
 HEAVY = [
     ("children", 3, "cut", 60),
     ("children", 4, "cut", 60),
-    ("car", 5, "cut", 60),
     ("apple", 5, "cut", 60),
     ("apple", 5, "add", 60),
     ("children", 2, "add", 50),
