@@ -59,10 +59,7 @@ pub fn refine_similarity(
         let Ok(next) = fit_similarity_robust(src, &closest, reflect, 2) else {
             break;
         };
-        let moved = (next.scale / sim.scale - 1.0).abs()
-            + (next.matrix[0][0] - sim.matrix[0][0]).abs()
-            + (next.matrix[1][0] - sim.matrix[1][0]).abs()
-            + dist(next.translation, sim.translation) / (next.scale * size).max(f64::MIN_POSITIVE);
+        let moved = change(&next, &sim, size);
         sim = next;
         if moved < ICP_TOLERANCE {
             break;
@@ -105,10 +102,7 @@ pub fn refine_similarity_gated(
         let Ok(next) = crate::align::fit_similarity(src, &closest, Some(&weights), reflect) else {
             break;
         };
-        let moved = (next.scale / sim.scale - 1.0).abs()
-            + (next.matrix[0][0] - sim.matrix[0][0]).abs()
-            + (next.matrix[1][0] - sim.matrix[1][0]).abs()
-            + dist(next.translation, sim.translation) / (next.scale * size).max(f64::MIN_POSITIVE);
+        let moved = change(&next, &sim, size);
         sim = next;
         if moved < ICP_TOLERANCE {
             break;
@@ -120,6 +114,15 @@ pub fn refine_similarity_gated(
 /// [`refine_similarity`] stops once an iteration changes the similarity by less than this
 /// (relative scale + rotation + translation over the shape's size).
 pub const ICP_TOLERANCE: f64 = 1e-4;
+
+/// How much `next` differs from `sim`, for [`ICP_TOLERANCE`]: relative scale, rotation (first
+/// column of the matrix) and translation over the mapped size of a shape of sqrt(area) `size`.
+fn change(next: &Similarity, sim: &Similarity, size: f64) -> f64 {
+    (next.scale / sim.scale - 1.0).abs()
+        + (next.matrix[0][0] - sim.matrix[0][0]).abs()
+        + (next.matrix[1][0] - sim.matrix[1][0]).abs()
+        + dist(next.translation, sim.translation) / (next.scale * size).max(f64::MIN_POSITIVE)
+}
 
 /// Options of [`register`].
 #[derive(Debug, Clone, Copy, PartialEq)]
