@@ -626,7 +626,7 @@ fn best_aligned(
     // Ours also hypothesises alignments from single arcs of the outline (see `crate::arcs`),
     // which survive occlusions that corrupt the whole-contour descriptors; the best few by fit
     // are refined below with the others.
-    let mut arc_sims: Vec<(f64, Similarity)> = Vec::new();
+    let mut arc_sims: Vec<Similarity> = Vec::new();
     if params.method == Method::Ours && params.arc_candidates > 0 {
         let m = tp.len();
         let spacing = |p: &[Point]| crate::contour::perimeter(p) / p.len() as f64;
@@ -660,10 +660,7 @@ fn best_aligned(
                 kept.truncate(keep);
             }
         }
-        arc_sims = kept
-            .into_iter()
-            .map(|(inliers, sim)| (1.0 - inliers as f64 / n as f64, sim))
-            .collect();
+        arc_sims = kept.into_iter().map(|(_, sim)| sim).collect();
     }
     screened.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut best: Option<(f64, Match, Vec<Point>)> = None;
@@ -698,7 +695,7 @@ fn best_aligned(
         }
     }
     let mut arc_best: Option<(f64, Vec<Point>, bool)> = None;
-    for (_, sim) in arc_sims {
+    for sim in arc_sims {
         let reflect = sim.reflects();
         // An arc hypothesis fits a part of the outline already: only the gated ICP keeps it there.
         let sim = gated(sim, reflect);
@@ -868,26 +865,27 @@ mod tests {
         assert!(detect(&s, &nan, &Params::default()).is_err());
     }
 
+    /// `points` (centred on the origin) with the points of each range scaled by its factor.
+    fn scaled(points: &[Point], parts: &[(std::ops::Range<usize>, f64)]) -> Vec<Point> {
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let k = parts
+                    .iter()
+                    .find(|(r, _)| r.contains(&i))
+                    .map_or(1.0, |&(_, k)| k);
+                [p[0] * k, p[1] * k]
+            })
+            .collect()
+    }
+
     #[test]
     fn a_secondary_run_needs_the_model_unexplained_and_the_main_runs_side() {
         // Target: a circle of radius 10 bulging out to 14 over points 10..30 (the main run) and
         // to `bump` over 60..63; the registered model is the circle itself.
         let reg = crate::fixtures::circle(100, 10.0);
-        let target = |bump: f64| -> Vec<Point> {
-            reg.iter()
-                .enumerate()
-                .map(|(i, p)| {
-                    let k = if (10..30).contains(&i) {
-                        1.4
-                    } else if (60..63).contains(&i) {
-                        bump / 10.0
-                    } else {
-                        1.0
-                    };
-                    [p[0] * k, p[1] * k]
-                })
-                .collect()
-        };
+        let target = |bump: f64| scaled(&reg, &[(10..30, 1.4), (60..63, bump / 10.0)]);
         let scale = 10.0 * std::f64::consts::PI.sqrt();
         let res = |tp: &[Point]| -> Vec<f64> {
             tp.iter()
@@ -927,15 +925,7 @@ mod tests {
     #[test]
     fn occlusion_sides_are_opposite_and_deformation_sides_are_not() {
         let c = crate::fixtures::circle(100, 10.0);
-        let bulge = |k: f64| -> Vec<Point> {
-            c.iter()
-                .enumerate()
-                .map(|(i, p)| {
-                    let s = if (10..30).contains(&i) { k } else { 1.0 };
-                    [p[0] * s, p[1] * s]
-                })
-                .collect()
-        };
+        let bulge = |k: f64| scaled(&c, &[(10..30, k)]);
         let flags: Vec<bool> = (0..100).map(|i| (10..30).contains(&i)).collect();
         // Added: the target bulges out, the model's part lies inside it.
         let (t, r) = (bulge(1.4), c.clone());
