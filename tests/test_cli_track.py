@@ -1,12 +1,15 @@
-"""``recontour track`` and ``recontour demo``: exit codes and messages."""
+"""``recontour track``, ``recontour demo`` and ``python -m recontour``: exit codes, messages."""
 
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
+import recontour
 from recontour.cli import main
 from recontour.walkers import Walker, make_scene
 
@@ -92,3 +95,11 @@ def test_demo(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     for name in ("tracks.jsonl", "summary.json", "truth.jsonl", "score.json"):
         assert (out / name).exists()
     assert main(["demo", "-o", str(out), "--frames", "3"]) == 2
+
+
+def test_python_dash_m_runs_the_same_command_line() -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "recontour", "--version"], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == f"recontour {recontour.__version__}"
