@@ -174,6 +174,63 @@ def test_misfit_grows_with_the_distance_then_saturates() -> None:
     assert costs[3] == pytest.approx(1.0)
 
 
+def _occluded_square(height: float) -> recontour.Detection:
+    """A 100-px square model aligned onto the 100 x ``height`` rectangle over the same base: an
+    added box on top (height > 100) or a cut top (height < 100), flagged where they differ."""
+    model = recontour.resample(square(100.0), 100)
+    target = recontour.resample(np.array([[0, 0], [100, 0], [100, height], [0, height]]), 120)
+    line = min(height, 100.0)
+    det = recontour.detect(model, model)
+    return dataclasses.replace(
+        det,
+        aligned_model=model,
+        target_points=target,
+        model_occluded=model[:, 1] > line - 1e-9,
+        target_occluded=target[:, 1] > line - 1e-9,
+        regions=[(0, 1)],
+        intermediate=model[None],
+    )
+
+
+def test_misfit_sides_measure_each_contour_against_the_other() -> None:
+    added = _occluded_square(130.0)
+    on_target, on_model = (recontour.misfit(added, side=s) for s in ("target", "model"))
+    # Target side: the flagged box (its top and the sides' upper 30 px) costs 1, the rest 0.
+    flagged = np.mean(added.target_points[:, 1] > 100.0 - 1e-9)
+    assert on_target == pytest.approx(flagged, abs=0.01)
+    # Model side: the flagged top edge costs 1, the rest lies on the target.
+    assert on_model == pytest.approx(np.mean(added.model_occluded), abs=0.01)
+    assert on_target != pytest.approx(on_model, abs=0.05)
+
+
+@pytest.mark.parametrize(("height", "added"), [(130.0, True), (70.0, False)])
+def test_occluder_added_tells_an_added_box_from_a_cut(height: float, added: bool) -> None:
+    # Added box: the flagged target points lie outside the model; a cut edge lies inside it.
+    det = _occluded_square(height)
+    assert recontour.occluder_added(det) is added
+    unoccluded = dataclasses.replace(det, regions=[])
+    assert recontour.occluder_added(unoccluded) is False
+
+
+def test_misfits_measure_every_detection_on_the_side_most_occlusions_leave_clean() -> None:
+    added, cut = _occluded_square(130.0), _occluded_square(70.0)
+    clean = recontour.detect(square(100.0), square(100.0))
+
+    def each(dets: list[recontour.Detection], side: str) -> list[float]:
+        return [recontour.misfit(d, side=side) for d in dets]  # type: ignore[arg-type]
+
+    # Two of the three occluded detections read their occlusion as added: the model's side.
+    dets = [added, cut, added, clean]
+    np.testing.assert_array_equal(recontour.misfits(dets), each(dets, "model"))
+    # One of two: not a majority, the target's side.
+    dets = [added, cut, clean]
+    np.testing.assert_array_equal(recontour.misfits(dets), each(dets, "target"))
+    # Forced sides, and nothing occluded at all.
+    np.testing.assert_array_equal(recontour.misfits(dets, side="model"), each(dets, "model"))
+    np.testing.assert_array_equal(recontour.misfits([clean]), each([clean], "target"))
+    assert recontour.misfits([]).shape == (0,)
+
+
 def test_detect_best_keeps_the_model_that_explains_the_target() -> None:
     ellipse = _circle() * [1.0, 0.6]
     circle = _circle()
@@ -198,3 +255,9 @@ def test_detect_best_bad_inputs() -> None:
         recontour.detect_best([circle, [[0, 0], [1, 1]]], circle)
     with pytest.raises(recontour.ContourError, match="tolerance"):
         recontour.misfit(recontour.detect(circle, circle), tolerance=float("nan"))
+    with pytest.raises(recontour.ContourError, match="side must be one of"):
+        recontour.misfit(recontour.detect(circle, circle), side="auto")  # type: ignore[arg-type]
+    with pytest.raises(recontour.ContourError, match="side must be one of"):
+        recontour.misfits([recontour.detect(circle, circle)], side="both")  # type: ignore[arg-type]
+    with pytest.raises(recontour.ContourError, match="side must be one of"):
+        recontour.detect_best([circle], circle, side="left")  # type: ignore[arg-type]

@@ -147,3 +147,34 @@ def test_heavy_rectangle_occlusion_is_found(
     found = ev.transfer_flags(target, det.target_points, det.target_occluded)
     score = ev.score_flags(true, found, arc_weights(target))
     assert score.success, (score.precision, score.recall)
+
+
+#: Added rectangles (the benchmark's generator, seed 0) where the template that runs along the
+#: occluder's outline explains the target best on the target's side, and the right one on the
+#: model's side, which ``recontour.misfits`` takes when most detections read the occlusion as
+#: added (issue 3): (class, member, level in percent).
+RANKED = [("bottle", 6, 40), ("apple", 3, 40)]
+
+
+@pytest.mark.parametrize(("cls", "i", "level"), RANKED, ids=lambda v: str(v))
+def test_three_templates_are_ranked_on_the_side_the_occluder_leaves_clean(
+    mpeg7: Path, cls: str, i: int, level: int
+) -> None:
+    from recontour import evaluation as ev
+    from recontour.occlusion import arc_weights
+
+    case = ev.occlusion_case(str(member(mpeg7, cls, i)), cls, i, "rectangle", level, "add", 0)
+    assert case is not None
+    target, true = case.truth.target, case.truth.target_occluded
+    others = [k for k in range(2, 6) if k != i][:2]  # the evaluation's ours-3 templates
+    models = [contour_from_mask(read_mask(member(mpeg7, cls, k))) for k in (1, *others)]
+    best = recontour.detect_best(models, target)
+    on_target = recontour.detect_best(models, target, side="target")
+    assert best.index != on_target.index
+    found = ev.transfer_flags(target, best.detection.target_points, best.detection.target_occluded)
+    score = ev.score_flags(true, found, arc_weights(target))
+    assert score.success, (score.precision, score.recall)
+    found = ev.transfer_flags(
+        target, on_target.detection.target_points, on_target.detection.target_occluded
+    )
+    assert not ev.score_flags(true, found, arc_weights(target)).success

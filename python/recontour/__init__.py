@@ -17,6 +17,8 @@ from recontour._api import (
     laii,
     match,
     misfit,
+    misfits,
+    occluder_added,
     resample,
 )
 from recontour._core import __version__
@@ -39,6 +41,8 @@ __all__ = [
     "laii",
     "match",
     "misfit",
+    "misfits",
+    "occluder_added",
     "pedestrian_models",
     "resample",
     "select_model",

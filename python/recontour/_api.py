@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from recontour import _core
 from recontour._core import ContourError
-from recontour._geometry import distances_to_polygon, signed_area
+from recontour._geometry import distances_to_polygon, inside_polygon, signed_area
 
 __all__ = [
     "BestDetection",
@@ -33,6 +33,8 @@ __all__ = [
     "laii",
     "match",
     "misfit",
+    "misfits",
+    "occluder_added",
     "resample",
 ]
 
@@ -495,15 +497,28 @@ def _check_tolerance(tolerance: object) -> None:
         raise ContourError(f"tolerance must be a positive finite number, got {tolerance!r}")
 
 
-def misfit(detection: Detection, *, tolerance: float = MISFIT_TOLERANCE) -> float:
+#: Which contour :func:`misfit` measures: the target's points against the aligned model, or the
+#: model's against the target.
+MisfitSide = Literal["target", "model"]
+_SIDES = ("target", "model")
+
+
+def misfit(
+    detection: Detection,
+    *,
+    tolerance: float = MISFIT_TOLERANCE,
+    side: MisfitSide = "target",
+) -> float:
     """How badly a detection's model, as placed, explains its target: lower is better.
 
-    The mean over the resampled target points of ``min((d / (tolerance * s))^2, 1)``, ``d`` the
-    point's distance to the similarity-aligned model and ``s`` that model's sqrt(area), where a
-    point the detection calls occluded costs 1: every point either fits the model as aligned, or
-    costs as much as an occluded one. The aligned model, not the registered one, is measured, so
-    a model that must bend to explain the target scores worse than one that need not. Used by
-    :func:`detect_best` to choose among models.
+    On the target's side, the mean over the resampled target points of
+    ``min((d / (tolerance * s))^2, 1)``, ``d`` the point's distance to the similarity-aligned
+    model and ``s`` that model's sqrt(area), where a point the detection calls occluded costs 1:
+    every point either fits the model as aligned, or costs as much as an occluded one. On the
+    model's side, the same over the aligned model's points and their distances to the target, an
+    occluded model point costing 1. The aligned model, not the registered one, is measured, so a
+    model that must bend to explain the target scores worse than one that need not.
+    :func:`misfits` ranks several detections of one target by it.
 
     Parameters
     ----------
@@ -511,23 +526,113 @@ def misfit(detection: Detection, *, tolerance: float = MISFIT_TOLERANCE) -> floa
         A result of :func:`detect`.
     tolerance : float, keyword-only
         Distance, relative to the aligned model's sqrt(area), at which a point costs 1.
+    side : {"target", "model"}, keyword-only
+        Which contour's points are measured.
 
     Returns
     -------
     float
-        In [0, 1]: 0 when every target point lies on the aligned model, 1 when none is within
+        In [0, 1]: 0 when every measured point lies on the other contour, 1 when none is within
         ``tolerance`` or all are occluded.
     """
     _check_tolerance(tolerance)
+    if side not in _SIDES:
+        raise ContourError(f"side must be one of {', '.join(_SIDES)}; got {side!r}")
     model = np.asarray(detection.aligned_model, dtype=np.float64)
     target = np.asarray(detection.target_points, dtype=np.float64)
     size = math.sqrt(abs(signed_area(model)))
     if not size > 0:
         return 1.0
-    cost = np.minimum((distances_to_polygon(target, model) / (tolerance * size)) ** 2, 1.0)
+    if side == "target":
+        points, other = target, model
+        occluded = np.asarray(detection.target_occluded, dtype=np.bool_)
+    else:
+        points, other = model, target
+        occluded = np.asarray(detection.model_occluded, dtype=np.bool_)
+    cost = np.minimum((distances_to_polygon(points, other) / (tolerance * size)) ** 2, 1.0)
     if detection.occluded:
-        cost[np.asarray(detection.target_occluded, dtype=np.bool_)] = 1.0
+        cost[occluded] = 1.0
     return float(cost.mean())
+
+
+def occluder_added(detection: Detection) -> bool:
+    """Whether a detection reads its occlusion as *added* (something joined the foreground, as
+    another person would) rather than *cut* (something hid part of the object, as a pole would).
+
+    True when most of the target points the detection calls occluded lie outside its registered
+    model (the end of ``intermediate``; the aligned model when there is none): an added
+    occluder's outline runs outside the object, a cut's edge inside it. False when nothing is
+    occluded.
+
+    Parameters
+    ----------
+    detection : Detection
+        A result of :func:`detect`.
+
+    Returns
+    -------
+    bool
+    """
+    if not detection.occluded:
+        return False
+    flagged = np.asarray(detection.target_points, dtype=np.float64)[
+        np.asarray(detection.target_occluded, dtype=np.bool_)
+    ]
+    if len(flagged) == 0:
+        return False
+    path = np.asarray(detection.intermediate, dtype=np.float64)
+    has_path = path.ndim == 3 and len(path) > 0 and path.shape[1] >= 3
+    shape = path[-1] if has_path else np.asarray(detection.aligned_model, dtype=np.float64)
+    return bool(np.mean(~inside_polygon(flagged, shape)) > 0.5)
+
+
+#: How :func:`misfits` and :func:`detect_best` choose the side: ``"auto"`` or a :data:`MisfitSide`.
+RankSide = Literal["auto", "target", "model"]
+
+
+def misfits(
+    detections: Sequence[Detection],
+    *,
+    tolerance: float = MISFIT_TOLERANCE,
+    side: RankSide = "auto",
+) -> FloatArray:
+    """:func:`misfit` of several detections of one target (e.g. against several templates), all
+    on the same side, so that the least is the model that explains the target best.
+
+    The sides differ when something joined the foreground: its outline is target contour that no
+    model should explain, yet a model that happens to run along it explains it on the target's
+    side, while on the model's side that model's extra contour costs and the occlusion costs only
+    the model's hidden part. When the occluder cuts the object, its edge lies inside the model and
+    the target's side is the fairer judge. ``side="auto"`` measures every detection on the model's
+    side when most of those that find an occlusion read it as added (:func:`occluder_added`), on
+    the target's side otherwise. On the occluded MPEG-7 benchmark with three templates per class
+    it lifts success in add mode and leaves cut mode and unoccluded members about as they were
+    (the README has the numbers).
+
+    Parameters
+    ----------
+    detections : sequence of Detection
+        Results of :func:`detect` for the same target.
+    tolerance : float, keyword-only
+        See :func:`misfit`.
+    side : {"auto", "target", "model"}, keyword-only
+        The side, or how it is chosen (see above).
+
+    Returns
+    -------
+    ndarray of shape (k,)
+        One misfit per detection, in order.
+    """
+    _check_tolerance(tolerance)
+    if side not in ("auto", *_SIDES):
+        raise ContourError(f"side must be one of auto, {', '.join(_SIDES)}; got {side!r}")
+    chosen: MisfitSide
+    if side == "auto":
+        votes = [occluder_added(d) for d in detections if d.occluded]
+        chosen = "model" if 2 * sum(votes) > len(votes) else "target"
+    else:
+        chosen = side
+    return np.array([misfit(d, tolerance=tolerance, side=chosen) for d in detections], float)
 
 
 @dataclass(frozen=True, slots=True)
@@ -541,7 +646,7 @@ class BestDetection:
     detection : Detection
         Its detection.
     misfits : ndarray of shape (k,)
-        :func:`misfit` of every model's detection, in the order of ``models``.
+        :func:`misfits` of the models' detections, in the order of ``models``.
     """
 
     index: int
@@ -556,10 +661,11 @@ def detect_best(
     params: Params | None = None,
     threads: int | None = None,
     tolerance: float = MISFIT_TOLERANCE,
+    side: RankSide = "auto",
     **overrides: Any,
 ) -> BestDetection:
     """:func:`detect` against several models (e.g. several templates of a class), keeping the
-    detection whose model explains the target best (least :func:`misfit`).
+    detection whose model explains the target best (least :func:`misfits`).
 
     Several templates cover a class's variation that one cannot: with one, a member's own
     proportions read as occlusion. The detections run in parallel (:func:`detect_many`).
@@ -576,6 +682,8 @@ def detect_best(
         Worker threads (default: one per core).
     tolerance : float, keyword-only
         See :func:`misfit`.
+    side : {"auto", "target", "model"}, keyword-only
+        See :func:`misfits`.
     **overrides
         Fields of :class:`Params` to change.
 
@@ -600,10 +708,12 @@ def detect_best(
         raise ContourError("models is empty: give at least one model contour")
     one = as_contour(target, name="target")
     _check_tolerance(tolerance)
+    if side not in ("auto", *_SIDES):
+        raise ContourError(f"side must be one of auto, {', '.join(_SIDES)}; got {side!r}")
     dets = detect_many(
         model_list, [one] * len(model_list), params=params, threads=threads, **overrides
     )
-    scores = np.array([misfit(d, tolerance=tolerance) for d in dets])
+    scores = misfits(dets, tolerance=tolerance, side=side)
     best = int(np.argmin(scores))
     return BestDetection(best, dets[best], scores)
 

@@ -95,7 +95,7 @@ ArrayLikeFloat = NDArray[np.floating] | Sequence[float]
 #: names its ``method`` explicitly: the ablations are ablations of the paper's method, whatever
 #: the library's default is. The key ``templates`` (not a parameter) gives a method k templates
 #: per class: member ``template`` and the k - 1 lowest-numbered members other than it and the
-#: target, the detection kept being the one of least ``recontour.misfit`` (as
+#: target, the detection kept being the one of least ``recontour.misfits`` (as
 #: ``recontour.detect_best`` does).
 METHODS: dict[str, dict[str, Any]] = {
     "paper": {"method": "paper"},  # the paper's method as written
@@ -487,24 +487,26 @@ def _evaluate_best(
     target: FloatArray,
     overrides: Mapping[str, Any],
 ) -> tuple[DetectionLike | None, float, str]:
-    """The detection of least misfit over several templates (a failed one never wins)."""
-    from recontour import misfit
+    """The detection of least misfit over several templates (``recontour.misfits``, as
+    ``recontour.detect_best`` ranks them); a failed detection never wins."""
+    from recontour import misfits
 
-    best: tuple[float, DetectionLike | None, str] = (math.inf, None, "")
-    seconds = 0.0
+    dets: list[DetectionLike] = []
+    seconds, error = 0.0, ""
     for path in templates:
-        det, s, error = _evaluate_one(detector, _template(path), target, overrides)
+        det, s, why = _evaluate_one(detector, _template(path), target, overrides)
         seconds += s
         if det is None:
-            best = best if best[1] is not None else (math.inf, None, error)
-            continue
-        try:
-            score = misfit(det)  # type: ignore[arg-type]
-        except Exception:  # a detection-like without what misfit reads: rank it last
-            score = math.inf
-        if best[1] is None or score < best[0]:
-            best = (score, det, "")
-    return best[1], seconds, best[2]
+            error = error or why
+        else:
+            dets.append(det)
+    if not dets:
+        return None, seconds, error
+    try:
+        scores = misfits(dets)  # type: ignore[arg-type]
+    except Exception:  # detection-likes without what misfits reads: keep the first
+        return dets[0], seconds, ""
+    return dets[int(np.argmin(scores))], seconds, ""
 
 
 def _evaluate_one(
