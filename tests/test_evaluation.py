@@ -84,6 +84,47 @@ def test_rule_edge_cases() -> None:
         ev.score_flags([True], [True, False], [1.0, 1.0])
 
 
+def _row(**kw: Any) -> ev.CaseResult:
+    base: dict[str, Any] = dict(
+        class_name="c", member=2, kind="rectangle", mode="add", level=30, achieved=0.3,
+        method="m", success=False, precision=1.0, recall=1.0, true_fraction=0.3,
+        detected_fraction=0.3, occluded=True, recovery_error=0.0, occluded_error=0.1,
+        seconds=0.0,
+    )  # fmt: skip
+    base.update(kw)
+    return ev.CaseResult(**base)
+
+
+def test_outcome_names_the_half_of_the_rule_a_case_failed() -> None:
+    assert ev.outcome(_row(success=True)) == "success"
+    assert ev.outcome(_row(occluded=False, detected_fraction=0.0, recall=0.0)) == "missed"
+    # Under 90 % of T found, |D| within 110 % of |T|.
+    assert ev.outcome(_row(recall=0.85, detected_fraction=0.26)) == "short"
+    # All of T, and 20 % more.
+    assert ev.outcome(_row(recall=1.0, detected_fraction=0.36)) == "long"
+    # Half of T, and twice its length detected: mostly elsewhere.
+    assert ev.outcome(_row(recall=0.5, detected_fraction=0.6, precision=0.25)) == "misplaced"
+    nan = math.nan
+    failed = _row(precision=nan, recall=nan, detected_fraction=nan, occluded=False, error="boom")
+    assert ev.outcome(failed) == "failed"
+    with pytest.raises(ValueError, match="occluded cases"):
+        ev.outcome(_row(mode="none", kind="none", level=0))
+
+
+def test_outcome_shares_cover_every_case_once() -> None:
+    rows = [
+        _row(success=True),
+        _row(recall=0.85, detected_fraction=0.26),
+        _row(recall=0.85, detected_fraction=0.26),
+        _row(occluded=False, detected_fraction=0.0, recall=0.0),
+    ]
+    shares = ev._outcome_shares(rows)
+    assert list(shares) == list(ev.OUTCOMES)
+    assert shares["success"] == 0.25 and shares["short"] == 0.5 and shares["missed"] == 0.25
+    assert sum(shares.values()) == pytest.approx(1.0)
+    assert all(math.isnan(v) for v in ev._outcome_shares([]).values())
+
+
 # ------------------------------------------------------------------------------------------
 # Mapping detections to the contour, distances
 # ------------------------------------------------------------------------------------------
@@ -344,6 +385,11 @@ def test_outputs(tmp_path: Path) -> None:
     assert report["config"]["classes"] == ["bell"]
     assert set(report["methods"]) == {"paper", "crude"}
     assert "| paper | add |" in (tmp_path / "summary.md").read_text()
+    shares = report["methods"]["paper"]["outcomes"]["add"]["overall"]
+    assert set(shares) == set(ev.OUTCOMES)
+    assert sum(shares.values()) == pytest.approx(1.0)
+    assert shares["success"] == pytest.approx(s.success("paper", "add"))
+    assert "| method | mode | success | missed |" in (tmp_path / "summary.md").read_text()
 
 
 @needs_data

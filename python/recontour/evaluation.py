@@ -71,6 +71,7 @@ __all__ = [
     "DEFAULT_CLASSES",
     "GOALS",
     "METHODS",
+    "OUTCOMES",
     "CaseResult",
     "DetectionLike",
     "Score",
@@ -78,6 +79,7 @@ __all__ = [
     "contour_distance",
     "evaluate_mpeg7",
     "find_members",
+    "outcome",
     "register",
     "run",
     "score_flags",
@@ -401,6 +403,53 @@ class CaseResult:
 
 
 _CSV_NAMES: Final[dict[str, str]] = {"class_name": "class"}
+
+#: What became of an occluded case, by the paper's rule (see :func:`outcome`).
+OUTCOMES: Final[tuple[str, ...]] = ("success", "missed", "short", "long", "misplaced", "failed")
+
+
+def outcome(row: CaseResult) -> str:
+    """What became of an occluded case: which half of the paper's rule it failed, if any.
+
+    ``"success"``; ``"missed"``: nothing detected; ``"short"``: less than 90 % of the true part
+    found, the detected part within 110 % of it; ``"long"``: at least 90 % found, but more than
+    110 % detected; ``"misplaced"``: both at once (detected mostly elsewhere); ``"failed"``: no
+    usable detection (an error; see ``row.error``). Unoccluded rows (``mode == "none"``) raise.
+
+    Parameters
+    ----------
+    row : CaseResult
+        One occluded case of one method.
+
+    Returns
+    -------
+    str
+        One of :data:`OUTCOMES`.
+    """
+    if row.mode == "none":
+        raise ValueError("outcome() is for occluded cases; an unoccluded one has row.success")
+    if row.success:
+        return "success"
+    if math.isnan(row.detected_fraction):
+        return "failed"
+    if not row.occluded or row.detected_fraction <= 0.0:
+        return "missed"
+    eps = 1e-9
+    short = math.isnan(row.recall) or row.recall < _RULE_LOW - eps
+    long = row.detected_fraction > _RULE_HIGH * row.true_fraction * (1 + eps)
+    if short and long:
+        return "misplaced"
+    return "long" if long else "short"
+
+
+def _outcome_shares(rows: Sequence[CaseResult]) -> dict[str, float]:
+    """The share of ``rows`` (occluded cases) in each of :data:`OUTCOMES`."""
+    if not rows:
+        return {k: math.nan for k in OUTCOMES}
+    counts = {k: 0 for k in OUTCOMES}
+    for r in rows:
+        counts[outcome(r)] += 1
+    return {k: v / len(rows) for k, v in counts.items()}
 
 
 @dataclass(frozen=True)
@@ -806,8 +855,15 @@ def _summarize(
         success: dict[str, Any] = {}
         recovery: dict[str, Any] = {}
         quality: dict[str, Any] = {}
+        outcomes: dict[str, Any] = {}
         for mode in modes:
             rm = [r for r in occluded if r.mode == mode]
+            outcomes[mode] = {
+                "overall": _outcome_shares(rm),
+                "by_level": {
+                    lv: _outcome_shares([r for r in rm if r.level == lv]) for lv in levels
+                },
+            }
             success[mode] = {
                 "overall": _rate(rm),
                 "by_level": {lv: _rate([r for r in rm if r.level == lv]) for lv in levels},
@@ -847,6 +903,7 @@ def _summarize(
             "overrides": METHODS.get(name, {}),
             "success": success,
             "quality": quality,
+            "outcomes": outcomes,
             "unoccluded_correct": {"overall": _rate(clear), "by_class": unocc},
             "recovery": recovery,
             "seconds_per_case": _mean(r.seconds for r in mine),
@@ -963,6 +1020,18 @@ class Summary:
                     f(float(np.mean(ratios))) if ratios else "-",
                 ]
                 lines.append("| " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+    def outcome_table(self) -> str:
+        """Where the occluded cases end up (:func:`outcome`), per method and mode, all levels, in
+        Markdown."""
+        head = ["method", "mode", *OUTCOMES]
+        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for name, m in self.report["methods"].items():
+            for mode, shares in m["outcomes"].items():
+                overall = shares["overall"]
+                cells = ["-" if overall[k] is None else f"{overall[k]:.2f}" for k in OUTCOMES]
+                lines.append("| " + " | ".join([name, mode, *cells]) + " |")
         return "\n".join(lines)
 
 
@@ -1509,6 +1578,12 @@ def _markdown(summary: Summary) -> str:
         "contour's error over the occluded contour's, mean of 20-60 %.",
         "",
         summary.table(),
+        "",
+        "Where the occluded cases end up (share of each method's cases in a mode, all levels): "
+        "missed: nothing detected; short: under 90 % of the true part found; long: over 110 % "
+        "detected; misplaced: both; failed: an error.",
+        "",
+        summary.outcome_table(),
         "",
         "Goals (issue 3): "
         + "; ".join(
