@@ -24,8 +24,10 @@
 //! 5. [`Method::Ours`]: the aligned model is registered onto the visible outline by an annealed,
 //!    trimmed TPS-ICP ([`crate::register`]); long runs of large residuals on both contours are
 //!    the occluded parts ([`crate::residual`]), with the short pieces an occluder leaves where it
-//!    re-emerges beside them; the registered model is spliced in over them
-//!    ([`crate::recover::splice`]). The evidence is the model's residual over sqrt(area).
+//!    re-emerges beside them; an added occlusion's runs then grow through the points the unbent,
+//!    aligned model leaves outside (where the registration bent the model onto the occluder);
+//!    the registered model is spliced in over them ([`crate::recover::splice`]). The evidence is
+//!    the model's residual over sqrt(area).
 //!
 //! Edge cases: every input error of the steps above is returned, never a panic; a degenerate
 //! candidate or spline degrades (skipped, or the model placed by its moments) rather than
@@ -50,7 +52,7 @@ use crate::nearest::{distances_to_polygon, SegmentIndex};
 use crate::params::{Method, Params, StiffnessMode};
 use crate::recover::{recover, splice, RecoveryInput};
 use crate::register::{refine_similarity, refine_similarity_gated, register};
-use crate::residual::graded_runs;
+use crate::residual::{graded_runs, grow_runs};
 use crate::stiffness::stiffness;
 use crate::tps::Tps;
 
@@ -108,6 +110,32 @@ fn sides_consistent(
         (Some(t), Some(m)) => (t > 0.5) != (m > 0.5),
         _ => true,
     }
+}
+
+/// `target_occluded` grown, when the occlusion is an added one, through the neighbouring target
+/// points that lie outside the similarity-aligned model by more than `reach`. Where an added
+/// occluder's outline runs near and along the model's hidden part, the registration bends the
+/// model onto it, its residuals there fall below the thresholds, and the run stops short of the
+/// junction; the aligned model, which no registration bent, still sees those points outside
+/// the object. Added: most flagged points lie outside the registered model (a cut's edge lies
+/// inside it, and is left as found).
+fn grown_added_runs(
+    mut target_occluded: Vec<bool>,
+    tp: &[Point],
+    aligned: &[Point],
+    reg: &[Point],
+    reach: f64,
+) -> Vec<bool> {
+    if !outside_share(tp, &target_occluded, reg).is_some_and(|s| s > 0.5) {
+        return target_occluded;
+    }
+    let eligible: Vec<bool> = distances_to_polygon(tp, aligned)
+        .iter()
+        .zip(tp)
+        .map(|(&d, &p)| d > reach && !crate::contour::contains(aligned, p))
+        .collect();
+    grow_runs(&mut target_occluded, &eligible);
+    target_occluded
 }
 
 /// `Ours`: a secondary run needs at least this many target points (see [`with_secondary_runs`]).
@@ -475,6 +503,12 @@ fn detect_ours(
     {
         (vec![false; n], Vec::new(), vec![false; m])
     } else {
+        let grow = params.grow_residual * lift;
+        let target_occluded = if grow > 0.0 {
+            grown_added_runs(target_occluded, tp, &aligned, &reg, grow * unit)
+        } else {
+            target_occluded
+        };
         (model_occluded, regions, target_occluded)
     };
     let recovered = splice(tp, &target_occluded, &reg, mt.mirrored);
@@ -950,6 +984,27 @@ mod tests {
         assert!(!sides_consistent(&t, &moved, &flags, &model_flags));
         // Nothing flagged on one side: no opinion.
         assert!(sides_consistent(&t, &moved, &flags, &[false; 100]));
+    }
+
+    #[test]
+    fn added_runs_grow_through_points_the_aligned_model_leaves_outside() {
+        // Target: a circle of radius 10 bulging out to 14 over 10..30. The registration bent the
+        // model onto the bulge's first half (10..20), so only 20..30 was flagged; the aligned
+        // model, the plain circle, still sees all of 10..30 outside it.
+        let aligned = crate::fixtures::circle(100, 10.0);
+        let target = scaled(&aligned, &[(10..30, 1.4)]);
+        let reg = scaled(&aligned, &[(10..20, 1.4)]);
+        let flags: Vec<bool> = (0..100).map(|i| (20..30).contains(&i)).collect();
+        let grown = grown_added_runs(flags.clone(), &target, &aligned, &reg, 1.0);
+        let want: Vec<bool> = (0..100).map(|i| (10..30).contains(&i)).collect();
+        assert_eq!(grown, want);
+        // Not beyond what the aligned model leaves outside by more than the reach.
+        let short = grown_added_runs(flags.clone(), &target, &aligned, &reg, 5.0);
+        assert_eq!(short, flags);
+        // A cut (the flagged edge inside the registered model) is left as found.
+        let cut = scaled(&aligned, &[(10..30, 0.7)]);
+        let grown = grown_added_runs(flags.clone(), &cut, &aligned, &aligned, 1.0);
+        assert_eq!(grown, flags);
     }
 
     #[test]

@@ -132,6 +132,15 @@ pub struct Params {
     /// 0.27 (six paper classes), 0.20 0.23 0.19 0.28 0.26 -> 0.23 0.22 0.21 0.34 0.33 (six
     /// others); add within -0.01 .. +0.06; unoccluded unchanged.
     pub pairing_angle: f64,
+    /// `Ours`: when the occlusion found is an added one, its target runs grow through
+    /// neighbouring points outside the similarity-aligned model by more than this (relative to
+    /// sqrt(area), raised with the thresholds; 0: no growing). The registration bends the model
+    /// onto an occluder's outline where it runs near and along the hidden part, and the run
+    /// stops short of the junction there. Measured at 0.03 on the 5-member sweep (levels
+    /// 20-60 %): add 0.43 0.60 0.35 0.32 0.16 -> 0.43 0.59 0.38 0.35 0.17 (six paper classes),
+    /// 0.31 0.39 0.37 0.33 0.12 -> 0.31 0.39 0.41 0.39 0.16 (six others); cut success and
+    /// unoccluded members unchanged (only an occlusion that reads as added grows).
+    pub grow_residual: f64,
     /// `Ours`: both residual thresholds are raised, if need be, so that `residual_high` is at
     /// least this many robust standard deviations (1.4826 x median) of the model's residuals;
     /// 0 keeps them fixed. Off by default: at 4 the six other classes' unoccluded members were
@@ -178,6 +187,7 @@ impl Default for Params {
             junction_angle: 0.6,
             opposite_sides: true,
             pairing_angle: std::f64::consts::FRAC_PI_4,
+            grow_residual: 0.03,
         }
     }
 }
@@ -348,6 +358,7 @@ impl Params {
         finite_at_least("residual_high", self.residual_high, 0.0, false)?;
         finite_at_least("residual_low", self.residual_low, 0.0, true)?;
         finite_at_least("residual_sigmas", self.residual_sigmas, 0.0, true)?;
+        finite_at_least("grow_residual", self.grow_residual, 0.0, true)?;
         if !(self.pairing_angle.is_finite()
             && (0.0..=std::f64::consts::PI).contains(&self.pairing_angle))
         {

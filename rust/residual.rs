@@ -9,6 +9,8 @@
 //! [`graded_runs`] also keeps a shorter run (down to `short_len`) whose peak is strong: two or three
 //! occluders split the hidden part into pieces shorter than T_n, but each is unmistakable.
 //!
+//! [`grow_runs`] is the growing step alone, for the detector's other run extensions.
+//!
 //! Complexity: O(n).
 
 use crate::changes::occluded_runs;
@@ -35,25 +37,9 @@ pub fn graded_runs(
     strong: f64,
 ) -> (Vec<bool>, Vec<(usize, usize)>) {
     let n = values.len();
-    let seeds: Vec<bool> = values.iter().map(|&v| v > high).collect();
-    let mut mask = seeds.clone();
-    if n > 0 && seeds.iter().any(|&s| s) {
-        // Grow each seed outwards through values above `low` (two cyclic sweeps suffice).
-        for _ in 0..2 {
-            for i in 0..n {
-                let prev = (i + n - 1) % n;
-                if mask[prev] && values[i] > low {
-                    mask[i] = true;
-                }
-            }
-            for i in (0..n).rev() {
-                let next = (i + 1) % n;
-                if mask[next] && values[i] > low {
-                    mask[i] = true;
-                }
-            }
-        }
-    }
+    let mut mask: Vec<bool> = values.iter().map(|&v| v > high).collect();
+    let above_low: Vec<bool> = values.iter().map(|&v| v > low).collect();
+    grow_runs(&mut mask, &above_low);
     let runs: Vec<(usize, usize)> = occluded_runs(&mask, short_len.min(min_len))
         .into_iter()
         .filter(|&r| {
@@ -68,6 +54,28 @@ pub fn graded_runs(
         }
     }
     (kept, runs)
+}
+
+/// Grows every cyclic run of `mask` outwards through its `eligible` neighbours, as far as they
+/// go (two cyclic sweeps each way suffice). O(n).
+pub fn grow_runs(mask: &mut [bool], eligible: &[bool]) {
+    let n = mask.len();
+    debug_assert_eq!(n, eligible.len());
+    if n == 0 || !mask.iter().any(|&b| b) {
+        return;
+    }
+    for _ in 0..2 {
+        for i in 0..n {
+            if !mask[i] && eligible[i] && mask[(i + n - 1) % n] {
+                mask[i] = true;
+            }
+        }
+        for i in (0..n).rev() {
+            if !mask[i] && eligible[i] && mask[(i + 1) % n] {
+                mask[i] = true;
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -93,6 +101,18 @@ mod tests {
         assert_eq!(runs, vec![(5, 7)]);
         // Without a strong level it is the plain rule: nothing reaches 4.
         assert!(hysteresis_runs(&v, 0.8, 0.5, 4).1.is_empty());
+    }
+
+    #[test]
+    fn grows_runs_through_eligible_neighbours_only_and_across_the_end() {
+        let mut mask = [false, false, true, false, false, false, false, false];
+        let eligible = [true, true, false, true, true, false, true, true];
+        grow_runs(&mut mask, &eligible);
+        // 3 and 4 join; 5 stops it; 1, 0 join, and past the end 7, 6.
+        assert_eq!(mask, [true, true, true, true, true, false, true, true]);
+        let mut none = [false; 4];
+        grow_runs(&mut none, &[true; 4]);
+        assert_eq!(none, [false; 4]);
     }
 
     #[test]

@@ -39,9 +39,14 @@ CASES = [
 
 
 def member(folder: Path, cls: str, i: int) -> Path:
+    """Member ``i`` of class ``cls``, the class's name in any case (the set has ``Bone-1.gif``)."""
     for name in (f"{cls}-{i}.gif", f"{cls}-{i:02d}.gif"):
         if (folder / name).exists():
             return folder / name
+    wanted = {f"{cls}-{i}.gif".lower(), f"{cls}-{i:02d}.gif".lower()}
+    for path in folder.iterdir():
+        if path.name.lower() in wanted:
+            return path
     raise FileNotFoundError(f"{cls}-{i} not in {folder}")
 
 
@@ -147,6 +152,36 @@ def test_heavy_rectangle_occlusion_is_found(
     found = ev.transfer_flags(target, det.target_points, det.target_occluded)
     score = ev.score_flags(true, found, arc_weights(target))
     assert score.success, (score.precision, score.recall)
+
+
+#: Added rectangles (the benchmark's generator, seed 0) whose outline runs near and along the
+#: member's hidden part, so that the registration bends the template onto it and the occluded
+#: run stops short of a junction (recall 0.66-0.88 without ``grow_residual``); grown through
+#: the points the unbent, aligned template leaves outside, each passes with a margin (issue 3):
+#: (class, member, level in percent).
+GROWN = [("bottle", 5, 40), ("bone", 6, 50), ("hammer", 6, 60), ("car", 6, 20)]
+
+
+@pytest.mark.parametrize(("cls", "i", "level"), GROWN, ids=lambda v: str(v))
+def test_added_runs_grow_to_the_junctions_the_registration_bent_away(
+    mpeg7: Path, cls: str, i: int, level: int
+) -> None:
+    from recontour import evaluation as ev
+    from recontour.occlusion import arc_weights
+
+    case = ev.occlusion_case(str(member(mpeg7, cls, i)), cls, i, "rectangle", level, "add", 0)
+    assert case is not None
+    target, true = case.truth.target, case.truth.target_occluded
+    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+
+    def score(**overrides: float) -> ev.Score:
+        det = recontour.detect(model, target, **overrides)
+        found = ev.transfer_flags(target, det.target_points, det.target_occluded)
+        return ev.score_flags(true, found, arc_weights(target))
+
+    grown, stopped = score(), score(grow_residual=0.0)
+    assert grown.success and grown.recall >= 0.95, (grown.precision, grown.recall)
+    assert not stopped.success and stopped.recall < 0.9
 
 
 #: Added rectangles (the benchmark's generator, seed 0) where the template that runs along the

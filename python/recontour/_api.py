@@ -116,6 +116,11 @@ class Params:
         ``"ours"``: the registration pairs a model point only with target edges within this
         many radians of its own direction (an occluder's edge near a junction runs across the
         model's hidden part, not along it; pi: any edge).
+    grow_residual : float
+        ``"ours"``: when the occlusion found is an added one, its target runs grow through
+        neighbouring points outside the similarity-aligned model by more than this (relative to
+        sqrt(area); 0: no growing): where the occluder's outline runs along the hidden part,
+        the registration bends the model onto it and the run would stop short.
     """
 
     n: int = 100
@@ -153,6 +158,7 @@ class Params:
     junction_angle: float = 0.6
     opposite_sides: bool = True
     pairing_angle: float = math.pi / 4
+    grow_residual: float = 0.03
 
     def replace(self, **changes: Any) -> Params:
         """A copy with some fields changed (unknown names raise :class:`TypeError`)."""
