@@ -18,7 +18,9 @@ import numpy as np
 import pytest
 
 import recontour
+from recontour import evaluation as ev
 from recontour.io import contour_from_mask, read_mask
+from recontour.occlusion import arc_weights
 
 #: (class, member, rectangle as fractions of the member's bounding box: x0, y0, x1, y1)
 CASES = [
@@ -135,22 +137,30 @@ HEAVY = [
 ]
 
 
+def generated(
+    folder: Path, cls: str, i: int, mode: str, level: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The benchmark generator's rectangle case (seed 0): the target and its true flags."""
+    case = ev.occlusion_case(str(member(folder, cls, i)), cls, i, "rectangle", level, mode, 0)
+    assert case is not None
+    return case.truth.target, case.truth.target_occluded
+
+
+def scored(det: recontour.Detection, target: np.ndarray, true: np.ndarray) -> ev.Score:
+    """The paper's rule for a detection on the target's own points."""
+    found = ev.transfer_flags(target, det.target_points, det.target_occluded)
+    return ev.score_flags(true, found, arc_weights(target))
+
+
 @pytest.mark.parametrize(("cls", "i", "mode", "level"), HEAVY, ids=lambda v: str(v))
 def test_heavy_rectangle_occlusion_is_found(
     mpeg7: Path, cls: str, i: int, mode: str, level: int
 ) -> None:
-    from recontour import evaluation as ev
-    from recontour.occlusion import arc_weights
-
-    path = str(member(mpeg7, cls, i))
-    case = ev.occlusion_case(path, cls, i, "rectangle", level, mode, 0)
-    assert case is not None
-    target, true = case.truth.target, case.truth.target_occluded
+    target, true = generated(mpeg7, cls, i, mode, level)
     model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
     det = recontour.detect(model, target)
     assert det.occluded
-    found = ev.transfer_flags(target, det.target_points, det.target_occluded)
-    score = ev.score_flags(true, found, arc_weights(target))
+    score = scored(det, target, true)
     assert score.success, (score.precision, score.recall)
 
 
@@ -166,20 +176,10 @@ GROWN = [("bottle", 5, 40), ("bone", 6, 50), ("hammer", 6, 60), ("car", 6, 20)]
 def test_added_runs_grow_to_the_junctions_the_registration_bent_away(
     mpeg7: Path, cls: str, i: int, level: int
 ) -> None:
-    from recontour import evaluation as ev
-    from recontour.occlusion import arc_weights
-
-    case = ev.occlusion_case(str(member(mpeg7, cls, i)), cls, i, "rectangle", level, "add", 0)
-    assert case is not None
-    target, true = case.truth.target, case.truth.target_occluded
+    target, true = generated(mpeg7, cls, i, "add", level)
     model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
-
-    def score(**overrides: float) -> ev.Score:
-        det = recontour.detect(model, target, **overrides)
-        found = ev.transfer_flags(target, det.target_points, det.target_occluded)
-        return ev.score_flags(true, found, arc_weights(target))
-
-    grown, stopped = score(), score(grow_residual=0.0)
+    grown = scored(recontour.detect(model, target), target, true)
+    stopped = scored(recontour.detect(model, target, grow_residual=0.0), target, true)
     assert grown.success and grown.recall >= 0.95, (grown.precision, grown.recall)
     assert not stopped.success and stopped.recall < 0.9
 
@@ -195,21 +195,12 @@ RANKED = [("bottle", 6, 40), ("apple", 3, 40)]
 def test_three_templates_are_ranked_on_the_side_the_occluder_leaves_clean(
     mpeg7: Path, cls: str, i: int, level: int
 ) -> None:
-    from recontour import evaluation as ev
-    from recontour.occlusion import arc_weights
-
-    case = ev.occlusion_case(str(member(mpeg7, cls, i)), cls, i, "rectangle", level, "add", 0)
-    assert case is not None
-    target, true = case.truth.target, case.truth.target_occluded
+    target, true = generated(mpeg7, cls, i, "add", level)
     others = [k for k in range(2, 6) if k != i][:2]  # the evaluation's ours-3 templates
     models = [contour_from_mask(read_mask(member(mpeg7, cls, k))) for k in (1, *others)]
     best = recontour.detect_best(models, target)
     on_target = recontour.detect_best(models, target, side="target")
     assert best.index != on_target.index
-    found = ev.transfer_flags(target, best.detection.target_points, best.detection.target_occluded)
-    score = ev.score_flags(true, found, arc_weights(target))
+    score = scored(best.detection, target, true)
     assert score.success, (score.precision, score.recall)
-    found = ev.transfer_flags(
-        target, on_target.detection.target_points, on_target.detection.target_occluded
-    )
-    assert not ev.score_flags(true, found, arc_weights(target)).success
+    assert not scored(on_target.detection, target, true).success
