@@ -509,6 +509,11 @@ MisfitSide = Literal["target", "model"]
 _SIDES = ("target", "model")
 
 
+def _check_side(side: object, allowed: tuple[str, ...]) -> None:
+    if side not in allowed:
+        raise ContourError(f"side must be one of {', '.join(allowed)}; got {side!r}")
+
+
 def misfit(
     detection: Detection,
     *,
@@ -542,8 +547,7 @@ def misfit(
         ``tolerance`` or all are occluded.
     """
     _check_tolerance(tolerance)
-    if side not in _SIDES:
-        raise ContourError(f"side must be one of {', '.join(_SIDES)}; got {side!r}")
+    _check_side(side, _SIDES)
     model = np.asarray(detection.aligned_model, dtype=np.float64)
     target = np.asarray(detection.target_points, dtype=np.float64)
     size = math.sqrt(abs(signed_area(model)))
@@ -594,6 +598,7 @@ def occluder_added(detection: Detection) -> bool:
 
 #: How :func:`misfits` and :func:`detect_best` choose the side: ``"auto"`` or a :data:`MisfitSide`.
 RankSide = Literal["auto", "target", "model"]
+_RANK_SIDES = ("auto", *_SIDES)
 
 
 def misfits(
@@ -630,8 +635,7 @@ def misfits(
         One misfit per detection, in order.
     """
     _check_tolerance(tolerance)
-    if side not in ("auto", *_SIDES):
-        raise ContourError(f"side must be one of auto, {', '.join(_SIDES)}; got {side!r}")
+    _check_side(side, _RANK_SIDES)
     chosen: MisfitSide
     if side == "auto":
         votes = [occluder_added(d) for d in detections if d.occluded]
@@ -714,8 +718,7 @@ def detect_best(
         raise ContourError("models is empty: give at least one model contour")
     one = as_contour(target, name="target")
     _check_tolerance(tolerance)
-    if side not in ("auto", *_SIDES):
-        raise ContourError(f"side must be one of auto, {', '.join(_SIDES)}; got {side!r}")
+    _check_side(side, _RANK_SIDES)
     dets = detect_many(
         model_list, [one] * len(model_list), params=params, threads=threads, **overrides
     )
