@@ -16,24 +16,21 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from recontour.pipeline import SourceError, read_source
+
 
 def read_frames(video: Path, wanted: list[int]) -> dict[int, np.ndarray]:
-    """The frames of ``video`` at the indices ``wanted`` (decoded in order, no seeking)."""
-    cap = cv2.VideoCapture(str(video))
-    if not cap.isOpened():
-        raise SystemExit(f"cannot open {video}")
+    """The frames of ``video`` at the indices ``wanted`` (decoded in order by the tracker's own
+    reader, :func:`recontour.pipeline.read_source`, which stops at the last one wanted)."""
     got: dict[int, np.ndarray] = {}
-    index = 0
-    while len(got) < len(set(wanted)):
-        ok, frame = cap.read()
-        if not ok:
-            missing = sorted(set(wanted) - set(got))
-            raise SystemExit(f"{video} ends at frame {index}; frames {missing} are past its end")
+    last = max(wanted)
+    for index, frame in enumerate(read_source(video, masks=False)):
         if index in wanted:
             got[index] = frame
-        index += 1
-    cap.release()
-    return got
+        if index == last:
+            return got
+    missing = sorted(set(wanted) - set(got))
+    raise SystemExit(f"{video} ends before frames {missing}")
 
 
 def tile(frames: list[np.ndarray], labels: list[str], width: int = 480) -> np.ndarray:
@@ -62,7 +59,10 @@ def main() -> None:
         "--label", action="store_true", help="write the index on each frame (the tracker does)"
     )
     args = parser.parse_args()
-    frames = read_frames(args.video, args.frames)
+    try:
+        frames = read_frames(args.video, args.frames)
+    except SourceError as exc:
+        raise SystemExit(str(exc)) from None
     labels = [f"frame {i}" if args.label else "" for i in args.frames]
     image = tile([frames[i] for i in args.frames], labels)
     args.out.parent.mkdir(parents=True, exist_ok=True)
