@@ -189,8 +189,14 @@ def success_rule(overlap: float, detected: float, true: float) -> bool:
     Boundaries count as success (a relative 1e-9 slack absorbs rounding). With nothing truly
     occluded, success means nothing detected.
     """
+    found, bounded = _rule_halves(overlap, detected, true)
+    return found and bounded
+
+
+def _rule_halves(overlap: float, detected: float, true: float) -> tuple[bool, bool]:
+    """The two halves of :func:`success_rule`: enough of T found, and D not too long."""
     eps = 1e-9 * max(true, detected, 1.0)
-    return overlap >= _RULE_LOW * true - eps and detected <= _RULE_HIGH * true + eps
+    return overlap >= _RULE_LOW * true - eps, detected <= _RULE_HIGH * true + eps
 
 
 def score_flags(true: ArrayLikeBool, detected: ArrayLikeBool, weights: ArrayLikeFloat) -> Score:
@@ -434,9 +440,10 @@ def outcome(row: CaseResult) -> str:
         return "failed"
     if not row.occluded or row.detected_fraction <= 0.0:
         return "missed"
-    eps = 1e-9
-    short = math.isnan(row.recall) or row.recall < _RULE_LOW - eps
-    long = row.detected_fraction > _RULE_HIGH * row.true_fraction * (1 + eps)
+    found, bounded = _rule_halves(
+        row.recall * row.true_fraction, row.detected_fraction, row.true_fraction
+    )
+    short, long = not found, not bounded  # a NaN recall compares False: short
     if short and long:
         return "misplaced"
     return "long" if long else "short"
