@@ -209,6 +209,29 @@ def bench_select_model(repeat: int) -> list[Row]:
     return rows
 
 
+def bench_shortlist(pairs: list[tuple[FloatArray, FloatArray]], repeat: int) -> list[Row]:
+    """``recontour.shortlist`` of every pair's model for one target, against one detection:
+    what a shortlist costs, in detections (the baseline column is one ``detect``)."""
+    models = [m for m, _ in pairs]
+    target = pairs[0][1]
+
+    def short() -> None:
+        recontour.shortlist(models, target, 2)
+
+    def one() -> None:
+        recontour.detect(models[0], target)
+
+    return [
+        row(
+            f"shortlist of {len(models)} templates (2 kept)",
+            median_time(short, repeat) * 1e3,
+            median_time(one, repeat) * 1e3,
+            "ms",
+            note="baseline: one detect of the same target; ratio < 1: the shortlist costs more",
+        )
+    ]
+
+
 def bench_detect_many(
     pairs: list[tuple[FloatArray, FloatArray]], repeat: int, copies: int
 ) -> list[Row]:
@@ -660,6 +683,7 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[Row] = []
     rows += bench_detect(pairs, repeat)
     rows += bench_select_model(repeat)
+    rows += bench_shortlist(pairs, repeat)
     rows += bench_detect_many(pairs, max(3, repeat // 5), 2 if args.quick else 8)
     rows += bench_overhead(repeat)
     rows += bench_shape_context(

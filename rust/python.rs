@@ -408,18 +408,20 @@ fn dissimilarities<'py>(
         .map(|(i, m)| points(&format!("models[{i}]"), m))
         .collect::<PyResult<_>>()?;
     let t = points("target", &target)?;
-    let d = py
-        .detach(|| {
-            let target = Prepared::new(&t, p.target_points(), &p.radii)?;
-            models
-                .iter()
-                .map(|m| {
-                    let model = Prepared::new(m, p.n, &p.radii)?;
-                    Ok(match_prepared(&model, &target, &p)?.dissimilarity)
-                })
-                .collect::<crate::Result<Vec<f64>>>()
-        })
-        .map_err(err)?;
+    let d = py.detach(|| {
+        let target = Prepared::new(&t, p.target_points(), &p.radii)
+            .map_err(|e| ContourError::new_err(format!("target: {e}")))?;
+        models
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                Prepared::new(m, p.n, &p.radii)
+                    .and_then(|model| match_prepared(&model, &target, &p))
+                    .map(|found| found.dissimilarity)
+                    .map_err(|e| ContourError::new_err(format!("models[{i}]: {e}")))
+            })
+            .collect::<PyResult<Vec<f64>>>()
+    })?;
     Ok(PyArray1::from_vec(py, d))
 }
 

@@ -243,6 +243,34 @@ def test_detect_best_keeps_the_model_that_explains_the_target() -> None:
     assert not best.detection.occluded
 
 
+def test_shortlist_ranks_models_by_their_laii_dissimilarity_to_the_target() -> None:
+    circle = _circle()
+    models = [square(80.0), circle, circle * [1.0, 0.6], circle * [1.0, 0.85]]
+    turn = np.array([[np.cos(0.7), -np.sin(0.7)], [np.sin(0.7), np.cos(0.7)]])
+    target = np.roll(circle * [1.0, 0.8], 37, axis=0) @ turn.T * 2.5 + [100.0, -40.0]
+    order = recontour.shortlist(models, target, 4)
+    d = [recontour.match(m, target).dissimilarity for m in models]
+    np.testing.assert_array_equal(order, np.argsort(d, kind="stable"))
+    assert order[0] == 3 and order.dtype == np.intp
+    np.testing.assert_array_equal(recontour.shortlist(models, target, 2), order[:2])
+    np.testing.assert_array_equal(recontour.shortlist(models, target, 10), order)
+
+
+def test_detect_best_with_a_shortlist_detects_only_the_models_most_like_the_target() -> None:
+    circle = _circle()
+    ellipse = circle * [1.0, 0.6]
+    models = [square(80.0), circle, ellipse, ellipse * [1.0, 1.2]]
+    target = ellipse * 1.7 + [300.0, 40.0]
+    best = recontour.detect_best(models, target, shortlist=2)
+    kept = recontour.shortlist(models, target, 2)
+    assert set(kept) == {2, 3}
+    assert best.index == 2
+    assert np.isnan(best.misfits[[0, 1]]).all()
+    full = recontour.detect_best(models, target)
+    np.testing.assert_array_equal(best.misfits[kept], full.misfits[kept])
+    assert best.detection.regions == full.detection.regions
+
+
 def test_detect_best_bad_inputs() -> None:
     circle = _circle()
     with pytest.raises(recontour.ContourError, match="at least one model"):
@@ -261,3 +289,12 @@ def test_detect_best_bad_inputs() -> None:
         recontour.misfits([recontour.detect(circle, circle)], side="both")  # type: ignore[arg-type]
     with pytest.raises(recontour.ContourError, match="side must be one of"):
         recontour.detect_best([circle], circle, side="left")  # type: ignore[arg-type]
+    for bad in (0, -1, 1.5, True, "2"):
+        with pytest.raises(recontour.ContourError, match="shortlist count must be a positive int"):
+            recontour.detect_best([circle], circle, shortlist=bad)  # type: ignore[arg-type]
+        with pytest.raises(recontour.ContourError, match="shortlist count must be a positive int"):
+            recontour.shortlist([circle], circle, bad)  # type: ignore[arg-type]
+    with pytest.raises(recontour.ContourError, match="models is empty"):
+        recontour.shortlist([], circle, 1)
+    with pytest.raises(recontour.ContourError, match=r"models\[1\]"):
+        recontour.shortlist([circle, [[0, 0], [1, 1]]], circle, 1)

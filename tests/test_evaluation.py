@@ -489,11 +489,26 @@ def test_cli_real_detector_small_run(tmp_path: Path, capsys: pytest.CaptureFixtu
         assert float(r["recovery_error"]) >= 0.0
 
 
-def test_extra_templates_are_the_first_members_but_never_the_target() -> None:
-    members = ("c-1", "c-2", "c-3", "c-4", "c-5")
+@needs_core
+def test_extra_templates_are_the_members_most_like_the_target_but_never_the_target(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    t = np.linspace(0, 2 * np.pi, 120, endpoint=False)
+
+    def ellipse(a: float) -> np.ndarray:
+        return np.c_[a * np.cos(t), np.sin(t) / a] * 40
+
+    square = np.array([[-40, -40], [40, -40], [40, 40], [-40, 40]], float)
+    shapes = {"c-1": square, "c-2": ellipse(1.0), "c-3": ellipse(2.2), "c-4": ellipse(1.15)}
+    shapes |= {"c-5": ellipse(1.6), "c-6": square * 1.3}
+    monkeypatch.setattr(ev, "_template", shapes.__getitem__)
+    members = tuple(shapes)
     task = ev._Task("c", 2, "c-2", "c-1", "add", (), (), (), 0, None, members)
-    assert ev._templates(task, 1) == ["c-1"]
-    assert ev._templates(task, 3) == ["c-1", "c-3", "c-4"]
-    late = dataclasses.replace(task, member=5, path="c-5")
-    assert ev._templates(late, 3) == ["c-1", "c-2", "c-3"]
+    target = ellipse(1.05)
+    assert ev._templates(task, 1, target, {}) == ["c-1"]
+    # The template first, then the least dissimilar others; the target's own member never.
+    assert ev._templates(task, 3, target, {"method": "ours"}) == ["c-1", "c-4", "c-5"]
+    assert ev._templates(task, 9, target, {}) == ["c-1", "c-4", "c-5", "c-3", "c-6"]
+    late = dataclasses.replace(task, member=4, path="c-4")
+    assert ev._templates(late, 3, target, {}) == ["c-1", "c-2", "c-5"]
     assert ev.METHODS["ours-3"] == {"method": "ours", "templates": 3}

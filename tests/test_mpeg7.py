@@ -196,7 +196,7 @@ def test_three_templates_are_ranked_on_the_side_the_occluder_leaves_clean(
     mpeg7: Path, cls: str, i: int, level: int
 ) -> None:
     target, true = generated(mpeg7, cls, i, "add", level)
-    others = [k for k in range(2, 6) if k != i][:2]  # the evaluation's ours-3 templates
+    others = [k for k in range(2, 6) if k != i][:2]  # two fixed templates besides member 1
     models = [contour_from_mask(read_mask(member(mpeg7, cls, k))) for k in (1, *others)]
     best = recontour.detect_best(models, target)
     on_target = recontour.detect_best(models, target, side="target")
@@ -204,3 +204,27 @@ def test_three_templates_are_ranked_on_the_side_the_occluder_leaves_clean(
     score = scored(best.detection, target, true)
     assert score.success, (score.precision, score.recall)
     assert not scored(on_target.detection, target, true).success
+
+
+#: Unoccluded bells (member numbers) that member 1 and the two lowest-numbered others read as
+#: occluded, their own proportions taken for a hidden part, and that member 1 and the two others
+#: least LAII-dissimilar to them (``recontour.shortlist``, as the evaluation's ours-3 picks them)
+#: read as unoccluded (issue 3).
+SHORTLISTED = [6, 13, 20]
+
+
+@pytest.mark.parametrize("i", SHORTLISTED, ids=lambda v: f"bell-{v}")
+def test_shortlisted_templates_take_a_bell_in_its_own_proportions_for_unoccluded(
+    mpeg7: Path, i: int
+) -> None:
+    def shape(k: int) -> np.ndarray:
+        return contour_from_mask(read_mask(member(mpeg7, "bell", k)))
+
+    target = shape(i)
+    others = [k for k in range(2, 21) if k != i]
+    library = [shape(k) for k in others]
+    near = recontour.shortlist(library, target, 2)
+    lowest = recontour.detect_best([shape(1), *library[:2]], target)
+    shortlisted = recontour.detect_best([shape(1), *(library[j] for j in near)], target)
+    assert lowest.detection.occluded
+    assert not shortlisted.detection.occluded, [others[j] for j in near]

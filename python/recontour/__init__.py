@@ -20,6 +20,7 @@ from recontour._api import (
     misfits,
     occluder_added,
     resample,
+    shortlist,
 )
 from recontour._core import __version__
 from recontour.models import NOT_A_PERSON, PedestrianModel, pedestrian_models, select_model
@@ -46,5 +47,6 @@ __all__ = [
     "pedestrian_models",
     "resample",
     "select_model",
+    "shortlist",
     "track",
 ]

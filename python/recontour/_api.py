@@ -36,6 +36,7 @@ __all__ = [
     "misfits",
     "occluder_added",
     "resample",
+    "shortlist",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -492,6 +493,76 @@ def detect_many(
     return [_detection(d) for d in out]
 
 
+def shortlist(
+    models: Sequence[ArrayLike],
+    target: ArrayLike,
+    count: int,
+    *,
+    params: Params | None = None,
+    **overrides: Any,
+) -> NDArray[np.intp]:
+    """The ``count`` models least dissimilar to the target by LAII matching (:func:`match`'s
+    dissimilarity), most similar first: the paper's model selection (§2), as a shortlist for
+    :func:`detect_best`.
+
+    Matching a model costs a small part of a detection against it (20 MPEG-7 templates at
+    ``n = 100``: 12 ms, 1.7 detections; ``benches/bench_python.py``), so a shortlist of a large
+    model set saves most of the detections. Over the other members of a class, it picks templates in the target's own
+    proportions: on the occluded MPEG-7 benchmark, member 1 and the two least dissimilar others
+    judge more unoccluded members unoccluded and find more occlusions than member 1 and two fixed
+    others (the README has the numbers).
+
+    Parameters
+    ----------
+    models : sequence of array-like of shape (N, 2)
+        At least one model contour.
+    target : array-like of shape (M, 2)
+        The target contour.
+    count : int
+        How many to keep (at least 1; all of them when there are fewer).
+    params : Params, optional
+        Matching parameters.
+    **overrides
+        Fields of :class:`Params` to change.
+
+    Returns
+    -------
+    ndarray of int, shape (min(count, len(models)),)
+        Indices into ``models``, least dissimilar first (ties by index).
+
+    Examples
+    --------
+    >>> import numpy as np, recontour
+    >>> t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    >>> circle = np.c_[np.cos(t), np.sin(t)] * 50
+    >>> square = np.array([[-50, -50], [50, -50], [50, 50], [-50, 50]], float)
+    >>> recontour.shortlist([square, circle], 1.5 * circle + 3, 1)
+    array([1])
+    """
+    return _shortlist(
+        _model_list(models), as_contour(target, name="target"), count, _params(params, overrides)
+    )
+
+
+def _shortlist(
+    models: list[FloatArray], target: FloatArray, count: object, params: dict[str, Any]
+) -> NDArray[np.intp]:
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+        raise ContourError(f"shortlist count must be a positive int, got {count!r}")
+    d = _core.dissimilarities(models, target, params)
+    return np.argsort(d, kind="stable")[: int(count)].astype(np.intp)
+
+
+def _model_list(models: Sequence[ArrayLike]) -> list[FloatArray]:
+    """``models`` as contours, refusing a single contour and an empty sequence."""
+    if isinstance(models, np.ndarray) or _is_single_contour(models):
+        raise ContourError("models must be a sequence of contours; for one model use detect()")
+    model_list = [as_contour(m, name=f"models[{i}]") for i, m in enumerate(models)]
+    if not model_list:
+        raise ContourError("models is empty: give at least one model contour")
+    return model_list
+
+
 #: Distance (relative to the aligned model's sqrt(area)) at which a target point costs as much in
 #: :func:`misfit` as an occluded one.
 MISFIT_TOLERANCE = 0.05
@@ -672,6 +743,7 @@ def detect_best(
     threads: int | None = None,
     tolerance: float = MISFIT_TOLERANCE,
     side: RankSide = "auto",
+    shortlist: int | None = None,
     **overrides: Any,
 ) -> BestDetection:
     """:func:`detect` against several models (e.g. several templates of a class), keeping the
@@ -694,13 +766,17 @@ def detect_best(
         See :func:`misfit`.
     side : {"auto", "target", "model"}, keyword-only
         See :func:`misfits`.
+    shortlist : int, optional, keyword-only
+        Detect against only this many models, those least dissimilar to the target by LAII
+        matching (the function :func:`shortlist`); default: every model.
     **overrides
         Fields of :class:`Params` to change.
 
     Returns
     -------
     BestDetection
-        The chosen model's index, its detection and every model's misfit.
+        The chosen model's index, its detection and every model's misfit (NaN for a model left
+        off the shortlist).
 
     Examples
     --------
@@ -711,20 +787,25 @@ def detect_best(
     >>> recontour.detect_best([square, circle], circle).index
     1
     """
-    if isinstance(models, np.ndarray) or _is_single_contour(models):
-        raise ContourError("models must be a sequence of contours; for one model use detect()")
-    model_list = [as_contour(m, name=f"models[{i}]") for i, m in enumerate(models)]
-    if not model_list:
-        raise ContourError("models is empty: give at least one model contour")
+    model_list = _model_list(models)
     one = as_contour(target, name="target")
     _check_tolerance(tolerance)
     _check_side(side, _RANK_SIDES)
+    if shortlist is None:
+        chosen = np.arange(len(model_list))
+    else:
+        chosen = _shortlist(model_list, one, shortlist, _params(params, overrides))
     dets = detect_many(
-        model_list, [one] * len(model_list), params=params, threads=threads, **overrides
+        [model_list[i] for i in chosen],
+        [one] * len(chosen),
+        params=params,
+        threads=threads,
+        **overrides,
     )
-    scores = misfits(dets, tolerance=tolerance, side=side)
-    best = int(np.argmin(scores))
-    return BestDetection(best, dets[best], scores)
+    scores = np.full(len(model_list), np.nan)
+    scores[chosen] = misfits(dets, tolerance=tolerance, side=side)
+    at = int(np.argmin(scores[chosen]))
+    return BestDetection(int(chosen[at]), dets[at], scores)
 
 
 def _is_single_contour(x: Any) -> bool:

@@ -96,9 +96,9 @@ ArrayLikeFloat = NDArray[np.floating] | Sequence[float]
 #: ``recontour.detect(model, target, **overrides)``). Adding a method is one line. Each entry
 #: names its ``method`` explicitly: the ablations are ablations of the paper's method, whatever
 #: the library's default is. The key ``templates`` (not a parameter) gives a method k templates
-#: per class: member ``template`` and the k - 1 lowest-numbered members other than it and the
-#: target, the detection kept being the one of least ``recontour.misfits`` (as
-#: ``recontour.detect_best`` does).
+#: per class: member ``template`` and the k - 1 other members (never the target) least
+#: dissimilar to the target by LAII matching (``recontour.shortlist``), the detection kept being
+#: the one of least ``recontour.misfits`` (as ``recontour.detect_best`` does).
 METHODS: dict[str, dict[str, Any]] = {
     "paper": {"method": "paper"},  # the paper's method as written
     "ours": {"method": "ours"},  # the improved method (recontour's default)
@@ -531,10 +531,19 @@ def _resolve_detector(detector: Detector | None) -> Detector:
     return found
 
 
-def _templates(task: _Task, count: int) -> list[str]:
-    """Member ``template`` and the ``count - 1`` lowest-numbered others that are not the target."""
+def _templates(
+    task: _Task, count: int, target: FloatArray, options: Mapping[str, Any]
+) -> list[str]:
+    """Member ``template`` and the ``count - 1`` other members, never the target, least
+    dissimilar to ``target`` by LAII matching (``recontour.shortlist``, the paper's model
+    selection); ``options`` are the method's parameters, for the matching."""
+    from recontour import shortlist
+
     others = [p for p in task.members if p not in (task.template, task.path)]
-    return [task.template, *others[: count - 1]]
+    if count <= 1 or not others:
+        return [task.template]
+    picked = shortlist([_template(p) for p in others], target, count - 1, **options)
+    return [task.template, *(others[i] for i in picked)]
 
 
 def _evaluate_best(
@@ -692,7 +701,7 @@ def _run_task(task: _Task) -> _TaskResult:
             count = int(options.pop("templates", 1))
             if count > 1:
                 det, seconds, error = _evaluate_best(
-                    detector, _templates(task, count), target, options
+                    detector, _templates(task, count, target, options), target, options
                 )
             else:
                 det, seconds, error = _evaluate_one(detector, model, target, options)
