@@ -507,10 +507,10 @@ def shortlist(
 
     Matching a model costs a small part of a detection against it (20 MPEG-7 templates at
     ``n = 100``: 12 ms, 1.7 detections; ``benches/bench_python.py``), so a shortlist of a large
-    model set saves most of the detections. Over the other members of a class, it picks templates in the target's own
-    proportions: on the occluded MPEG-7 benchmark, member 1 and the two least dissimilar others
-    judge more unoccluded members unoccluded and find more occlusions than member 1 and two fixed
-    others (the README has the numbers).
+    model set saves most of the detections. Over the other members of a class it picks templates
+    in the target's own proportions: on the occluded MPEG-7 benchmark, member 1 and the two least
+    dissimilar others judge more unoccluded members unoccluded, and find more of the lighter
+    occlusions, than member 1 and two fixed others (the README has the numbers).
 
     Parameters
     ----------
