@@ -254,6 +254,8 @@ def test_shortlist_ranks_models_by_their_laii_dissimilarity_to_the_target() -> N
     assert order[0] == 3 and order.dtype == np.intp
     np.testing.assert_array_equal(recontour.shortlist(models, target, 2), order[:2])
     np.testing.assert_array_equal(recontour.shortlist(models, target, 10), order)
+    # Where the target starts, how it is turned, scaled and placed does not change the order.
+    np.testing.assert_array_equal(recontour.shortlist(models, circle * [1.0, 0.8], 4), order)
 
 
 def test_detect_best_with_a_shortlist_detects_only_the_models_most_like_the_target() -> None:
