@@ -219,9 +219,10 @@ def test_misfits_measure_every_detection_on_the_side_most_occlusions_leave_clean
     def each(dets: list[recontour.Detection], side: str) -> list[float]:
         return [recontour.misfit(d, side=side) for d in dets]  # type: ignore[arg-type]
 
-    # Two of the three occluded detections read their occlusion as added: the model's side.
+    # Two of the three occluded detections read their occlusion as added: the model's side
+    # (hidden points at full cost, to compare sides alone).
     dets = [added, cut, added, clean]
-    np.testing.assert_array_equal(recontour.misfits(dets), each(dets, "model"))
+    np.testing.assert_array_equal(recontour.misfits(dets, hidden_cost=1.0), each(dets, "model"))
     # One of two: not a majority, the target's side.
     dets = [added, cut, clean]
     np.testing.assert_array_equal(recontour.misfits(dets), each(dets, "target"))
@@ -229,6 +230,52 @@ def test_misfits_measure_every_detection_on_the_side_most_occlusions_leave_clean
     np.testing.assert_array_equal(recontour.misfits(dets, side="model"), each(dets, "model"))
     np.testing.assert_array_equal(recontour.misfits([clean]), each([clean], "target"))
     assert recontour.misfits([]).shape == (0,)
+
+
+def test_hidden_model_points_inside_the_target_cost_hidden_cost_on_the_model_side() -> None:
+    added, cut = _occluded_square(130.0), _occluded_square(70.0)
+    full = recontour.misfit(added, side="model")
+    # The added box hides the model's top edge inside the target: each of those points costs
+    # hidden_cost instead of 1 (the two corners lie on the target's edges and fall either way).
+    top = np.mean(added.model_occluded)
+    assert full == pytest.approx(top, abs=0.01)
+    assert recontour.misfit(added, side="model", hidden_cost=0.5) == pytest.approx(
+        0.5 * top, abs=0.02
+    )
+    assert recontour.misfit(added, side="model", hidden_cost=0.0) < 0.02
+    # A cut's hidden part lies outside the target: it stays unexplained.
+    on_cut = recontour.misfit(cut, side="model")
+    assert recontour.misfit(cut, side="model", hidden_cost=0.0) == on_cut > 0.1
+    # On the target's side the flagged points are the occluder's outline: always 1.
+    on_target = recontour.misfit(added, side="target")
+    assert recontour.misfit(added, side="target", hidden_cost=0.0) == on_target > 0.1
+
+
+def test_misfits_discount_hidden_points_only_when_most_detections_find_an_occlusion() -> None:
+    added = _occluded_square(130.0)
+    clean = recontour.detect(square(100.0), square(100.0))
+
+    def each(dets: list[recontour.Detection], cost: float) -> list[float]:
+        return [recontour.misfit(d, side="model", hidden_cost=cost) for d in dets]
+
+    quorum = [added, added, added, clean]  # three quarters find an occlusion
+    np.testing.assert_array_equal(recontour.misfits(quorum), each(quorum, recontour.HIDDEN_COST))
+    assert recontour.misfits(quorum)[0] < recontour.misfits(quorum, hidden_cost=1.0)[0]
+    short = [added, added, clean, clean]  # half: every hidden point costs 1
+    np.testing.assert_array_equal(recontour.misfits(short), each(short, 1.0))
+    assert recontour.HIDDEN_QUORUM == 0.75 and 0.0 < recontour.HIDDEN_COST < 1.0
+
+
+@pytest.mark.parametrize("bad", [-0.1, 1.5, float("nan"), True, "0.5", None])
+def test_hidden_cost_must_be_a_number_in_the_unit_interval(bad: object) -> None:
+    det = _occluded_square(130.0)
+    for call in (
+        lambda: recontour.misfit(det, side="model", hidden_cost=bad),  # type: ignore[arg-type]
+        lambda: recontour.misfits([det], hidden_cost=bad),  # type: ignore[arg-type]
+        lambda: recontour.detect_best([square(100.0)], square(90.0), hidden_cost=bad),  # type: ignore[arg-type]
+    ):
+        with pytest.raises(recontour.ContourError, match="hidden_cost must be a number in"):
+            call()
 
 
 def test_detect_best_keeps_the_model_that_explains_the_target() -> None:

@@ -228,3 +228,29 @@ def test_shortlisted_templates_take_a_bell_in_its_own_proportions_for_unoccluded
     shortlisted = recontour.detect_best([shape(1), *(library[j] for j in near)], target)
     assert lowest.detection.occluded
     assert not shortlisted.detection.occluded, [others[j] for j in near]
+
+
+#: Added rectangles (the benchmark's generator, seed 0) where member 1 and four shortlisted
+#: templates mostly find the occlusion, and the template that fits the visible part and hides the
+#: rest inside the target wins only once such hidden points cost ``recontour.HIDDEN_COST``
+#: instead of as much as unexplained ones (issue 3): (class, member, level in percent).
+HIDDEN = [("car", 2, 40), ("car", 2, 50), ("bottle", 5, 50)]
+
+
+@pytest.mark.parametrize(("cls", "i", "level"), HIDDEN, ids=lambda v: str(v))
+def test_hidden_model_points_inside_the_target_cost_less_than_unexplained_ones(
+    mpeg7: Path, cls: str, i: int, level: int
+) -> None:
+    target, true = generated(mpeg7, cls, i, "add", level)
+
+    def shape(k: int) -> np.ndarray:
+        return contour_from_mask(read_mask(member(mpeg7, cls, k)))
+
+    library = [shape(k) for k in range(2, 21) if k != i]
+    models = [shape(1), *(library[j] for j in recontour.shortlist(library, target, 4))]
+    best = recontour.detect_best(models, target)
+    flat = recontour.detect_best(models, target, hidden_cost=1.0)
+    assert best.index != flat.index
+    score = scored(best.detection, target, true)
+    assert score.success, (score.precision, score.recall)
+    assert not scored(flat.detection, target, true).success

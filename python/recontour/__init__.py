@@ -5,6 +5,8 @@ Environments", Computational and Mathematical Methods in Medicine 2012, doi:10.1
 """
 
 from recontour._api import (
+    HIDDEN_COST,
+    HIDDEN_QUORUM,
     BestDetection,
     ContourError,
     Detection,
@@ -27,6 +29,8 @@ from recontour.models import NOT_A_PERSON, PedestrianModel, pedestrian_models, s
 from recontour.pipeline import track
 
 __all__ = [
+    "HIDDEN_COST",
+    "HIDDEN_QUORUM",
     "NOT_A_PERSON",
     "BestDetection",
     "ContourError",

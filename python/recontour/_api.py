@@ -574,6 +574,21 @@ def _check_tolerance(tolerance: object) -> None:
         raise ContourError(f"tolerance must be a positive finite number, got {tolerance!r}")
 
 
+#: What :func:`misfits` charges, on the model's side, for a model point a detection calls
+#: occluded that lies inside the target, when at least :data:`HIDDEN_QUORUM` of the detections
+#: find an occlusion (an unexplained point costs 1).
+HIDDEN_COST = 0.75
+
+#: The share of detections that must find an occlusion for :data:`HIDDEN_COST` to apply.
+HIDDEN_QUORUM = 0.75
+
+
+def _check_hidden_cost(hidden_cost: object) -> None:
+    ok = isinstance(hidden_cost, int | float) and not isinstance(hidden_cost, bool)
+    if not (ok and 0.0 <= cast(float, hidden_cost) <= 1.0):
+        raise ContourError(f"hidden_cost must be a number in [0, 1], got {hidden_cost!r}")
+
+
 #: Which contour :func:`misfit` measures: the target's points against the aligned model, or the
 #: model's against the target.
 MisfitSide = Literal["target", "model"]
@@ -590,6 +605,7 @@ def misfit(
     *,
     tolerance: float = MISFIT_TOLERANCE,
     side: MisfitSide = "target",
+    hidden_cost: float = 1.0,
 ) -> float:
     """How badly a detection's model, as placed, explains its target: lower is better.
 
@@ -610,15 +626,20 @@ def misfit(
         Distance, relative to the aligned model's sqrt(area), at which a point costs 1.
     side : {"target", "model"}, keyword-only
         Which contour's points are measured.
+    hidden_cost : float, keyword-only
+        On the model's side, what an occluded model point costs when it lies inside the target,
+        where an added occluder would hide it; in [0, 1]. On the target's side every occluded
+        point costs 1: those are the occluder's outline, which no model explains.
 
     Returns
     -------
     float
         In [0, 1]: 0 when every measured point lies on the other contour, 1 when none is within
-        ``tolerance`` or all are occluded.
+        ``tolerance`` or all are occluded (and ``hidden_cost`` is 1).
     """
     _check_tolerance(tolerance)
     _check_side(side, _SIDES)
+    _check_hidden_cost(hidden_cost)
     model = np.asarray(detection.aligned_model, dtype=np.float64)
     target = np.asarray(detection.target_points, dtype=np.float64)
     size = math.sqrt(abs(signed_area(model)))
@@ -633,6 +654,9 @@ def misfit(
     cost = np.minimum((distances_to_polygon(points, other) / (tolerance * size)) ** 2, 1.0)
     if detection.occluded:
         cost[occluded] = 1.0
+        if side == "model" and hidden_cost != 1.0 and occluded.any():
+            hidden = inside_polygon(points[occluded], other)
+            cost[np.flatnonzero(occluded)[hidden]] = hidden_cost
     return float(cost.mean())
 
 
@@ -677,6 +701,7 @@ def misfits(
     *,
     tolerance: float = MISFIT_TOLERANCE,
     side: RankSide = "auto",
+    hidden_cost: float = HIDDEN_COST,
 ) -> FloatArray:
     """:func:`misfit` of several detections of one target (e.g. against several templates), all
     on the same side, so that the least is the model that explains the target best.
@@ -691,6 +716,16 @@ def misfits(
     it lifts success in add mode and leaves cut mode and unoccluded members about as they were
     (the README has the numbers).
 
+    On the model's side, once at least :data:`HIDDEN_QUORUM` of the detections find an
+    occlusion, a model point a detection calls hidden costs ``hidden_cost`` instead of 1 when it
+    lies inside the target, where an added occluder would hide it: with the templates agreeing
+    that something is hidden, a template that fits the visible part and hides the rest behind
+    the occluder should beat one stretched over the occluder's outline, which explains more
+    points loosely. Below the quorum every occluded point costs 1, so that a deformation one
+    template reads as occlusion does not pay. With five templates per class it lifts success in
+    add mode at 40-60 % occlusion on every class set measured and leaves cut mode and unoccluded
+    members about as they were (the README has the numbers).
+
     Parameters
     ----------
     detections : sequence of Detection
@@ -699,6 +734,8 @@ def misfits(
         See :func:`misfit`.
     side : {"auto", "target", "model"}, keyword-only
         The side, or how it is chosen (see above).
+    hidden_cost : float, keyword-only
+        In [0, 1]; 1 charges hidden points as unexplained ones (see above and :func:`misfit`).
 
     Returns
     -------
@@ -707,13 +744,18 @@ def misfits(
     """
     _check_tolerance(tolerance)
     _check_side(side, _RANK_SIDES)
+    _check_hidden_cost(hidden_cost)
     chosen: MisfitSide
     if side == "auto":
         votes = [occluder_added(d) for d in detections if d.occluded]
         chosen = "model" if 2 * sum(votes) > len(votes) else "target"
     else:
         chosen = side
-    return np.array([misfit(d, tolerance=tolerance, side=chosen) for d in detections], float)
+    occluded = sum(bool(d.occluded) for d in detections)
+    cost = hidden_cost if occluded >= HIDDEN_QUORUM * len(detections) else 1.0
+    return np.array(
+        [misfit(d, tolerance=tolerance, side=chosen, hidden_cost=cost) for d in detections], float
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -743,6 +785,7 @@ def detect_best(
     threads: int | None = None,
     tolerance: float = MISFIT_TOLERANCE,
     side: RankSide = "auto",
+    hidden_cost: float = HIDDEN_COST,
     shortlist: int | None = None,
     **overrides: Any,
 ) -> BestDetection:
@@ -765,6 +808,8 @@ def detect_best(
     tolerance : float, keyword-only
         See :func:`misfit`.
     side : {"auto", "target", "model"}, keyword-only
+        See :func:`misfits`.
+    hidden_cost : float, keyword-only
         See :func:`misfits`.
     shortlist : int, optional, keyword-only
         Detect against only this many models, those least dissimilar to the target by LAII
@@ -791,6 +836,7 @@ def detect_best(
     one = as_contour(target, name="target")
     _check_tolerance(tolerance)
     _check_side(side, _RANK_SIDES)
+    _check_hidden_cost(hidden_cost)
     if shortlist is None:
         chosen = np.arange(len(model_list))
     else:
@@ -803,7 +849,7 @@ def detect_best(
         **overrides,
     )
     scores = np.full(len(model_list), np.nan)
-    scores[chosen] = misfits(dets, tolerance=tolerance, side=side)
+    scores[chosen] = misfits(dets, tolerance=tolerance, side=side, hidden_cost=hidden_cost)
     at = int(np.argmin(scores[chosen]))
     return BestDetection(int(chosen[at]), dets[at], scores)
 
