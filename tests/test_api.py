@@ -9,6 +9,7 @@ import pytest
 
 import recontour
 from recontour import _core
+from recontour.evaluation import transfer_flags
 from recontour.shapes import demo_pair, fourier_shape
 
 
@@ -276,6 +277,70 @@ def test_hidden_cost_must_be_a_number_in_the_unit_interval(bad: object) -> None:
     ):
         with pytest.raises(recontour.ContourError, match="hidden_cost must be a number in"):
             call()
+
+
+def _dense(corners: list[list[float]], step: float = 1.0) -> np.ndarray:
+    """A closed polygon's outline with a point every ``step`` (a traced contour's density)."""
+    poly = np.asarray(corners, float)
+    out = []
+    for a, b in zip(poly, np.roll(poly, -1, axis=0), strict=True):
+        k = max(int(np.ceil(np.linalg.norm(b - a) / step)), 1)
+        out += [a + (b - a) * i / k for i in range(k)]
+    return np.array(out)
+
+
+@pytest.mark.parametrize("x0", [20.0, 24.0, 26.0, 28.0, 31.0, 33.0, 35.0])
+def test_occluded_points_end_an_added_box_at_its_junctions(x0: float) -> None:
+    # A 40 x 40 box on top of a 100-px square, traced at 1 px: the detector resamples the
+    # 480-point outline to 100 points, so carried over, a run ends anywhere within half a
+    # spacing (2.4 px) of a junction; decided on the contour's own points, at the junction.
+    model = _dense([[0, 0], [100, 0], [100, 100], [0, 100]])
+    target = _dense(
+        [[0, 0], [100, 0], [100, 100], [x0 + 40, 100], [x0 + 40, 140], [x0, 140], [x0, 100],
+         [0, 100]]
+    )  # fmt: skip
+    det = recontour.detect(model, target)
+    assert det.occluded and recontour.occluder_added(det)
+    truth = target[:, 1] > 100.5  # the box's sides and top, not the junction corners
+    refined = recontour.occluded_points(det, target)
+    carried = recontour.occluded_points(det, target, end_tolerance=None)
+    assert refined.shape == (len(target),) and refined.dtype == np.bool_
+    assert np.count_nonzero(refined != truth) <= 2  # at most the two corners, either way
+    np.testing.assert_array_equal(
+        carried, transfer_flags(target, det.target_points, det.target_occluded)
+    )
+    far = np.abs(target[:, 1] - 100.0) > 5.0  # away from the junctions nothing changes
+    np.testing.assert_array_equal(refined[far], carried[far])
+
+
+def test_occluded_points_carry_the_flags_over_everywhere_on_a_cut() -> None:
+    model = _dense([[0, 0], [100, 0], [100, 100], [0, 100]])
+    target = _dense([[0, 0], [100, 0], [100, 100], [70, 100], [70, 60], [30, 60], [30, 100],
+                     [0, 100]])  # fmt: skip
+    det = recontour.detect(model, target)
+    assert det.occluded and not recontour.occluder_added(det)
+    refined = recontour.occluded_points(det, target)
+    np.testing.assert_array_equal(
+        refined, recontour.occluded_points(det, target, end_tolerance=None)
+    )
+    x, y = target[:, 0], target[:, 1]
+    notch = (x > 29.5) & (x < 70.5) & (y > 59.5) & (y < 99.0)  # the cut's edge
+    assert refined[notch].mean() > 0.9 and refined.sum() < 1.2 * notch.sum()
+    clean = recontour.detect(model, model)
+    assert not recontour.occluded_points(clean, model).any()
+
+
+def test_occluded_points_bad_inputs() -> None:
+    model = _dense([[0, 0], [100, 0], [100, 100], [0, 100]])
+    det = recontour.detect(model, model)
+    for bad in (0.0, -1.0, float("nan"), "0.01", True):
+        with pytest.raises(recontour.ContourError, match="end_tolerance must be a positive"):
+            recontour.occluded_points(det, model, end_tolerance=bad)  # type: ignore[arg-type]
+    broken = dataclasses.replace(det, target_occluded=np.ones(3, bool), regions=[(0, 1)])
+    with pytest.raises(recontour.ContourError, match="100 target points but 3 target flags"):
+        recontour.occluded_points(broken, model)
+    with pytest.raises(TypeError, match="contour must have shape"):
+        recontour.occluded_points(det, np.zeros((5, 3)))
 
 
 def test_detect_best_keeps_the_model_that_explains_the_target() -> None:

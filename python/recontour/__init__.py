@@ -5,6 +5,7 @@ Environments", Computational and Mathematical Methods in Medicine 2012, doi:10.1
 """
 
 from recontour._api import (
+    END_TOLERANCE,
     HIDDEN_COST,
     HIDDEN_QUORUM,
     BestDetection,
@@ -20,6 +21,7 @@ from recontour._api import (
     match,
     misfit,
     misfits,
+    occluded_points,
     occluder_added,
     resample,
     shortlist,
@@ -29,6 +31,7 @@ from recontour.models import NOT_A_PERSON, PedestrianModel, pedestrian_models, s
 from recontour.pipeline import track
 
 __all__ = [
+    "END_TOLERANCE",
     "HIDDEN_COST",
     "HIDDEN_QUORUM",
     "NOT_A_PERSON",
@@ -47,6 +50,7 @@ __all__ = [
     "match",
     "misfit",
     "misfits",
+    "occluded_points",
     "occluder_added",
     "pedestrian_models",
     "resample",

@@ -18,7 +18,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from recontour import _core
 from recontour._core import ContourError
-from recontour._geometry import distances_to_polygon, inside_polygon, signed_area
+from recontour._geometry import (
+    carry_flags,
+    distances_to_polygon,
+    inside_polygon,
+    nearest_points,
+    signed_area,
+)
 
 __all__ = [
     "BestDetection",
@@ -568,10 +574,10 @@ def _model_list(models: Sequence[ArrayLike]) -> list[FloatArray]:
 MISFIT_TOLERANCE = 0.05
 
 
-def _check_tolerance(tolerance: object) -> None:
+def _check_tolerance(tolerance: object, name: str = "tolerance") -> None:
     ok = isinstance(tolerance, int | float) and not isinstance(tolerance, bool)
     if not (ok and math.isfinite(cast(float, tolerance)) and cast(float, tolerance) > 0):
-        raise ContourError(f"tolerance must be a positive finite number, got {tolerance!r}")
+        raise ContourError(f"{name} must be a positive finite number, got {tolerance!r}")
 
 
 #: What :func:`misfits` charges, on the model's side, for a model point a detection calls
@@ -689,6 +695,89 @@ def occluder_added(detection: Detection) -> bool:
     has_path = path.ndim == 3 and len(path) > 0 and path.shape[1] >= 3
     shape = path[-1] if has_path else np.asarray(detection.aligned_model, dtype=np.float64)
     return bool(np.mean(~inside_polygon(flagged, shape)) > 0.5)
+
+
+#: :func:`occluded_points`: where an added occlusion's run ends, a contour point within one
+#: resampled spacing of the end is occluded when farther than this from the registered model,
+#: relative to the target's sqrt(area) (1.5 px on a 150 px shape).
+END_TOLERANCE = 0.01
+
+
+def _refined_ends(
+    detection: Detection, contour: FloatArray, flags: NDArray[np.bool_], end_tolerance: float
+) -> NDArray[np.bool_]:
+    """``flags`` (``detection.target_occluded`` carried over to ``contour``'s points) with the
+    ends of an added occlusion's runs decided at the contour's own resolution."""
+    if not (detection.occluded and occluder_added(detection)) or flags.all() or not flags.any():
+        return flags
+    path = np.asarray(detection.intermediate, dtype=np.float64)
+    if not (path.ndim == 3 and len(path) > 0 and path.shape[1] >= 3):
+        return flags
+    points = np.asarray(detection.target_points, dtype=np.float64)
+    scale = math.sqrt(abs(signed_area(points)))
+    n = len(contour)
+    reach = math.ceil(n / max(len(points), 1))  # one resampled spacing, in contour points
+    ends = np.flatnonzero(flags != np.roll(flags, -1))
+    near = np.zeros(n, np.bool_)
+    for k in range(-reach + 1, reach + 1):
+        near[(ends + k) % n] = True
+    out = flags.copy()
+    far = distances_to_polygon(contour[near], path[-1]) > end_tolerance * scale
+    out[near] = far
+    return out
+
+
+def occluded_points(
+    detection: Detection, contour: ArrayLike, *, end_tolerance: float | None = END_TOLERANCE
+) -> NDArray[np.bool_]:
+    """Which of the target's own points a detection calls occluded.
+
+    :func:`detect` resamples the target (``detection.target_points``); this carries
+    ``target_occluded`` back to the contour as given, at any resolution: each point takes the
+    flag of the resampled point nearest to it along the contour. Where an *added* occlusion's run
+    ends (:func:`occluder_added`), the resampling puts the end anywhere within half a spacing of
+    the junction; the points within one spacing of each end are therefore decided at the
+    contour's own resolution: occluded when farther than ``end_tolerance`` (relative to the
+    target's sqrt(area)) from the registered model (the last contour of ``intermediate``). A cut
+    is left as carried: its edge runs inside the model, where the distance does not tell.
+
+    Parameters
+    ----------
+    detection : Detection
+        A result of :func:`detect` (``method="ours"``: ``intermediate`` ends with the registered
+        model) for ``contour``.
+    contour : array-like of shape (N, 2) or (N, 1, 2)
+        The target as given to :func:`detect`.
+    end_tolerance : float or None, keyword-only
+        Positive; ``None`` only carries the flags over.
+
+    Returns
+    -------
+    ndarray of shape (N,), bool
+
+    Examples
+    --------
+    >>> import numpy as np, recontour
+    >>> t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    >>> circle = np.c_[np.cos(t), np.sin(t)] * 50
+    >>> recontour.occluded_points(recontour.detect(circle, circle), circle).any()
+    np.False_
+    """
+    c = as_contour(contour, name="contour")
+    if end_tolerance is not None:
+        _check_tolerance(end_tolerance, "end_tolerance")
+    points = np.asarray(detection.target_points, dtype=np.float64).reshape(-1, 2)
+    flags = np.asarray(detection.target_occluded, dtype=np.bool_).reshape(-1)
+    if len(points) != len(flags):
+        raise ContourError(
+            f"detection has {len(points)} target points but {len(flags)} target flags"
+        )
+    if not detection.occluded or not flags.any():
+        return np.zeros(len(c), np.bool_)
+    carried = carry_flags(c, nearest_points(c, points), flags)
+    if end_tolerance is None:
+        return carried
+    return _refined_ends(detection, c, carried, float(end_tolerance))
 
 
 #: How :func:`misfits` and :func:`detect_best` choose the side: ``"auto"`` or a :data:`MisfitSide`.

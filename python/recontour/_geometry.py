@@ -41,3 +41,52 @@ def inside_polygon(points: ArrayLike, polygon: ArrayLike) -> NDArray[np.bool_]:
     cross_x = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / dy
     crossings = np.count_nonzero(straddles & (x < cross_x), axis=1)
     return np.asarray(crossings % 2 == 1, dtype=np.bool_)
+
+
+def arc_weights(contour: ArrayLike) -> FloatArray:
+    """Length of a closed contour attributed to each point: half of each adjacent edge
+    (non-negative; sums to the perimeter)."""
+    p = np.asarray(contour, dtype=np.float64)
+    if len(p) == 0:
+        return np.zeros(0)
+    edge = np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1)
+    return np.asarray(0.5 * (edge + np.roll(edge, 1)), dtype=np.float64)
+
+
+def nearest_points(contour: ArrayLike, points: ArrayLike) -> NDArray[np.intp]:
+    """Index of the contour point nearest to each point (brute force in chunks: O(len(points)
+    len(contour)) time, O(256 len(contour)) memory)."""
+    c = np.asarray(contour, dtype=np.float64)
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    idx = np.empty(len(p), np.intp)
+    for s in range(0, len(p), 256):
+        chunk = p[s : s + 256]
+        idx[s : s + 256] = ((chunk[:, None, :] - c[None, :, :]) ** 2).sum(-1).argmin(1)
+    return idx
+
+
+def carry_flags(
+    contour: ArrayLike, nearest: NDArray[np.intp], flags: NDArray[np.bool_]
+) -> NDArray[np.bool_]:
+    """Flags given on points near a closed contour (``nearest``: each one's nearest contour
+    point) carried over to the contour's own points: each takes the flag of the point nearest
+    to it along the contour, so a flagged point covers half the way to each neighbour."""
+    c = np.asarray(contour, dtype=np.float64)
+    f = np.asarray(flags, dtype=np.bool_).reshape(-1)
+    if len(f) == 0 or not f.any():
+        return np.zeros(len(c), np.bool_)
+    if f.all():
+        return np.ones(len(c), np.bool_)
+    w = arc_weights(c)
+    pos = np.concatenate([[0.0], np.cumsum(w[:-1])])  # arc position
+    length = float(w.sum())
+    at = pos[nearest]
+    order = np.argsort(at, kind="stable")
+    at, fl = at[order], f[order]
+    # For each contour point, the nearest projected point along the (cyclic) contour.
+    k = np.searchsorted(at, pos)
+    prev = (k - 1) % len(at)
+    nxt = k % len(at)
+    d_prev = (pos - at[prev]) % length
+    d_next = (at[nxt] - pos) % length
+    return np.asarray(np.where(d_prev <= d_next, fl[prev], fl[nxt]), dtype=np.bool_)

@@ -60,7 +60,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recontour import occlusion as occ_mod
-from recontour._geometry import distances_to_polygon
+from recontour._geometry import carry_flags, distances_to_polygon, nearest_points
 from recontour.io import read_mask, read_shape
 from recontour.occlusion import KINDS, LEVELS, MODES, Occlusion, Shape, arc_weights
 
@@ -306,30 +306,10 @@ def transfer_flags(
     f = np.asarray(flags, dtype=np.bool_).reshape(-1)
     if len(p) != len(f):
         raise ValueError(f"{len(p)} points but {len(f)} flags")
-    if len(p) == 0 or not f.any():
-        return np.zeros(len(c), np.bool_)
-    if f.all():
-        return np.ones(len(c), np.bool_)
-    if _field is not None:
-        idx = _field.nearest(p)
-    else:
-        idx = np.empty(len(p), np.intp)
-        for s in range(0, len(p), 256):
-            chunk = p[s : s + 256]
-            idx[s : s + 256] = ((chunk[:, None, :] - c[None, :, :]) ** 2).sum(-1).argmin(1)
-    w = arc_weights(c)
-    pos = np.concatenate([[0.0], np.cumsum(w[:-1])]) if len(c) else np.zeros(0)  # arc position
-    length = float(w.sum())
-    at = pos[idx]
-    order = np.argsort(at, kind="stable")
-    at, fl = at[order], f[order]
-    # For each contour point, the nearest projected point along the (cyclic) contour.
-    k = np.searchsorted(at, pos)
-    prev = (k - 1) % len(at)
-    nxt = k % len(at)
-    d_prev = (pos - at[prev]) % length
-    d_next = (at[nxt] - pos) % length
-    return np.where(d_prev <= d_next, fl[prev], fl[nxt])
+    if len(p) == 0 or not f.any() or f.all():
+        return carry_flags(c, np.zeros(len(p), np.intp), f)
+    idx = _field.nearest(p) if _field is not None else nearest_points(c, p)
+    return carry_flags(c, idx, f)
 
 
 def _resample(contour: FloatArray, count: int) -> FloatArray:
@@ -588,11 +568,28 @@ def _evaluate_one(
     return det, time.perf_counter() - t0, ""
 
 
-def _detected_on(target: FloatArray, det: DetectionLike, field_: _Field | None) -> BoolArray:
+def _refines_ends(overrides: Mapping[str, Any]) -> bool:
+    """Whether a method's detections have their run ends decided on the target's own points
+    (``recontour.occluded_points``): recontour's detector does; the paper's and the crude
+    method, as written, carry their flags over as they are."""
+    return str(overrides.get("method", "ours")) == "ours"
+
+
+def _detected_on(
+    target: FloatArray, det: DetectionLike, field_: _Field | None, *, refine_ends: bool
+) -> BoolArray:
+    """The detection's flags on the target's own points, as ``recontour.occluded_points`` gives
+    them (``refine_ends``) or only carried over; the grid field speeds up the carrying."""
+    from recontour._api import END_TOLERANCE, _refined_ends
+
     flags = np.asarray(det.target_occluded, dtype=np.bool_).reshape(-1)
     if not bool(det.occluded):
         return np.zeros(len(target), np.bool_)
-    return transfer_flags(target, np.asarray(det.target_points, np.float64), flags, _field=field_)
+    points = np.asarray(det.target_points, np.float64)
+    carried = transfer_flags(target, points, flags, _field=field_)
+    if not refine_ends:
+        return carried
+    return _refined_ends(det, np.asarray(target, np.float64), carried, END_TOLERANCE)  # type: ignore[arg-type]
 
 
 def _score_case(
@@ -612,6 +609,7 @@ def _score_case(
     original: FloatArray,
     area: float,
     occluded_error: float,
+    refine_ends: bool,
 ) -> CaseResult:
     weights = arc_weights(target)
     total = float(weights.sum())
@@ -628,7 +626,7 @@ def _score_case(
     if det is None:
         return failed(error)
     try:
-        detected = _detected_on(target, det, target_field)
+        detected = _detected_on(target, det, target_field, refine_ends=refine_ends)
         score = score_flags(truth, detected, weights)
         recovered = np.asarray(det.recovered, dtype=np.float64).reshape(-1, 2)
         rec = _distance_via_field(recovered, original_field, original) / math.sqrt(area)
@@ -722,6 +720,7 @@ def _run_task(task: _Task) -> _TaskResult:
                     original=original,
                     area=shape.area,
                     occluded_error=occ_err,
+                    refine_ends=_refines_ends(options),
                 )
             )
     return _TaskResult(rows, skipped, gen)
@@ -1230,7 +1229,9 @@ def _plot_gallery(
         if det is None:
             a[2].set_title(f"detector failed: {error[:50]}", fontsize=8)
             continue
-        detected = _detected_on(target, det, None)
+        detected = _detected_on(
+            target, det, None, refine_ends=_refines_ends(METHODS.get(method, {}))
+        )
         score = score_flags(truth, detected, arc_weights(target))
         a[2].scatter(target[:, 0], target[:, 1], s=0.5, c="green")
         a[2].scatter(target[detected, 0], target[detected, 1], s=2, c="red")

@@ -56,7 +56,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from recontour._geometry import signed_area
+from recontour._geometry import arc_weights, signed_area
 from recontour.io import contour_from_mask
 
 __all__ = [
@@ -127,26 +127,6 @@ def case_seed(seed: int, class_name: str, member: int, kind: str, level: int, mo
     """
     key = f"{seed}|{class_name.lower()}|{member}|{kind}|{level}|{mode}".encode()
     return int.from_bytes(hashlib.blake2b(key, digest_size=8).digest(), "little")
-
-
-def arc_weights(contour: NDArray[np.floating] | NDArray[np.integer]) -> FloatArray:
-    """Length of a closed contour attributed to each point: half of each adjacent edge.
-
-    Parameters
-    ----------
-    contour : ndarray of shape (N, 2)
-        Closed contour without a repeated closing point.
-
-    Returns
-    -------
-    ndarray of shape (N,)
-        Non-negative; sums to the perimeter.
-    """
-    p = np.asarray(contour, dtype=np.float64)
-    if len(p) == 0:
-        return np.zeros(0)
-    edge = np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1)
-    return np.asarray(0.5 * (edge + np.roll(edge, 1)), dtype=np.float64)
 
 
 def _offsets(tolerance: float) -> NDArray[np.intp]:
