@@ -16,7 +16,10 @@ contour length:
 
 ``det.target_points`` resample the target contour; each of them is projected to its nearest pixel
 of the target contour, and every contour pixel takes the flag of the resampled point nearest to
-it along the contour, so D is measured on the same pixels as T.
+it along the contour, so D is measured on the same pixels as T. For recontour's detector (the
+methods with ``method="ours"``) D is what ``recontour.occluded_points`` gives: an added
+occlusion's run ends are then decided on the pixels themselves; the paper's and the crude method
+keep the plain carrying.
 
 Outputs in the ``out`` folder: ``cases.csv`` (one row per case and method), ``summary.json``,
 ``summary.md`` (the headline table), and PNG plots: ``figure10_<mode>.png`` (success vs level per
