@@ -5,6 +5,8 @@ Reports medians over repeated runs in one process:
 - ``detect`` per pair at n = 100 (methods ``ours`` and ``paper``) on MPEG-7 pairs of one class,
   the second with a cut occlusion;
 - ``select_model`` over the six shipped pedestrian models (skipped, with a note, if absent);
+- ``shortlist`` of the pairs' models for one target, against one detection; ``misfits`` of five
+  detections and ``occluded_points``, each against its simpler variant;
 - ``detect_many`` throughput on 1 and 2 threads, their ratio, and whether a Python thread keeps
   running while it computes (the GIL released);
 - the binding overhead: ``resample`` of a triangle to 3 points against a pure-Python no-op;
@@ -229,6 +231,40 @@ def bench_shortlist(pairs: list[tuple[FloatArray, FloatArray]], repeat: int) -> 
             "ms",
             note="baseline: one detect of the same target; ratio < 1: the shortlist costs more",
         )
+    ]
+
+
+def bench_ranking(repeat: int) -> list[Row]:
+    """What the ranking and the flags on the target's own points cost after the detections: the
+    demo's added rectangle (``recontour.shapes.demo_pair``) detected against its model in five
+    poses (each finds the occlusion, so the hidden cost applies), ranked by ``misfits`` (against
+    ``hidden_cost=1``, which skips the point-in-polygon test), and ``occluded_points`` of the
+    best (against the plain carrying, ``end_tolerance=None``)."""
+    from recontour.shapes import demo_pair
+
+    pair = demo_pair(mode="add")
+    base = np.asarray(pair.model, np.float64)
+    turn = np.array([[0.96, -0.28], [0.28, 0.96]])  # the model turned, scaled, shifted, restarted
+    models = [base, base @ turn.T, base * 1.3, base + 40.0, np.roll(base, 17, axis=0)]
+    dets = [recontour.detect(m, pair.target) for m in models]
+    best = dets[int(np.argmin(recontour.misfits(dets)))]
+    target = np.asarray(pair.target, np.float64)
+    return [
+        row(
+            f"misfits of {len(dets)} detections ({sum(d.occluded for d in dets)} occluded)",
+            median_time(lambda: recontour.misfits(dets), repeat) * 1e3,
+            median_time(lambda: recontour.misfits(dets, hidden_cost=1.0), repeat) * 1e3,
+            "ms",
+            note="baseline: hidden_cost=1 (no point-in-polygon test); ratio < 1: what it costs",
+        ),
+        row(
+            f"occluded_points on the {len(target)}-point target",
+            median_time(lambda: recontour.occluded_points(best, target), repeat) * 1e3,
+            median_time(lambda: recontour.occluded_points(best, target, end_tolerance=None), repeat)
+            * 1e3,
+            "ms",
+            note="baseline: end_tolerance=None (carried only); ratio < 1: the refined ends cost",
+        ),
     ]
 
 
@@ -684,6 +720,7 @@ def main(argv: list[str] | None = None) -> int:
     rows += bench_detect(pairs, repeat)
     rows += bench_select_model(repeat)
     rows += bench_shortlist(pairs, repeat)
+    rows += bench_ranking(repeat)
     rows += bench_detect_many(pairs, max(3, repeat // 5), 2 if args.quick else 8)
     rows += bench_overhead(repeat)
     rows += bench_shape_context(
