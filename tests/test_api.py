@@ -311,6 +311,10 @@ def test_occluded_points_end_an_added_box_at_its_junctions(x0: float) -> None:
     )
     far = np.abs(target[:, 1] - 100.0) > 5.0  # away from the junctions nothing changes
     np.testing.assert_array_equal(refined[far], carried[far])
+    # The contour's own order does not matter: reversed or restarted, the same points.
+    np.testing.assert_array_equal(recontour.occluded_points(det, target[::-1])[::-1], refined)
+    restarted = recontour.occluded_points(det, np.roll(target, 37, axis=0))
+    np.testing.assert_array_equal(np.roll(restarted, -37), refined)
 
 
 def test_occluded_points_carry_the_flags_over_everywhere_on_a_cut() -> None:
