@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal, cast
 
@@ -691,10 +691,16 @@ def occluder_added(detection: Detection) -> bool:
     ]
     if len(flagged) == 0:
         return False
-    path = np.asarray(detection.intermediate, dtype=np.float64)
-    has_path = path.ndim == 3 and len(path) > 0 and path.shape[1] >= 3
-    shape = path[-1] if has_path else np.asarray(detection.aligned_model, dtype=np.float64)
+    shape = _path_end(detection)
+    if shape is None:
+        shape = np.asarray(detection.aligned_model, dtype=np.float64)
     return bool(np.mean(~inside_polygon(flagged, shape)) > 0.5)
+
+
+def _path_end(detection: Detection) -> FloatArray | None:
+    """The last contour of ``intermediate`` (ours: the registered model), or None without one."""
+    path = np.asarray(detection.intermediate, dtype=np.float64)
+    return path[-1] if path.ndim == 3 and len(path) > 0 and path.shape[1] >= 3 else None
 
 
 #: :func:`occluded_points`: where an added occlusion's run ends, a contour point within one
@@ -710,8 +716,8 @@ def _refined_ends(
     ends of an added occlusion's runs decided at the contour's own resolution."""
     if not (detection.occluded and occluder_added(detection)) or flags.all() or not flags.any():
         return flags
-    path = np.asarray(detection.intermediate, dtype=np.float64)
-    if not (path.ndim == 3 and len(path) > 0 and path.shape[1] >= 3):
+    registered = _path_end(detection)
+    if registered is None:
         return flags
     points = np.asarray(detection.target_points, dtype=np.float64)
     scale = math.sqrt(abs(signed_area(points)))
@@ -722,7 +728,7 @@ def _refined_ends(
     for k in range(-reach + 1, reach + 1):
         near[(ends + k) % n] = True
     out = flags.copy()
-    far = distances_to_polygon(contour[near], path[-1]) > end_tolerance * scale
+    far = distances_to_polygon(contour[near], registered) > end_tolerance * scale
     out[near] = far
     return out
 
@@ -766,6 +772,17 @@ def occluded_points(
     c = as_contour(contour, name="contour")
     if end_tolerance is not None:
         _check_tolerance(end_tolerance, "end_tolerance")
+    return _occluded_points(detection, c, nearest_points, end_tolerance)
+
+
+def _occluded_points(
+    detection: Detection,
+    contour: FloatArray,
+    nearest: Callable[[FloatArray, FloatArray], NDArray[np.intp]],
+    end_tolerance: float | None,
+) -> NDArray[np.bool_]:
+    """:func:`occluded_points` on a validated contour; ``nearest(contour, points)`` gives each
+    resampled point's nearest contour point (the evaluation passes a faster one)."""
     points = np.asarray(detection.target_points, dtype=np.float64).reshape(-1, 2)
     flags = np.asarray(detection.target_occluded, dtype=np.bool_).reshape(-1)
     if len(points) != len(flags):
@@ -773,11 +790,11 @@ def occluded_points(
             f"detection has {len(points)} target points but {len(flags)} target flags"
         )
     if not detection.occluded or not flags.any():
-        return np.zeros(len(c), np.bool_)
-    carried = carry_flags(c, nearest_points(c, points), flags)
+        return np.zeros(len(contour), np.bool_)
+    carried = carry_flags(contour, nearest(contour, points), flags)
     if end_tolerance is None:
         return carried
-    return _refined_ends(detection, c, carried, float(end_tolerance))
+    return _refined_ends(detection, contour, carried, float(end_tolerance))
 
 
 #: How :func:`misfits` and :func:`detect_best` choose the side: ``"auto"`` or a :data:`MisfitSide`.

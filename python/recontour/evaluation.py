@@ -583,16 +583,14 @@ def _detected_on(
 ) -> BoolArray:
     """The detection's flags on the target's own points, as ``recontour.occluded_points`` gives
     them (``refine_ends``) or only carried over; the grid field speeds up the carrying."""
-    from recontour._api import END_TOLERANCE, _refined_ends
+    from recontour._api import END_TOLERANCE, _occluded_points
 
-    flags = np.asarray(det.target_occluded, dtype=np.bool_).reshape(-1)
-    if not bool(det.occluded):
-        return np.zeros(len(target), np.bool_)
-    points = np.asarray(det.target_points, np.float64)
-    carried = transfer_flags(target, points, flags, _field=field_)
-    if not refine_ends:
-        return carried
-    return _refined_ends(det, np.asarray(target, np.float64), carried, END_TOLERANCE)  # type: ignore[arg-type]
+    def nearest(contour: FloatArray, points: FloatArray) -> NDArray[np.intp]:
+        return field_.nearest(points) if field_ is not None else nearest_points(contour, points)
+
+    tolerance = END_TOLERANCE if refine_ends else None
+    c = np.asarray(target, np.float64)
+    return _occluded_points(det, c, nearest, tolerance)  # type: ignore[arg-type]
 
 
 def _score_case(
