@@ -389,6 +389,83 @@ def test_detect_best_with_a_shortlist_detects_only_the_models_most_like_the_targ
     assert best.detection.regions == full.detection.regions
 
 
+def test_recovered_dissimilarity_is_the_least_match_dissimilarity_of_the_recovered_contour() -> (
+    None
+):
+    pair = demo_pair()
+    det = recontour.detect(pair.model, pair.target)
+    assert det.occluded
+    models = [pair.model * [1.0, 0.9], _circle(), square(80.0)]
+    each = [recontour.match(m, det.recovered).dissimilarity for m in models]
+    assert recontour.recovered_dissimilarity(det, models) == pytest.approx(min(each), abs=1e-12)
+    # The recovered contour is the model's shape again, far more than the occluded target is.
+    assert recontour.recovered_dissimilarity(det, [pair.model]) < 0.3 * min(
+        recontour.match(pair.model, pair.target).dissimilarity, 1.0
+    )
+    # LAII matching: how the models are turned, scaled and placed does not matter.
+    turn = np.array([[np.cos(1.1), -np.sin(1.1)], [np.sin(1.1), np.cos(1.1)]])
+    moved = [np.roll(m, 17, axis=0) @ turn.T * 0.4 + [9.0, -3.0] for m in models]
+    assert recontour.recovered_dissimilarity(det, moved) == pytest.approx(min(each), abs=1e-3)
+    unoccluded = recontour.detect(_circle(), _circle() * 2.0)
+    assert recontour.recovered_dissimilarity(unoccluded, [_circle() * 0.5]) < 1e-9
+    assert recontour.recovered_dissimilarity(unoccluded, [square(80.0)]) > 0.01
+
+
+def test_detect_best_ranks_near_equal_misfits_by_the_recovered_contour() -> None:
+    pair = demo_pair()
+    # The target itself as a model explains it perfectly (misfit 0) and recovers nothing; the
+    # shape's variants find the occlusion and recover contours like each other.
+    models = [pair.target, pair.model * [1.0, 0.9], pair.model * [0.9, 1.0], pair.model]
+    dets = [recontour.detect(m, pair.target) for m in models]
+    default = recontour.detect_best(models, pair.target)
+    assert default.index == 0 and not default.detection.occluded
+    np.testing.assert_array_equal(default.misfits, recontour.misfits(dets))
+    # Only the least misfit is within the default margin: nothing else to rank.
+    assert np.isnan(default.recovered_dissimilarities).all()
+    # Weighted enough, the recovered contours outweigh the perfect fit of the occluded outline.
+    wide = recontour.detect_best(models, pair.target, recovery_margin=1.0, recovery_weight=30.0)
+    expected = [
+        recontour.recovered_dissimilarity(d, models[:j] + models[j + 1 :])
+        for j, d in enumerate(dets)
+    ]
+    np.testing.assert_allclose(wide.recovered_dissimilarities, expected, atol=1e-12)
+    score = wide.misfits + 30.0 * wide.recovered_dissimilarities
+    assert wide.index == int(np.argmin(score)) == 3
+    assert wide.detection.occluded
+    flat = recontour.detect_best(models, pair.target, recovery_margin=1.0, recovery_weight=0.0)
+    assert flat.index == 0 and np.isnan(flat.recovered_dissimilarities).all()
+    # With a shortlist, only the shortlisted models are compared with.
+    short = recontour.detect_best(models, pair.target, recovery_margin=1.0, shortlist=2)
+    kept = recontour.shortlist(models, pair.target, 2)
+    assert np.isnan(np.delete(short.recovered_dissimilarities, kept)).all()
+    for j in kept:
+        other = [models[k] for k in kept if k != j]
+        assert short.recovered_dissimilarities[j] == pytest.approx(
+            recontour.recovered_dissimilarity(dets[j], other), abs=1e-12
+        )
+
+
+@pytest.mark.parametrize("bad", [-0.1, float("nan"), float("inf"), True, "1"])
+def test_recovery_weight_and_margin_must_be_finite_and_not_negative(bad: object) -> None:
+    circle = _circle()
+    with pytest.raises(recontour.ContourError, match="recovery_weight must be"):
+        recontour.detect_best([circle], circle, recovery_weight=bad)  # type: ignore[arg-type]
+    with pytest.raises(recontour.ContourError, match="recovery_margin must be"):
+        recontour.detect_best([circle], circle, recovery_margin=bad)  # type: ignore[arg-type]
+
+
+def test_recovered_dissimilarity_bad_inputs() -> None:
+    det = recontour.detect(_circle(), _circle())
+    with pytest.raises(recontour.ContourError, match="at least one model"):
+        recontour.recovered_dissimilarity(det, [])
+    with pytest.raises(recontour.ContourError, match="sequence of contours"):
+        recontour.recovered_dissimilarity(det, _circle())
+    with pytest.raises(recontour.ContourError, match=r"models\[1\]"):
+        recontour.recovered_dissimilarity(det, [_circle(), [[0, 0], [1, 1]]])
+    with pytest.raises(TypeError, match="unknown parameter"):
+        recontour.recovered_dissimilarity(det, [_circle()], radius=3)
+
+
 def test_detect_best_bad_inputs() -> None:
     circle = _circle()
     with pytest.raises(recontour.ContourError, match="at least one model"):

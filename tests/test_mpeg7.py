@@ -248,9 +248,38 @@ def test_hidden_model_points_inside_the_target_cost_less_than_unexplained_ones(
 
     library = [shape(k) for k in range(2, 21) if k != i]
     models = [shape(1), *(library[j] for j in recontour.shortlist(library, target, 4))]
-    best = recontour.detect_best(models, target)
-    flat = recontour.detect_best(models, target, hidden_cost=1.0)
+    # The misfit alone (recovery_weight=0): the recovered contours would pick these winners
+    # with either cost, and this test is of the cost.
+    best = recontour.detect_best(models, target, recovery_weight=0.0)
+    flat = recontour.detect_best(models, target, hidden_cost=1.0, recovery_weight=0.0)
     assert best.index != flat.index
+    score = scored(best.detection, target, true)
+    assert score.success, (score.precision, score.recall)
+    assert not scored(flat.detection, target, true).success
+
+
+#: Rectangles (the benchmark's generator, seed 0) where member 1 and four shortlisted templates
+#: explain the target about equally (misfits within ``recontour.RECOVERY_MARGIN``), and the one
+#: whose recovered contour looks like the other templates passes the paper's rule while the one
+#: of least misfit alone fails (issue 3): (class, member, mode, level in percent).
+RECOVERED = [("hammer", 2, "add", 40), ("flatfish", 2, "cut", 40), ("car", 5, "cut", 60)]
+
+
+@pytest.mark.parametrize(("cls", "i", "mode", "level"), RECOVERED, ids=lambda v: str(v))
+def test_the_recovered_contour_decides_between_near_equal_misfits(
+    mpeg7: Path, cls: str, i: int, mode: str, level: int
+) -> None:
+    target, true = generated(mpeg7, cls, i, mode, level)
+
+    def shape(k: int) -> np.ndarray:
+        return contour_from_mask(read_mask(member(mpeg7, cls, k)))
+
+    library = [shape(k) for k in range(2, 21) if k != i]
+    models = [shape(1), *(library[j] for j in recontour.shortlist(library, target, 4))]
+    best = recontour.detect_best(models, target)
+    flat = recontour.detect_best(models, target, recovery_weight=0.0)
+    assert best.index != flat.index
+    assert best.misfits[best.index] <= best.misfits.min() + recontour.RECOVERY_MARGIN
     score = scored(best.detection, target, true)
     assert score.success, (score.precision, score.recall)
     assert not scored(flat.detection, target, true).success

@@ -864,6 +864,107 @@ def misfits(
     )
 
 
+#: Weight, in :func:`detect_best`'s ranking, of a detection's :func:`recovered_dissimilarity`
+#: to the other models, added to its misfit.
+RECOVERY_WEIGHT = 8.0
+
+#: How far above the least misfit a detection may be and still be ranked by its recovered
+#: contour too (:data:`RECOVERY_WEIGHT`); farther ones are out of the running.
+RECOVERY_MARGIN = 0.05
+
+
+def _check_nonnegative(value: object, name: str) -> None:
+    ok = isinstance(value, int | float) and not isinstance(value, bool)
+    if not (ok and math.isfinite(cast(float, value)) and cast(float, value) >= 0):
+        raise ContourError(f"{name} must be a finite number >= 0, got {value!r}")
+
+
+def recovered_dissimilarity(
+    detection: Detection,
+    models: Sequence[ArrayLike],
+    *,
+    params: Params | None = None,
+    **overrides: Any,
+) -> float:
+    """The least LAII dissimilarity (:func:`match`'s) of the detection's recovered contour to
+    any of ``models``: how much the contour it recovers looks like a member of the class.
+
+    Two detections of one occluded target can explain it about equally well, one hiding the
+    right part and the other absorbing some of the occluder into the object, or hiding a part
+    that is there; the contour the first recovers is the one that looks like the other models.
+    :func:`detect_best` adds :data:`RECOVERY_WEIGHT` times this, measured against the models
+    other than the detection's own, to the misfits of the detections within
+    :data:`RECOVERY_MARGIN` of the least. LAII matching is blind to scale, so this cannot judge
+    a model placed at the wrong size; the misfit does.
+
+    Parameters
+    ----------
+    detection : Detection
+        A result of :func:`detect`.
+    models : sequence of array-like of shape (N, 2)
+        At least one model contour; for a fair comparison, not the detection's own model.
+    params : Params, optional
+        Matching parameters.
+    **overrides
+        Fields of :class:`Params` to change.
+
+    Returns
+    -------
+    float
+        In [0, 1]; 1 when the recovered contour cannot be matched (degenerate).
+
+    Examples
+    --------
+    >>> import numpy as np, recontour
+    >>> t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    >>> circle = np.c_[np.cos(t), np.sin(t)] * 50
+    >>> det = recontour.detect(circle, 2 * circle + 5)
+    >>> round(recontour.recovered_dissimilarity(det, [circle * 0.5]), 3)
+    0.0
+    """
+    return _recovered_dissimilarity(detection, _model_list(models), _params(params, overrides))
+
+
+def _recovered_dissimilarity(
+    detection: Detection, models: list[FloatArray], params: dict[str, Any]
+) -> float:
+    recovered = np.ascontiguousarray(np.asarray(detection.recovered, np.float64).reshape(-1, 2))
+    try:
+        return float(np.min(_core.dissimilarities(models, recovered, params)))
+    except ContourError as exc:
+        if str(exc).startswith("target"):  # a degenerate recovered contour: as unlike as can be
+            return 1.0
+        raise
+
+
+def _best(
+    dets: Sequence[Detection],
+    models: list[FloatArray],
+    own: Sequence[int],
+    params: dict[str, Any],
+    *,
+    tolerance: float = MISFIT_TOLERANCE,
+    side: RankSide = "auto",
+    hidden_cost: float = HIDDEN_COST,
+    weight: float = RECOVERY_WEIGHT,
+    margin: float = RECOVERY_MARGIN,
+) -> tuple[int, FloatArray, FloatArray]:
+    """The ranking of :func:`detect_best`: ``dets[j]`` is the detection against
+    ``models[own[j]]``. Returns the winner's position in ``dets``, the misfits, and the
+    recovered dissimilarities (NaN for detections outside the margin, or when there is no
+    other model to compare with)."""
+    scores = misfits(dets, tolerance=tolerance, side=side, hidden_cost=hidden_cost)
+    recovered = np.full(len(dets), np.nan)
+    near = np.flatnonzero(scores <= scores.min() + margin)
+    if weight == 0 or len(near) < 2 or len(models) < 2:
+        return int(np.argmin(scores)), scores, recovered
+    for j in near.tolist():
+        others = [m for i, m in enumerate(models) if i != own[j]]
+        recovered[j] = _recovered_dissimilarity(dets[j], others, params)
+    ranked = scores[near] + weight * recovered[near]
+    return int(near[np.argmin(ranked)]), scores, recovered
+
+
 @dataclass(frozen=True, slots=True)
 class BestDetection:
     """What :func:`detect_best` finds.
@@ -876,11 +977,15 @@ class BestDetection:
         Its detection.
     misfits : ndarray of shape (k,)
         :func:`misfits` of the models' detections, in the order of ``models``.
+    recovered_dissimilarities : ndarray of shape (k,)
+        :func:`recovered_dissimilarity` of the detections ranked by it (those within
+        ``recovery_margin`` of the least misfit) against the other models; NaN for the rest.
     """
 
     index: int
     detection: Detection
     misfits: FloatArray
+    recovered_dissimilarities: FloatArray
 
 
 def detect_best(
@@ -893,13 +998,22 @@ def detect_best(
     side: RankSide = "auto",
     hidden_cost: float = HIDDEN_COST,
     shortlist: int | None = None,
+    recovery_weight: float = RECOVERY_WEIGHT,
+    recovery_margin: float = RECOVERY_MARGIN,
     **overrides: Any,
 ) -> BestDetection:
     """:func:`detect` against several models (e.g. several templates of a class), keeping the
-    detection whose model explains the target best (least :func:`misfits`).
+    detection whose model explains the target best (least :func:`misfits`) and whose recovered
+    contour looks most like the other models.
 
     Several templates cover a class's variation that one cannot: with one, a member's own
-    proportions read as occlusion. The detections run in parallel (:func:`detect_many`).
+    proportions read as occlusion. The detections run in parallel (:func:`detect_many`). Among
+    those whose misfit is within ``recovery_margin`` of the least, the winner is the one of
+    least misfit plus ``recovery_weight`` times its :func:`recovered_dissimilarity` to the
+    models other than its own: of two readings that explain the target about equally, the one
+    whose recovered contour is a plausible member of the class. On the occluded MPEG-7
+    benchmark with five templates it lifts success at most levels of both modes on every class
+    set measured and leaves unoccluded members about as they were (the README has the numbers).
 
     Parameters
     ----------
@@ -920,14 +1034,18 @@ def detect_best(
     shortlist : int, optional, keyword-only
         Detect against only this many models, those least dissimilar to the target by LAII
         matching (the function :func:`shortlist`); default: every model.
+    recovery_weight : float, keyword-only
+        At least 0; 0 ranks by misfit alone (see above).
+    recovery_margin : float, keyword-only
+        At least 0: how far above the least misfit a detection stays in the running (see above).
     **overrides
         Fields of :class:`Params` to change.
 
     Returns
     -------
     BestDetection
-        The chosen model's index, its detection and every model's misfit (NaN for a model left
-        off the shortlist).
+        The chosen model's index, its detection, every model's misfit and the recovered
+        dissimilarities that decided (NaN for a model left off the shortlist).
 
     Examples
     --------
@@ -943,21 +1061,29 @@ def detect_best(
     _check_tolerance(tolerance)
     _check_side(side, _RANK_SIDES)
     _check_hidden_cost(hidden_cost)
+    _check_nonnegative(recovery_weight, "recovery_weight")
+    _check_nonnegative(recovery_margin, "recovery_margin")
+    options = _params(params, overrides)
     if shortlist is None:
         chosen = np.arange(len(model_list))
     else:
-        chosen = _shortlist(model_list, one, shortlist, _params(params, overrides))
-    dets = detect_many(
-        [model_list[i] for i in chosen],
-        [one] * len(chosen),
-        params=params,
-        threads=threads,
-        **overrides,
+        chosen = _shortlist(model_list, one, shortlist, options)
+    ranked = [model_list[i] for i in chosen]
+    dets = detect_many(ranked, [one] * len(chosen), params=params, threads=threads, **overrides)
+    at, scores, recovered = _best(
+        dets,
+        ranked,
+        range(len(ranked)),
+        options,
+        tolerance=tolerance,
+        side=side,
+        hidden_cost=hidden_cost,
+        weight=recovery_weight,
+        margin=recovery_margin,
     )
-    scores = np.full(len(model_list), np.nan)
-    scores[chosen] = misfits(dets, tolerance=tolerance, side=side, hidden_cost=hidden_cost)
-    at = int(np.argmin(scores[chosen]))
-    return BestDetection(int(chosen[at]), dets[at], scores)
+    every, every_recovered = np.full(len(model_list), np.nan), np.full(len(model_list), np.nan)
+    every[chosen], every_recovered[chosen] = scores, recovered
+    return BestDetection(int(chosen[at]), dets[at], every, every_recovered)
 
 
 def _is_single_contour(x: Any) -> bool:

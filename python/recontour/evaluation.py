@@ -101,7 +101,8 @@ ArrayLikeFloat = NDArray[np.floating] | Sequence[float]
 #: the library's default is. The key ``templates`` (not a parameter) gives a method k templates
 #: per class: member ``template`` and the k - 1 other members (never the target) least
 #: dissimilar to the target by LAII matching (``recontour.shortlist``), the detection kept being
-#: the one of least ``recontour.misfits`` (as ``recontour.detect_best`` does).
+#: the one ``recontour.detect_best`` keeps (least ``recontour.misfits``, the recovered contour
+#: deciding between near-equals: ``recontour.recovered_dissimilarity``).
 METHODS: dict[str, dict[str, Any]] = {
     "paper": {"method": "paper"},  # the paper's method as written
     "ours": {"method": "ours"},  # the improved method (recontour's default)
@@ -535,26 +536,31 @@ def _evaluate_best(
     target: FloatArray,
     overrides: Mapping[str, Any],
 ) -> tuple[DetectionLike | None, float, str]:
-    """The detection of least misfit over several templates (``recontour.misfits``, as
-    ``recontour.detect_best`` ranks them); a failed detection never wins."""
-    from recontour import misfits
+    """The detection ``recontour.detect_best`` would keep over several templates (least
+    misfit, the recovered contour deciding between near-equals); a failed detection never
+    wins. The ranking's time counts in the case's seconds."""
+    from recontour._api import _best, _params
 
+    models = [_template(path) for path in templates]
     dets: list[DetectionLike] = []
+    own: list[int] = []
     seconds, error = 0.0, ""
-    for path in templates:
-        det, s, why = _evaluate_one(detector, _template(path), target, overrides)
+    for i, model in enumerate(models):
+        det, s, why = _evaluate_one(detector, model, target, overrides)
         seconds += s
         if det is None:
             error = error or why
         else:
             dets.append(det)
+            own.append(i)
     if not dets:
         return None, seconds, error
+    t0 = time.perf_counter()
     try:
-        scores = misfits(dets)  # type: ignore[arg-type]
-    except Exception:  # detection-likes without what misfits reads: keep the first
+        at, _, _ = _best(dets, models, own, _params(None, dict(overrides)))  # type: ignore[arg-type]
+    except Exception:  # detection-likes without what the ranking reads: keep the first
         return dets[0], seconds, ""
-    return dets[int(np.argmin(scores))], seconds, ""
+    return dets[at], seconds + time.perf_counter() - t0, ""
 
 
 def _evaluate_one(
