@@ -36,7 +36,7 @@ import sys
 import tempfile
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -120,6 +120,20 @@ def median_time(fn: Callable[[], object], repeat: int, number: int = 1) -> float
             fn()
         times.append((time.perf_counter() - t0) / number)
     return statistics.median(times)
+
+
+def median_times(fns: Sequence[Callable[[], object]], repeat: int) -> list[float]:
+    """Medians over ``repeat`` rounds of the seconds per call of each of ``fns``, called in turn
+    within each round, so that the machine's drift reaches them alike."""
+    for fn in fns:
+        fn()  # warm up
+    times: list[list[float]] = [[] for _ in fns]
+    for _ in range(repeat):
+        for fn, acc in zip(fns, times, strict=True):
+            t0 = time.perf_counter()
+            fn()
+            acc.append(time.perf_counter() - t0)
+    return [statistics.median(t) for t in times]
 
 
 def row(
@@ -239,7 +253,10 @@ def bench_ranking(repeat: int) -> list[Row]:
     demo's added rectangle (``recontour.shapes.demo_pair``) detected against its model in five
     poses (each finds the occlusion, so the hidden cost applies), ranked by ``misfits`` (against
     ``hidden_cost=1``, which skips the point-in-polygon test), and ``occluded_points`` of the
-    best (against the plain carrying, ``end_tolerance=None``)."""
+    best (against the plain carrying, ``end_tolerance=None``); ``detect_best`` over the five
+    with every detection in the running for the recovered contour's ranking
+    (``recovery_margin=1``: its worst case, 5 x 4 LAII matchings) against the misfit alone
+    (``recovery_weight=0``)."""
     from recontour.shapes import demo_pair
 
     pair = demo_pair(mode="add")
@@ -249,6 +266,13 @@ def bench_ranking(repeat: int) -> list[Row]:
     dets = [recontour.detect(m, pair.target) for m in models]
     best = dets[int(np.argmin(recontour.misfits(dets)))]
     target = np.asarray(pair.target, np.float64)
+    ranked, alone = median_times(
+        [
+            lambda: recontour.detect_best(models, target, recovery_margin=1.0, threads=1),
+            lambda: recontour.detect_best(models, target, recovery_weight=0.0, threads=1),
+        ],
+        repeat,
+    )
     return [
         row(
             f"misfits of {len(dets)} detections ({sum(d.occluded for d in dets)} occluded)",
@@ -264,6 +288,14 @@ def bench_ranking(repeat: int) -> list[Row]:
             * 1e3,
             "ms",
             note="baseline: end_tolerance=None (carried only); ratio < 1: the refined ends cost",
+        ),
+        row(
+            f"detect_best of {len(models)} models, all ranked by their recovered contours",
+            ranked * 1e3,
+            alone * 1e3,
+            "ms",
+            note="baseline: recovery_weight=0 (misfit alone), timed in turn with it; one thread; "
+            "ratio < 1: the ranking costs",
         ),
     ]
 
