@@ -512,3 +512,28 @@ def test_extra_templates_are_the_members_most_like_the_target_but_never_the_targ
     late = dataclasses.replace(task, member=4, path="c-4")
     assert ev._templates(late, 3, target, {}) == ["c-1", "c-2", "c-5"]
     assert ev.METHODS["ours-6"] == {"method": "ours", "templates": 6}
+
+
+@needs_data
+def test_the_multi_template_choice_is_detect_best_s_whatever_the_detector_s_own_options() -> None:
+    import recontour
+
+    assert DATA is not None
+    files = ev.find_members(DATA)["bell"]
+    occ = ev.occlusion_case(str(files[4]), "bell", 4, "rectangle", 40, "add", 0)
+    assert occ is not None
+    target = occ.truth.target
+    paths = [str(files[k]) for k in (1, 2, 3, 5, 6)]
+
+    def detector(model: Any, target: Any, *, gain: float, **options: Any) -> Any:
+        assert gain == 2.0  # the detector's own option reaches it, and only it
+        return recontour.detect(model, target, **options)
+
+    det, seconds, error = ev._evaluate_best(
+        detector, paths, target, {"method": "ours", "gain": 2.0}
+    )
+    best = recontour.detect_best([ev._template(p) for p in paths], target, threads=1)
+    assert best.index != 0  # not the first template, which a failed ranking would fall back to
+    assert error == "" and seconds > 0 and det is not None
+    np.testing.assert_array_equal(det.model_points, best.detection.model_points)
+    assert det.regions == best.detection.regions

@@ -539,7 +539,7 @@ def _evaluate_best(
     """The detection ``recontour.detect_best`` would keep over several templates (least
     misfit, the recovered contour deciding between near-equals); a failed detection never
     wins. The ranking's time counts in the case's seconds."""
-    from recontour._api import _best, _params
+    from recontour._api import Params, _best, _params
 
     models = [_template(path) for path in templates]
     dets: list[DetectionLike] = []
@@ -555,9 +555,11 @@ def _evaluate_best(
             own.append(i)
     if not dets:
         return None, seconds, error
+    known = {f.name for f in fields(Params)}  # a custom detector's own options: not for matching
+    params = _params(None, {k: v for k, v in overrides.items() if k in known})
     t0 = time.perf_counter()
     try:
-        at, _, _ = _best(dets, models, own, _params(None, dict(overrides)))  # type: ignore[arg-type]
+        at, _, _ = _best(dets, models, own, params)  # type: ignore[arg-type]
     except Exception:  # detection-likes without what the ranking reads: keep the first
         return dets[0], seconds, ""
     return dets[at], seconds + time.perf_counter() - t0, ""
