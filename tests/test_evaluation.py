@@ -508,6 +508,8 @@ def test_extra_templates_are_the_members_most_like_the_target_but_never_the_targ
     assert ev._templates(task, 1, target, {}) == ["c-1"]
     # The template first, then the least dissimilar others; the target's own member never.
     assert ev._templates(task, 3, target, {"method": "ours"}) == ["c-1", "c-4", "c-5"]
+    # A custom detector's own option is not a matching parameter: the same shortlist.
+    assert ev._templates(task, 3, target, {"gain": 2.0}) == ["c-1", "c-4", "c-5"]
     assert ev._templates(task, 9, target, {}) == ["c-1", "c-4", "c-5", "c-3", "c-6"]
     late = dataclasses.replace(task, member=4, path="c-4")
     assert ev._templates(late, 3, target, {}) == ["c-1", "c-2", "c-5"]

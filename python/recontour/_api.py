@@ -178,12 +178,16 @@ class Params:
         return d
 
 
+#: The names of :class:`Params`' fields: what ``**overrides`` may hold.
+PARAM_NAMES = frozenset(f.name for f in dataclasses.fields(Params))
+
+
 def _params(params: Params | None, overrides: dict[str, Any]) -> dict[str, Any]:
     if params is not None and not isinstance(params, Params):
         raise TypeError(f"params must be a recontour.Params, got {type(params).__name__}")
     p = params or Params()
     if overrides:
-        unknown = sorted(set(overrides) - {f.name for f in dataclasses.fields(Params)})
+        unknown = sorted(set(overrides) - PARAM_NAMES)
         if unknown:
             raise TypeError(f"unknown parameter(s) {', '.join(unknown)}; see recontour.Params")
         p = p.replace(**overrides)

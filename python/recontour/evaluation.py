@@ -515,6 +515,14 @@ def _resolve_detector(detector: Detector | None) -> Detector:
     return found
 
 
+def _matching(options: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``recontour.Params`` among a method's options, for matching (shortlist, ranking);
+    a custom detector's own options reach only the detector."""
+    from recontour._api import PARAM_NAMES
+
+    return {k: v for k, v in options.items() if k in PARAM_NAMES}
+
+
 def _templates(
     task: _Task, count: int, target: FloatArray, options: Mapping[str, Any]
 ) -> list[str]:
@@ -526,7 +534,7 @@ def _templates(
     others = [p for p in task.members if p not in (task.template, task.path)]
     if count <= 1 or not others:
         return [task.template]
-    picked = shortlist([_template(p) for p in others], target, count - 1, **options)
+    picked = shortlist([_template(p) for p in others], target, count - 1, **_matching(options))
     return [task.template, *(others[i] for i in picked)]
 
 
@@ -539,7 +547,7 @@ def _evaluate_best(
     """The detection ``recontour.detect_best`` would keep over several templates (least
     misfit, the recovered contour deciding between near-equals); a failed detection never
     wins. The ranking's time counts in the case's seconds."""
-    from recontour._api import Params, _best, _params
+    from recontour._api import _best, _params
 
     models = [_template(path) for path in templates]
     dets: list[DetectionLike] = []
@@ -555,8 +563,7 @@ def _evaluate_best(
             own.append(i)
     if not dets:
         return None, seconds, error
-    known = {f.name for f in fields(Params)}  # a custom detector's own options: not for matching
-    params = _params(None, {k: v for k, v in overrides.items() if k in known})
+    params = _params(None, _matching(overrides))
     t0 = time.perf_counter()
     try:
         at, _, _ = _best(dets, models, own, params)  # type: ignore[arg-type]
