@@ -146,6 +146,17 @@ def generated(
     return case.truth.target, case.truth.target_occluded
 
 
+def shortlisted(folder: Path, cls: str, i: int, target: np.ndarray, count: int) -> list[np.ndarray]:
+    """Member 1 and the ``count`` other members (never member ``i``, the target's) least
+    LAII-dissimilar to ``target``, as the evaluation picks a multi-template method's templates."""
+
+    def shape(k: int) -> np.ndarray:
+        return contour_from_mask(read_mask(member(folder, cls, k)))
+
+    library = [shape(k) for k in range(2, 21) if k != i]
+    return [shape(1), *(library[j] for j in recontour.shortlist(library, target, count))]
+
+
 def scored(det: recontour.Detection, target: np.ndarray, true: np.ndarray) -> ev.Score:
     """The paper's rule for a detection on the target's own points."""
     found = ev.transfer_flags(target, det.target_points, det.target_occluded)
@@ -242,12 +253,7 @@ def test_hidden_model_points_inside_the_target_cost_less_than_unexplained_ones(
     mpeg7: Path, cls: str, i: int, level: int
 ) -> None:
     target, true = generated(mpeg7, cls, i, "add", level)
-
-    def shape(k: int) -> np.ndarray:
-        return contour_from_mask(read_mask(member(mpeg7, cls, k)))
-
-    library = [shape(k) for k in range(2, 21) if k != i]
-    models = [shape(1), *(library[j] for j in recontour.shortlist(library, target, 4))]
+    models = shortlisted(mpeg7, cls, i, target, 4)
     # The misfit alone (recovery_weight=0): the recovered contours would pick these winners
     # with either cost, and this test is of the cost.
     best = recontour.detect_best(models, target, recovery_weight=0.0)
@@ -270,12 +276,7 @@ def test_the_recovered_contour_decides_between_near_equal_misfits(
     mpeg7: Path, cls: str, i: int, mode: str, level: int
 ) -> None:
     target, true = generated(mpeg7, cls, i, mode, level)
-
-    def shape(k: int) -> np.ndarray:
-        return contour_from_mask(read_mask(member(mpeg7, cls, k)))
-
-    library = [shape(k) for k in range(2, 21) if k != i]
-    models = [shape(1), *(library[j] for j in recontour.shortlist(library, target, 4))]
+    models = shortlisted(mpeg7, cls, i, target, 4)
     best = recontour.detect_best(models, target)
     flat = recontour.detect_best(models, target, recovery_weight=0.0)
     assert best.index != flat.index
