@@ -86,7 +86,8 @@ pub fn arc_hypotheses(model: &[Point], target: &[Point], opts: &ArcOptions) -> V
         return Vec::new();
     }
     // Model arcs, centred, for every start, ratio and direction, flat (structure of arrays):
-    // sample k of arc a at `xs[a * samples + k]`, its centroid, |A|^2 and direction.
+    // sample k of arc a at `xs[k * arcs + a]` (filled arc by arc, then transposed so that the
+    // scoring below runs over all arcs at once), its centroid, |A|^2 and direction.
     let dirs: &[bool] = if opts.allow_mirror {
         &[false, true]
     } else {
@@ -124,11 +125,23 @@ pub fn arc_hypotheses(model: &[Point], target: &[Point], opts: &ArcOptions) -> V
             }
         }
     }
-    let keep = opts.per_arc.min(norms.len());
+    let arcs = norms.len();
+    let transpose = |v: &[f64]| {
+        let mut t = vec![0.0; v.len()];
+        for (ai, row) in v.chunks_exact(samples).enumerate() {
+            for (k, &x) in row.iter().enumerate() {
+                t[k * arcs + ai] = x;
+            }
+        }
+        t
+    };
+    let (xs, ys) = (transpose(&xs), transpose(&ys));
+    let keep = opts.per_arc.min(arcs);
     let mut out: Vec<ArcHypothesis> = Vec::new();
     // The `keep` best (explained fraction, arc, a, b) for the current target arc, best first.
     let mut best: Vec<(f64, usize, f64, f64)> = Vec::with_capacity(keep + 1);
     let (mut tx, mut ty) = (vec![0.0; samples], vec![0.0; samples]);
+    let (mut sa, mut sb) = (vec![0.0; arcs], vec![0.0; arcs]);
     // Target arcs start every `stride` points at m = 100, proportionally more apart beyond.
     for i in (0..m).step_by(opts.stride * m.div_ceil(100)) {
         for (k, r) in raw.iter_mut().enumerate() {
@@ -147,16 +160,20 @@ pub fn arc_hypotheses(model: &[Point], target: &[Point], opts: &ArcOptions) -> V
             (tx[k], ty[k]) = (q[0], q[1]);
         }
         best.clear();
-        for (ai, norm) in norms.iter().enumerate() {
-            let (px, py) = (
-                &xs[ai * samples..][..samples],
-                &ys[ai * samples..][..samples],
-            );
-            let (mut a, mut b) = (0.0, 0.0);
-            for k in 0..samples {
-                a += px[k] * tx[k] + py[k] * ty[k];
-                b += px[k] * ty[k] - py[k] * tx[k];
+        // For every model arc at once, sample by sample (the same sums in the same order as
+        // arc by arc, so the same numbers, but a loop the compiler vectorises).
+        sa.fill(0.0);
+        sb.fill(0.0);
+        for k in 0..samples {
+            let (px, py) = (&xs[k * arcs..][..arcs], &ys[k * arcs..][..arcs]);
+            let (qx, qy) = (tx[k], ty[k]);
+            for (((a, b), &x), &y) in sa.iter_mut().zip(sb.iter_mut()).zip(px).zip(py) {
+                *a += x * qx + y * qy;
+                *b += x * qy - y * qx;
             }
+        }
+        for (ai, norm) in norms.iter().enumerate() {
+            let (a, b) = (sa[ai], sb[ai]);
             let explained = (a * a + b * b) / norm;
             if best.len() == keep && explained <= best[keep - 1].0 {
                 continue;

@@ -607,11 +607,12 @@ fn best_aligned(
                 return explained;
             }
             let p = sim.apply(p);
-            let d = target.index.closest(p).1;
+            // Only whether d < tol or d >= far matters: the search may stop at far.
+            let d = target.index.closest_where(p, far, |_| true).1;
             if d < tol {
                 explained += 1;
             } else if d >= far {
-                if crate::contour::contains(tp, p) {
+                if target.index.contains(p) {
                     inside += 1;
                 } else {
                     outside += 1;

@@ -7,11 +7,14 @@
 //! O(1) expected per query for points near the polygon (the ICP's case), never worse than a scan
 //! for points far outside it, and always the same answer as the scan up to ties.
 //!
+//! [`SegmentIndex::contains`] answers point-in-polygon from the same grid: the even-odd ray cast
+//! of [`crate::contour::contains`], testing only the edges in the cells the ray crosses.
+//!
 //! Edge cases: zero-length edges are points; an empty polygon is not allowed (callers hold
 //! validated contours of at least 3 points).
 //!
 //! Complexity: O(m) to build the index (each edge spans O(1) cells when edges are short, as on a
-//! resampled contour), O(1) expected per query near the polygon.
+//! resampled contour), O(1) expected per query near the polygon, O(sqrt m) per `contains`.
 
 use crate::contour::{dist, Point};
 
@@ -68,6 +71,50 @@ pub struct SegmentIndex {
     /// Start of each cell's edge list in `edges` (CSR layout), `cols * rows + 1` entries.
     starts: Vec<u32>,
     edges: Vec<u32>,
+    /// Each edge's start, direction and squared length, so a query neither wraps indices nor
+    /// recomputes them.
+    segments: Vec<Segment>,
+}
+
+/// Edge `i` of an indexed polygon: from `a` along `d` (`len2` = |d|^2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Segment {
+    a: Point,
+    d: Point,
+    len2: f64,
+}
+
+impl Segment {
+    fn new(a: Point, b: Point) -> Self {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        Self {
+            a,
+            d,
+            len2: d[0] * d[0] + d[1] * d[1],
+        }
+    }
+
+    /// The squared distance from `p`, and the parameter of the closest point: the same numbers
+    /// as [`closest_on_segment`], which [`Segment::at`] turns into the point.
+    #[inline]
+    fn distance2(&self, p: Point) -> (f64, f64) {
+        let (a, d) = (self.a, self.d);
+        let u = if self.len2 > 0.0 {
+            (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / self.len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let c = [a[0] + u * d[0], a[1] + u * d[1]];
+        (
+            (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]),
+            u,
+        )
+    }
+
+    #[inline]
+    fn at(&self, u: f64) -> Point {
+        [self.a[0] + u * self.d[0], self.a[1] + u * self.d[1]]
+    }
 }
 
 impl SegmentIndex {
@@ -131,6 +178,9 @@ impl SegmentIndex {
         }
         Self {
             poly: poly.to_vec(),
+            segments: (0..m)
+                .map(|i| Segment::new(poly[i], poly[(i + 1) % m]))
+                .collect(),
             origin: lo,
             cell,
             cols,
@@ -143,6 +193,38 @@ impl SegmentIndex {
     /// The indexed polygon.
     pub fn polygon(&self) -> &[Point] {
         &self.poly
+    }
+
+    /// Whether `p` lies inside the polygon: [`crate::contour::contains`]'s even-odd ray cast to
+    /// +x and its answer, but testing only the edges in the cells of `p`'s row from `p`'s
+    /// column on (each crossing counted in the one cell that holds it).
+    pub fn contains(&self, p: Point) -> bool {
+        let fy = (p[1] - self.origin[1]) / self.cell;
+        if !(fy >= 0.0 && fy < self.rows as f64) {
+            // Above or below every edge (or NaN): no edge straddles the ray.
+            return false;
+        }
+        let column = |x: f64| {
+            (((x - self.origin[0]) / self.cell).floor().max(0.0) as usize).min(self.cols - 1)
+        };
+        let row = fy.floor() as usize;
+        let mut inside = false;
+        for x in column(p[0])..self.cols {
+            let c = row * self.cols + x;
+            for &e in &self.edges[self.starts[c] as usize..self.starts[c + 1] as usize] {
+                let e = e as usize;
+                let (a, b) = (self.poly[e], self.poly[(e + 1) % self.poly.len()]);
+                if (a[1] > p[1]) != (b[1] > p[1]) {
+                    let cross = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+                    // The edge spans columns lo..=hi; count its crossing in one of them only.
+                    let (lo, hi) = (column(a[0].min(b[0])), column(a[0].max(b[0])));
+                    if column(cross).clamp(lo, hi) == x && p[0] < cross {
+                        inside = !inside;
+                    }
+                }
+            }
+        }
+        inside
     }
 
     /// The closest point to `p` on the polygon, and its distance (exact).
@@ -159,17 +241,16 @@ impl SegmentIndex {
         within: f64,
         keep: impl Fn(usize) -> bool,
     ) -> (Point, f64) {
-        let m = self.poly.len();
         let fx = (p[0] - self.origin[0]) / self.cell;
         let fy = (p[1] - self.origin[1]) / self.cell;
         let (cols, rows) = (self.cols as isize, self.rows as isize);
         // Far outside the grid the rings would be many and empty: scan instead.
         if fx < -4.0 || fy < -4.0 || fx > (cols + 4) as f64 || fy > (rows + 4) as f64 {
             let mut best = (p, f64::INFINITY);
-            for e in (0..m).filter(|&e| keep(e)) {
-                let (q, d2) = closest_on_segment(self.poly[e], self.poly[(e + 1) % m], p);
+            for (_, s) in self.segments.iter().enumerate().filter(|&(e, _)| keep(e)) {
+                let (d2, u) = s.distance2(p);
                 if d2 < best.1 {
-                    best = (q, d2);
+                    best = (s.at(u), d2);
                 }
             }
             return (best.0, best.1.sqrt());
@@ -198,10 +279,10 @@ impl SegmentIndex {
                             if !keep(e) {
                                 continue;
                             }
-                            let (q, d2) =
-                                closest_on_segment(self.poly[e], self.poly[(e + 1) % m], p);
+                            let s = &self.segments[e];
+                            let (d2, u) = s.distance2(p);
                             if d2 < best.1 {
-                                best = (q, d2);
+                                best = (s.at(u), d2);
                             }
                         }
                     }
@@ -292,6 +373,48 @@ mod tests {
         for &v in &poly {
             assert!(index.closest(v).1 < 1e-12);
         }
+    }
+
+    #[test]
+    fn contains_agrees_with_the_scan() {
+        // A wiggly star (concave, many edges per row of cells) and points everywhere around it,
+        // including on its vertices' rows and columns.
+        let poly: Vec<Point> = (0..300)
+            .map(|i| {
+                let a = i as f64 / 300.0 * std::f64::consts::TAU;
+                let r = 50.0 * (1.0 + 0.4 * (5.0 * a).cos() + 0.1 * (17.0 * a).sin());
+                [r * a.cos() + 7.0, r * a.sin() - 3.0]
+            })
+            .collect();
+        let index = SegmentIndex::new(&poly);
+        let mut state = 987654321u64;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut inside = 0;
+        for k in 0..20000 {
+            let spread = [60.0, 90.0, 400.0][k % 3];
+            let p = if k % 7 == 0 {
+                // On a vertex's row, left of it.
+                let v = poly[k % poly.len()];
+                [v[0] - rnd() * 30.0, v[1]]
+            } else {
+                [(rnd() - 0.5) * 2.0 * spread, (rnd() - 0.5) * 2.0 * spread]
+            };
+            let want = crate::contour::contains(&poly, p);
+            assert_eq!(index.contains(p), want, "{p:?}");
+            inside += usize::from(want);
+        }
+        assert!(inside > 3000, "{inside}");
+        assert!(!index.contains([f64::NAN, 0.0]));
+        let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let index = SegmentIndex::new(&square);
+        assert!(index.contains([0.5, 0.5]));
+        assert!(!index.contains([1.5, 0.5]) && !index.contains([-0.5, 0.5]));
+        assert!(!index.contains([0.5, 1.5]) && !index.contains([0.5, -0.5]));
     }
 
     #[test]

@@ -90,7 +90,8 @@ pub fn refine_similarity_gated(
         let cutoff = gate * sim.scale * size;
         let mut inside = 0;
         for ((c, w), &p) in closest.iter_mut().zip(weights.iter_mut()).zip(src) {
-            let (q, d) = target.closest(sim.apply(p));
+            // Past the cut-off a point weighs nothing: the search may stop there.
+            let (q, d) = target.closest_where(sim.apply(p), cutoff, |_| true);
             *c = q;
             let u = d / cutoff;
             *w = if u < 1.0 { (1.0 - u * u).powi(2) } else { 0.0 };
