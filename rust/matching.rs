@@ -27,8 +27,9 @@
 //! Edge cases: `n` or `m` below 3, or signatures of different K, are errors; ties between start
 //! points resolve to the smallest shift, forward before mirrored.
 //!
-//! Complexity: O(n m K) for the start-point pass, O(c n m K) time and O(n m) memory for `c`
-//! dynamic programs; n = m = 100, K = 6, c = 3 is about 0.3 M cell updates.
+//! Complexity: O(n m K) for the start-point pass, O(c n m K) time and O(c n m) memory for `c`
+//! dynamic programs; n = m = 100, K = 6, c = 3 is about 0.3 M cell updates. A direction's
+//! programs run in lockstep, cell by cell (independent recurrences the processor overlaps).
 
 use crate::error::{ContourError, Result};
 
@@ -159,71 +160,93 @@ struct Path {
 impl Dtw {
     /// The dynamic program from `shift` on the cost table `costs` (see [`CostTable`]).
     fn run(&mut self, costs: &CostTable, shift: usize) -> Path {
+        let [path] = self.run_lanes(costs, [shift]);
+        path
+    }
+
+    /// The dynamic programs from each of `shifts` on `costs`, in lockstep: cell by cell, the
+    /// `L` programs' independent recurrences interleave (the same arithmetic as one program at
+    /// a time, so the same paths, but `L` dependency chains for the processor to overlap).
+    fn run_lanes<const L: usize>(&mut self, costs: &CostTable, shifts: [usize; L]) -> [Path; L] {
         let (n, m) = (costs.n, costs.m);
+        // Cell (i, j) of lane l at [(i * m + j) * L + l].
         self.acc.clear();
-        self.acc.resize(n * m, f64::INFINITY);
+        self.acc.resize(n * m * L, f64::INFINITY);
         self.len.clear();
-        self.len.resize(n * m, 0);
+        self.len.resize(n * m * L, 0);
         let (acc, len) = (&mut self.acc, &mut self.len);
         // Row 0: only steps along the target.
-        let row0 = costs.row(0, shift);
-        acc[0] = row0[0];
-        len[0] = 1;
+        let row0: [&[f64]; L] = std::array::from_fn(|l| costs.row(0, shifts[l]));
+        for l in 0..L {
+            acc[l] = row0[l][0];
+            len[l] = 1;
+        }
         for j in 1..m {
-            acc[j] = acc[j - 1] + row0[j];
-            len[j] = len[j - 1] + 1;
+            for l in 0..L {
+                let (c, p) = (j * L + l, (j - 1) * L + l);
+                acc[c] = acc[p] + row0[l][j];
+                len[c] = len[p] + 1;
+            }
         }
+        let w = m * L;
         for i in 1..n {
-            let row = costs.row(i, shift);
-            let (above, here) = acc.split_at_mut(i * m);
-            let above = &above[(i - 1) * m..];
-            let here = &mut here[..m];
-            let (lab, lhere) = len.split_at_mut(i * m);
-            let lab = &lab[(i - 1) * m..];
-            let lhere = &mut lhere[..m];
-            here[0] = above[0] + row[0];
-            lhere[0] = lab[0] + 1;
+            let row: [&[f64]; L] = std::array::from_fn(|l| &costs.row(i, shifts[l])[..m]);
+            let (above, here) = acc.split_at_mut(i * w);
+            let above = &above[(i - 1) * w..];
+            let here = &mut here[..w];
+            let (lab, lhere) = len.split_at_mut(i * w);
+            let lab = &lab[(i - 1) * w..];
+            let lhere = &mut lhere[..w];
+            for l in 0..L {
+                here[l] = above[l] + row[l][0];
+                lhere[l] = lab[l] + 1;
+            }
             for j in 1..m {
-                // Predecessors: diagonal first so ties prefer it.
-                let (mut best, mut blen) = (above[j - 1], lab[j - 1]);
-                if above[j] < best {
-                    (best, blen) = (above[j], lab[j]);
+                for l in 0..L {
+                    let (c, p) = (j * L + l, (j - 1) * L + l);
+                    // Predecessors: diagonal first so ties prefer it.
+                    let (mut best, mut blen) = (above[p], lab[p]);
+                    if above[c] < best {
+                        (best, blen) = (above[c], lab[c]);
+                    }
+                    if here[p] < best {
+                        (best, blen) = (here[p], lhere[p]);
+                    }
+                    here[c] = best + row[l][j];
+                    lhere[c] = blen + 1;
                 }
-                if here[j - 1] < best {
-                    (best, blen) = (here[j - 1], lhere[j - 1]);
+            }
+        }
+        std::array::from_fn(|l| {
+            let at = |i: usize, j: usize| acc[(i * m + j) * L + l];
+            // Backtrack from the end cell.
+            let mut rows = vec![(usize::MAX, 0usize); n];
+            let (mut i, mut j) = (n - 1, m - 1);
+            loop {
+                let r = &mut rows[i];
+                r.0 = r.0.min(j);
+                r.1 = r.1.max(j);
+                if i == 0 && j == 0 {
+                    break;
                 }
-                here[j] = best + row[j];
-                lhere[j] = blen + 1;
+                let mut best = (f64::INFINITY, i, j);
+                if i > 0 && j > 0 {
+                    best = (at(i - 1, j - 1), i - 1, j - 1);
+                }
+                if i > 0 && at(i - 1, j) < best.0 {
+                    best = (at(i - 1, j), i - 1, j);
+                }
+                if j > 0 && at(i, j - 1) < best.0 {
+                    best = (at(i, j - 1), i, j - 1);
+                }
+                (i, j) = (best.1, best.2);
             }
-        }
-        // Backtrack from the end cell.
-        let mut rows = vec![(usize::MAX, 0usize); n];
-        let (mut i, mut j) = (n - 1, m - 1);
-        loop {
-            let r = &mut rows[i];
-            r.0 = r.0.min(j);
-            r.1 = r.1.max(j);
-            if i == 0 && j == 0 {
-                break;
+            let end = (n * m - 1) * L + l;
+            Path {
+                mean_cost: acc[end] / f64::from(len[end].max(1)),
+                rows,
             }
-            let idx = i * m + j;
-            let mut best = (f64::INFINITY, i, j);
-            if i > 0 && j > 0 {
-                best = (acc[idx - m - 1], i - 1, j - 1);
-            }
-            if i > 0 && acc[idx - m] < best.0 {
-                best = (acc[idx - m], i - 1, j);
-            }
-            if j > 0 && acc[idx - 1] < best.0 {
-                best = (acc[idx - 1], i, j - 1);
-            }
-            (i, j) = (best.1, best.2);
-        }
-        let end = n * m - 1;
-        Path {
-            mean_cost: acc[end] / f64::from(len[end].max(1)),
-            rows,
-        }
+        })
     }
 }
 
@@ -311,11 +334,20 @@ fn candidates_checked(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Ve
     let mut dtw = Dtw::default();
     let mut out: Vec<Match> = Vec::new();
     for (dir, shifts) in starts(a, b, k, opts) {
-        out.extend(
-            shifts
-                .into_iter()
-                .map(|shift| dynamic(&mut dtw, &dir, k, shift)),
-        );
+        // The default three start points per direction run in lockstep.
+        for chunk in shifts.chunks(3) {
+            let paths: Vec<Path> = match *chunk {
+                [a, b, c] => dtw.run_lanes(&dir.costs, [a, b, c]).into(),
+                [a, b] => dtw.run_lanes(&dir.costs, [a, b]).into(),
+                _ => chunk.iter().map(|&s| dtw.run(&dir.costs, s)).collect(),
+            };
+            out.extend(
+                chunk
+                    .iter()
+                    .zip(paths)
+                    .map(|(&shift, path)| dynamic(&dir, k, shift, path)),
+            );
+        }
     }
     // Stable: equal costs keep their (forward first, best shift first) order.
     out.sort_by(|x, y| x.dissimilarity.total_cmp(&y.dissimilarity));
@@ -356,10 +388,9 @@ fn starts(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Vec<(Direction
         .collect()
 }
 
-/// Stage 2 for one start: the dynamic program and the match it gives.
-fn dynamic(dtw: &mut Dtw, dir: &Direction, k: usize, shift: usize) -> Match {
+/// Stage 2 for one start: the match that its dynamic program's `path` gives.
+fn dynamic(dir: &Direction, k: usize, shift: usize, path: Path) -> Match {
     let m = dir.costs.m;
-    let path = dtw.run(&dir.costs, shift);
     let position: Vec<f64> = path
         .rows
         .iter()
@@ -433,7 +464,8 @@ pub fn match_at(a: &[f64], b: &[f64], k: usize, shift: usize, mirrored: bool) ->
         bd: Vec::new(),
         costs: CostTable::new(&CostTable::base(a, b, k), n, m, mirrored),
     };
-    Ok(dynamic(&mut Dtw::default(), &dir, k, shift % m))
+    let path = Dtw::default().run(&dir.costs, shift % m);
+    Ok(dynamic(&dir, k, shift % m, path))
 }
 
 #[cfg(test)]
@@ -455,6 +487,33 @@ mod tests {
             }
         }
         out
+    }
+
+    #[test]
+    fn programs_in_lockstep_find_the_paths_they_find_alone() {
+        // Unequal lengths, so that rows and columns index differently.
+        let (a, b, k) = (signature(37, 4, 0.3), signature(53, 4, 1.9), 4);
+        for mirrored in [false, true] {
+            let costs = CostTable::new(&CostTable::base(&a, &b, k), 37, 53, mirrored);
+            let shifts = [0, 17, 52];
+            let alone: Vec<(f64, Vec<(usize, usize)>)> = shifts
+                .iter()
+                .map(|&s| {
+                    let p = Dtw::default().run(&costs, s);
+                    (p.mean_cost, p.rows)
+                })
+                .collect();
+            let mut dtw = Dtw::default();
+            let three = dtw.run_lanes(&costs, shifts);
+            let two = dtw.run_lanes(&costs, [shifts[2], shifts[0]]);
+            for (p, want) in three.iter().zip(&alone) {
+                assert_eq!((p.mean_cost, &p.rows), (want.0, &want.1));
+            }
+            assert_eq!((two[0].mean_cost, &two[0].rows), (alone[2].0, &alone[2].1));
+            assert_eq!((two[1].mean_cost, &two[1].rows), (alone[0].0, &alone[0].1));
+            // The shifts really differ, or the comparison above could not fail.
+            assert_ne!(alone[0].1, alone[1].1);
+        }
     }
 
     fn rotate_rows(a: &[f64], k: usize, s: usize) -> Vec<f64> {
