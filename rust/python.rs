@@ -467,6 +467,37 @@ impl ModelSet {
         self.models.len()
     }
 
+    /// The dissimilarity of `target` to each model of `indices` (the target described once), in
+    /// that order: `dissimilarities` without describing the models again.
+    fn dissimilarities<'py>(
+        &self,
+        py: Python<'py>,
+        target: PyReadonlyArray2<'py, f64>,
+        indices: Vec<usize>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if let Some(&bad) = indices.iter().find(|&&i| i >= self.models.len()) {
+            return Err(PyValueError::new_err(format!(
+                "model index {bad} is out of range for a set of {} models",
+                self.models.len()
+            )));
+        }
+        let t = points("target", &target)?;
+        let p = &self.params;
+        let d = py.detach(|| {
+            let target = Prepared::new(&t, p.target_points(), &p.radii)
+                .map_err(|e| ContourError::new_err(format!("target: {e}")))?;
+            indices
+                .iter()
+                .map(|&i| {
+                    match_prepared(&self.models[i], &target, p)
+                        .map(|found| found.dissimilarity)
+                        .map_err(|e| ContourError::new_err(format!("models[{i}]: {e}")))
+                })
+                .collect::<PyResult<Vec<f64>>>()
+        })?;
+        Ok(PyArray1::from_vec(py, d))
+    }
+
     /// The LAII match of `target` against every model (the target described once), as dicts
     /// like `match_`'s, in the models' order.
     fn match_all<'py>(

@@ -490,6 +490,40 @@ def test_cli_real_detector_small_run(tmp_path: Path, capsys: pytest.CaptureFixtu
 
 
 @needs_core
+def test_a_class_pool_compares_as_the_plain_matching_does_and_is_built_once(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from recontour import ContourError, _core
+    from recontour._api import _params
+
+    t = np.linspace(0, 2 * np.pi, 90, endpoint=False)
+    shapes = {
+        f"p-{k}": np.c_[(1 + 0.2 * k) * np.cos(t), np.sin(t) + 0.1 * k * np.sin(3 * t)] * 30
+        for k in range(1, 6)
+    }
+    monkeypatch.setattr(ev, "_template", shapes.__getitem__)
+    ev._POOLS.clear()
+    members = tuple(shapes)
+    pool, at = ev._pool(members, {"method": "ours", "gain": 2.0})
+    assert at == {p: i for i, p in enumerate(members)}
+    assert ev._pool(members, {"method": "ours"})[0] is pool  # no Params field changed
+    target = np.c_[1.5 * np.cos(t), np.sin(t)] * 44 + 3
+    want = _core.dissimilarities([shapes[p] for p in ("p-4", "p-2")], target, _params(None, {}))
+    np.testing.assert_array_equal(pool.dissimilarities(target, [3, 1]), want)
+    assert len(set(want.tolist())) == 2
+    # Other parameters, or other contours under the same names, are another pool.
+    assert ev._pool(members, {"radii": [0.1, 0.2]})[0] is not pool
+    monkeypatch.setitem(shapes, "p-2", shapes["p-2"] * 2)
+    assert ev._pool(members, {})[0] is not pool
+    with pytest.raises(ValueError, match="model index 5 is out of range for a set of 5"):
+        pool.dissimilarities(target, [0, 5])
+    with pytest.raises(ContourError, match=r"^target"):
+        pool.dissimilarities(np.zeros((5, 2)), [0])
+    with pytest.raises(TypeError, match="shape"):
+        pool.dissimilarities(np.zeros((5, 3)), [0])
+
+
+@needs_core
 def test_extra_templates_are_the_members_most_like_the_target_but_never_the_target(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
@@ -539,3 +573,10 @@ def test_the_multi_template_choice_is_detect_best_s_whatever_the_detector_s_own_
     assert error == "" and seconds > 0 and det is not None
     np.testing.assert_array_equal(det.model_points, best.detection.model_points)
     assert det.regions == best.detection.regions
+    # Compared through the class's pool (as the evaluation does), the same choice.
+    members = tuple(str(files[k]) for k in range(1, 8))
+    pooled, _, _ = ev._evaluate_best(
+        detector, paths, target, {"method": "ours", "gain": 2.0}, members=members
+    )
+    assert pooled is not None
+    np.testing.assert_array_equal(pooled.model_points, best.detection.model_points)

@@ -557,10 +557,19 @@ def shortlist(
 def _shortlist(
     models: list[FloatArray], target: FloatArray, count: object, params: dict[str, Any]
 ) -> NDArray[np.intp]:
+    keep = _shortlist_count(count)
+    return _least(_core.dissimilarities(models, target, params), keep)
+
+
+def _shortlist_count(count: object) -> int:
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise ContourError(f"shortlist count must be a positive int, got {count!r}")
-    d = _core.dissimilarities(models, target, params)
-    return np.argsort(d, kind="stable")[: int(count)].astype(np.intp)
+    return int(count)
+
+
+def _least(dissimilarities: FloatArray, count: int) -> NDArray[np.intp]:
+    """:func:`shortlist`'s answer from the dissimilarities: the ``count`` least, ties by index."""
+    return np.argsort(dissimilarities, kind="stable")[:count].astype(np.intp)
 
 
 def _model_list(models: Sequence[ArrayLike]) -> list[FloatArray]:
@@ -926,15 +935,29 @@ def recovered_dissimilarity(
     >>> round(recontour.recovered_dissimilarity(det, [circle * 0.5]), 3)
     0.0
     """
-    return _recovered_dissimilarity(detection, _model_list(models), _params(params, overrides))
+    models_ = _model_list(models)
+    compare = _comparer(models_, _params(params, overrides))
+    return _recovered_dissimilarity(detection, compare, list(range(len(models_))))
 
 
-def _recovered_dissimilarity(
-    detection: Detection, models: list[FloatArray], params: dict[str, Any]
-) -> float:
+#: ``compare(target, indices)``: the LAII dissimilarity of a contour to each of some models
+#: (by index), as ``_core.dissimilarities`` or a ``_core.ModelSet``'s gives it.
+Compare = Callable[[FloatArray, list[int]], FloatArray]
+
+
+def _comparer(models: list[FloatArray], params: dict[str, Any]) -> Compare:
+    """``models`` compared with ``_core.dissimilarities`` (described again at each call)."""
+
+    def compare(target: FloatArray, indices: list[int]) -> FloatArray:
+        return _core.dissimilarities([models[i] for i in indices], target, params)
+
+    return compare
+
+
+def _recovered_dissimilarity(detection: Detection, compare: Compare, indices: list[int]) -> float:
     recovered = np.ascontiguousarray(np.asarray(detection.recovered, np.float64).reshape(-1, 2))
     try:
-        return float(np.min(_core.dissimilarities(models, recovered, params)))
+        return float(np.min(compare(recovered, indices)))
     except ContourError as exc:
         if str(exc).startswith("target"):  # a degenerate recovered contour: as unlike as can be
             return 1.0
@@ -952,19 +975,22 @@ def _best(
     hidden_cost: float = HIDDEN_COST,
     weight: float = RECOVERY_WEIGHT,
     margin: float = RECOVERY_MARGIN,
+    compare: Compare | None = None,
 ) -> tuple[int, FloatArray, FloatArray]:
     """The ranking of :func:`detect_best`: ``dets[j]`` is the detection against
     ``models[own[j]]``. Returns the winner's position in ``dets``, the misfits, and the
     recovered dissimilarities (NaN for detections outside the margin, or when there is no
-    other model to compare with)."""
+    other model to compare with). ``compare`` matches against ``models`` by index (default:
+    :func:`_comparer`; the evaluation passes one whose models are described once)."""
     scores = misfits(dets, tolerance=tolerance, side=side, hidden_cost=hidden_cost)
     recovered = np.full(len(dets), np.nan)
     near = np.flatnonzero(scores <= scores.min() + margin)
     if weight == 0 or len(near) < 2 or len(models) < 2:
         return int(np.argmin(scores)), scores, recovered
+    compare = compare or _comparer(models, params)
     for j in near.tolist():
-        others = [m for i, m in enumerate(models) if i != own[j]]
-        recovered[j] = _recovered_dissimilarity(dets[j], others, params)
+        others = [i for i in range(len(models)) if i != own[j]]
+        recovered[j] = _recovered_dissimilarity(dets[j], compare, others)
     ranked = scores[near] + weight * recovered[near]
     return int(near[np.argmin(ranked)]), scores, recovered
 

@@ -529,13 +529,45 @@ def _templates(
     """Member ``template`` and the ``count - 1`` other members, never the target, least
     dissimilar to ``target`` by LAII matching (``recontour.shortlist``, the paper's model
     selection); ``options`` are the method's parameters, for the matching."""
-    from recontour import shortlist
+    from recontour._api import _least, _shortlist_count
 
     others = [p for p in task.members if p not in (task.template, task.path)]
     if count <= 1 or not others:
         return [task.template]
-    picked = shortlist([_template(p) for p in others], target, count - 1, **_matching(options))
-    return [task.template, *(others[i] for i in picked)]
+    keep = _shortlist_count(count - 1)
+    pool, at = _pool(task.members, options)
+    target = np.ascontiguousarray(target, dtype=np.float64)
+    d = pool.dissimilarities(target, [at[p] for p in others])
+    return [task.template, *(others[i] for i in _least(d, keep))]
+
+
+#: :func:`_pool`'s model sets, by the members' contours and the matching parameters.
+_POOLS: dict[tuple[Any, ...], tuple[Any, dict[str, int]]] = {}
+
+
+def _pool(members: Sequence[str], options: Mapping[str, Any]) -> tuple[Any, dict[str, int]]:
+    """The ``_core.ModelSet`` of a class's members (``options`` picked by :func:`_matching`)
+    and each member's index in it, built once per process: the shortlist and the ranking
+    compare with the same members case after case, and describing them is a good part of a
+    comparison's cost."""
+    from recontour import _core
+    from recontour._api import _params
+
+    params = _params(None, _matching(options))
+    shapes = [np.ascontiguousarray(_template(p), dtype=np.float64) for p in members]
+    key = (
+        tuple((p, s.tobytes()) for p, s in zip(members, shapes, strict=True)),
+        tuple(sorted((k, repr(v)) for k, v in params.items())),
+    )
+    found = _POOLS.get(key)
+    if found is None:
+        if len(_POOLS) >= 16:
+            _POOLS.clear()
+        found = _POOLS[key] = (
+            _core.ModelSet(shapes, params),
+            {p: i for i, p in enumerate(members)},
+        )
+    return found
 
 
 def _evaluate_best(
@@ -543,11 +575,14 @@ def _evaluate_best(
     templates: Sequence[str],
     target: FloatArray,
     overrides: Mapping[str, Any],
+    *,
+    members: Sequence[str] = (),
 ) -> tuple[DetectionLike | None, float, str]:
     """The detection ``recontour.detect_best`` would keep over several templates (least
     misfit, the recovered contour deciding between near-equals); a failed detection never
-    wins. The ranking's time counts in the case's seconds."""
-    from recontour._api import _best, _params
+    wins. The ranking's time counts in the case's seconds. When ``members`` (the class's)
+    holds every template, the ranking compares with their :func:`_pool`, the same numbers."""
+    from recontour._api import Compare, _best, _params
 
     models = [_template(path) for path in templates]
     dets: list[DetectionLike] = []
@@ -565,8 +600,16 @@ def _evaluate_best(
         return None, seconds, error
     params = _params(None, _matching(overrides))
     t0 = time.perf_counter()
+    compare: Compare | None = None
+    if templates and set(templates) <= set(members):
+        pool, index = _pool(members, overrides)
+        where = [index[p] for p in templates]
+
+        def compare(contour: FloatArray, indices: list[int]) -> FloatArray:
+            return np.asarray(pool.dissimilarities(contour, [where[i] for i in indices]))
+
     try:
-        at, _, _ = _best(dets, models, own, params)  # type: ignore[arg-type]
+        at, _, _ = _best(dets, models, own, params, compare=compare)  # type: ignore[arg-type]
     except Exception:  # detection-likes without what the ranking reads: keep the first
         return dets[0], seconds, ""
     return dets[at], seconds + time.perf_counter() - t0, ""
@@ -714,8 +757,9 @@ def _run_task(task: _Task) -> _TaskResult:
             options = dict(overrides)
             count = int(options.pop("templates", 1))
             if count > 1:
+                templates = _templates(task, count, target, options)
                 det, seconds, error = _evaluate_best(
-                    detector, _templates(task, count, target, options), target, options
+                    detector, templates, target, options, members=task.members
                 )
             else:
                 det, seconds, error = _evaluate_one(detector, model, target, options)
