@@ -196,6 +196,47 @@ fn resample<'py>(
     to_array2(py, &out)
 }
 
+/// Each point's distance to a closed polygon's edges (`nearest::distances_to_polygon`: exact,
+/// a grid index past a few dozen of each); NaN for a non-finite point.
+#[pyfunction]
+fn distances_to_polygon<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    polygon: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let pts = self::points("points", &points)?;
+    let poly = self::points("polygon", &polygon)?;
+    if poly.is_empty() || !poly.iter().all(|p| p[0].is_finite() && p[1].is_finite()) {
+        return Err(ContourError::new_err(
+            "polygon: need at least one point, all finite",
+        ));
+    }
+    let finite: Vec<bool> = pts
+        .iter()
+        .map(|p| p[0].is_finite() && p[1].is_finite())
+        .collect();
+    let d = py.detach(|| {
+        let kept: Vec<Point> = pts
+            .iter()
+            .zip(&finite)
+            .filter(|x| *x.1)
+            .map(|x| *x.0)
+            .collect();
+        let mut near = crate::nearest::distances_to_polygon(&kept, &poly).into_iter();
+        finite
+            .iter()
+            .map(|&f| {
+                if f {
+                    near.next().unwrap_or(f64::NAN)
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect::<Vec<f64>>()
+    });
+    Ok(PyArray1::from_vec(py, d))
+}
+
 /// LAII of a closed contour at each of its points, `(N, K)`.
 #[pyfunction]
 #[pyo3(signature = (contour, radii, *, relative = true))]
@@ -533,6 +574,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ContourError", m.py().get_type::<ContourError>())?;
     m.add_function(wrap_pyfunction!(default_params, m)?)?;
     m.add_function(wrap_pyfunction!(resample, m)?)?;
+    m.add_function(wrap_pyfunction!(distances_to_polygon, m)?)?;
     m.add_function(wrap_pyfunction!(laii, m)?)?;
     m.add_function(wrap_pyfunction!(match_py, m)?)?;
     m.add_function(wrap_pyfunction!(detect, m)?)?;

@@ -17,16 +17,14 @@ def signed_area(points: ArrayLike) -> float:
 
 
 def distances_to_polygon(points: ArrayLike, polygon: ArrayLike) -> FloatArray:
-    """Each point's distance to a closed polygon's segments (O(len(points) len(polygon)) time
-    and memory)."""
-    p = np.asarray(points, dtype=np.float64)
-    a = np.asarray(polygon, dtype=np.float64)
-    ab = np.roll(a, -1, axis=0) - a
-    length2 = np.maximum((ab**2).sum(axis=1), np.finfo(float).tiny)
-    ap = p[:, None, :] - a[None, :, :]
-    u = np.clip((ap * ab[None]).sum(axis=-1) / length2[None], 0.0, 1.0)
-    gap = ap - u[..., None] * ab[None]
-    return np.asarray(np.sqrt((gap**2).sum(axis=-1)).min(axis=1), dtype=np.float64)
+    """Each point's distance to a closed polygon's segments (exact; the compiled core's grid
+    index, O(len(points) + len(polygon)) for points near a resampled contour); NaN for a
+    non-finite point."""
+    from recontour import _core
+
+    p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+    a = np.ascontiguousarray(np.asarray(polygon, dtype=np.float64).reshape(-1, 2))
+    return _core.distances_to_polygon(p, a)
 
 
 def inside_polygon(points: ArrayLike, polygon: ArrayLike) -> NDArray[np.bool_]:
