@@ -345,24 +345,34 @@ mod tests {
         assert_relative_eq!(distances_to_polygon(&[[1.0, 1.0]], &sq)[0], 1.0);
     }
 
-    #[test]
-    fn index_agrees_with_the_scan() {
-        // A wiggly star, and queries on, near, inside and far outside it.
-        let poly: Vec<Point> = (0..300)
+    /// A wiggly star of 300 points: concave, many edges per row of cells.
+    fn star() -> Vec<Point> {
+        (0..300)
             .map(|i| {
                 let a = i as f64 / 300.0 * std::f64::consts::TAU;
                 let r = 50.0 * (1.0 + 0.4 * (5.0 * a).cos() + 0.1 * (17.0 * a).sin());
                 [r * a.cos() + 7.0, r * a.sin() - 3.0]
             })
-            .collect();
-        let index = SegmentIndex::new(&poly);
-        let mut state = 12345u64;
-        let mut rnd = || {
+            .collect()
+    }
+
+    /// A seeded stream of uniform numbers in [0, 1) (a 64-bit LCG's high bits).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
             state = state
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        }
+    }
+
+    #[test]
+    fn index_agrees_with_the_scan() {
+        // A wiggly star, and queries on, near, inside and far outside it.
+        let poly = star();
+        let index = SegmentIndex::new(&poly);
+        let mut rnd = uniform(12345);
         for k in 0..3000 {
             let spread = [10.0, 80.0, 400.0, 5000.0][k % 4];
             let p = [(rnd() - 0.5) * 2.0 * spread, (rnd() - 0.5) * 2.0 * spread];
@@ -379,21 +389,9 @@ mod tests {
     fn contains_agrees_with_the_scan() {
         // A wiggly star (concave, many edges per row of cells) and points everywhere around it,
         // including on its vertices' rows and columns.
-        let poly: Vec<Point> = (0..300)
-            .map(|i| {
-                let a = i as f64 / 300.0 * std::f64::consts::TAU;
-                let r = 50.0 * (1.0 + 0.4 * (5.0 * a).cos() + 0.1 * (17.0 * a).sin());
-                [r * a.cos() + 7.0, r * a.sin() - 3.0]
-            })
-            .collect();
+        let poly = star();
         let index = SegmentIndex::new(&poly);
-        let mut state = 987654321u64;
-        let mut rnd = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(987654321);
         let mut inside = 0;
         for k in 0..20000 {
             let spread = [60.0, 90.0, 400.0][k % 3];

@@ -9,6 +9,7 @@ import pytest
 
 import recontour
 from recontour import _core
+from recontour._geometry import distances_to_polygon, signed_area
 from recontour.evaluation import transfer_flags
 from recontour.shapes import demo_pair, fourier_shape
 
@@ -345,6 +346,56 @@ def test_occluded_points_bad_inputs() -> None:
         recontour.occluded_points(broken, model)
     with pytest.raises(TypeError, match="contour must have shape"):
         recontour.occluded_points(det, np.zeros((5, 3)))
+
+
+def test_recovered_contour_keeps_the_visible_pixels_and_the_spliced_model() -> None:
+    # The cut square of the test above, traced at 1 px: its visible outline is kept point for
+    # point, the notch's edge replaced by what det.recovered put there (the model's side), and
+    # the whole is closer to the uncut square than det.recovered on 100 resampled points.
+    model = _dense([[0, 0], [100, 0], [100, 100], [0, 100]])
+    target = _dense([[0, 0], [100, 0], [100, 100], [70, 100], [70, 60], [30, 60], [30, 100],
+                     [0, 100]])  # fmt: skip
+    det = recontour.detect(model, target)
+    flags = recontour.occluded_points(det, target)
+    out = recontour.recovered_contour(det, target)
+    assert out.ndim == 2 and out.shape[1] == 2 and signed_area(out) > 0
+    kept = {tuple(p) for p in target[~flags]}
+    own = [tuple(p) in kept for p in out]
+    assert sum(own) == len(kept)  # every visible pixel, once
+    spliced = out[~np.asarray(own)]
+    assert len(spliced) > 0
+    assert distances_to_polygon(spliced, det.recovered).max() < 1e-9  # from det.recovered
+    assert np.abs(spliced[:, 1] - 100).max() < 3  # the model's top side, where the notch was
+
+    def error(c: np.ndarray) -> float:
+        return 0.5 * float(distances_to_polygon(c, model).mean()) + 0.5 * float(
+            distances_to_polygon(model, c).mean()
+        )
+
+    assert error(out) < 0.8 * error(np.asarray(det.recovered))  # measured: 0.0171 vs 0.0245
+    # Restarted, the same points; reversed, the same but where occluded_points' carrying
+    # breaks a tie the other way (one pixel at a run's end, here).
+    again = recontour.recovered_contour(det, np.roll(target, 37, axis=0))
+    assert {tuple(p) for p in again} == {tuple(p) for p in out}
+    back = recontour.recovered_contour(det, target[::-1])
+    assert signed_area(back) > 0
+    assert len({tuple(p) for p in back} ^ {tuple(p) for p in out}) <= 2
+    # Unoccluded: the contour itself, walked the positive way.
+    clean = recontour.detect(model, model)
+    np.testing.assert_array_equal(recontour.recovered_contour(clean, model), model)
+    np.testing.assert_array_equal(recontour.recovered_contour(clean, model[::-1]), model)
+
+
+def test_recovered_contour_bad_inputs() -> None:
+    model = _dense([[0, 0], [100, 0], [100, 100], [0, 100]])
+    det = recontour.detect(model, model)
+    with pytest.raises(recontour.ContourError, match="end_tolerance must be a positive"):
+        recontour.recovered_contour(det, model, end_tolerance=-1.0)
+    with pytest.raises(TypeError, match="contour must have shape"):
+        recontour.recovered_contour(det, np.zeros((5, 3)))
+    broken = dataclasses.replace(det, target_occluded=np.ones(3, bool), regions=[(0, 1)])
+    with pytest.raises(recontour.ContourError, match="100 target points but 3 target flags"):
+        recontour.recovered_contour(broken, model)
 
 
 def test_detect_best_keeps_the_model_that_explains_the_target() -> None:

@@ -181,6 +181,21 @@ def test_field_distance_agrees_with_exact() -> None:
     assert ev._distance_via_field(other, fieldmap, contour) == pytest.approx(exact, abs=0.3)
 
 
+def test_an_unchanged_contour_scores_as_the_occluded_one_whatever_its_start_or_direction() -> None:
+    # The recovered contour of a detection that finds nothing is the target itself, maybe walked
+    # the other way from another point: its error must be the occluded contour's, so that the
+    # recovered/occluded ratio is 1 for it (resampling either one first made it 1.02-1.06).
+    contour = _pixel_square(15, 44).astype(np.float64)
+    fieldmap = ev._Field(contour.astype(np.intp), (60, 60))
+    t = np.linspace(0, 2 * np.pi, 300, endpoint=False)
+    other = np.rint(np.stack([30 + 20 * np.cos(t), 30 + 17 * np.sin(t)], 1))
+    base = ev._distance_via_field(other, fieldmap, contour)
+    assert base > 1.0
+    for same in (other[::-1], np.roll(other, 77, axis=0), np.roll(other[::-1], 5, axis=0)):
+        assert ev._distance_via_field(same, fieldmap, contour) == pytest.approx(base, rel=1e-12)
+    assert math.isnan(ev._distance_via_field(other[:2], fieldmap, contour))
+
+
 @needs_data
 def test_find_members_handles_case_and_padding() -> None:
     assert DATA is not None

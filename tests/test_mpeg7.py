@@ -284,3 +284,27 @@ def test_the_recovered_contour_decides_between_near_equal_misfits(
     score = scored(best.detection, target, true)
     assert score.success, (score.precision, score.recall)
     assert not scored(flat.detection, target, true).success
+
+
+def test_recovered_contour_keeps_its_parts_in_place_where_the_outline_runs_past_itself(
+    mpeg7: Path,
+) -> None:
+    # Bottle 4 cut by three shapes at 40 %: the cuts leave slivers where the traced outline runs
+    # a pixel from itself, so a resampled point's nearest contour pixel can lie across the
+    # sliver. Placed by nearest pixel, a spliced part landed in the wrong run and the recovered
+    # contour came out 1.63x as long as det.recovered, a chord across the bottle; placed by arc
+    # length, the two agree to the traced outline's staircase.
+    path = member(mpeg7, "bottle", 4)
+    case = ev.occlusion_case(str(path), "bottle", 4, "three", 40, "cut", 0)
+    assert case is not None
+    target = case.truth.target.astype(float)
+    det = recontour.detect(contour_from_mask(read_mask(member(mpeg7, "bottle", 1))), target)
+    assert det.occluded and len(det.regions) == 3
+
+    def perimeter(c: np.ndarray) -> float:
+        return float(np.linalg.norm(np.roll(c, -1, axis=0) - c, axis=1).sum())
+
+    out = recontour.recovered_contour(det, target)
+    assert 1.0 < perimeter(out) / perimeter(np.asarray(det.recovered)) < 1.25
+    steps = np.linalg.norm(np.roll(out, -1, axis=0) - out, axis=1)
+    assert steps.max() < 10  # no chord: the longest step is a spliced model's spacing

@@ -7,6 +7,7 @@ of parameters; this module turns array-likes into those, with a clear :class:`Co
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 from collections.abc import Callable, Sequence
@@ -20,6 +21,7 @@ from recontour import _core
 from recontour._core import ContourError
 from recontour._geometry import (
     carry_flags,
+    cyclic_runs,
     distances_to_polygon,
     inside_polygon,
     nearest_points,
@@ -808,6 +810,149 @@ def _occluded_points(
     if end_tolerance is None:
         return carried
     return _refined_ends(detection, contour, carried, float(end_tolerance))
+
+
+def recovered_contour(
+    detection: Detection, contour: ArrayLike, *, end_tolerance: float | None = END_TOLERANCE
+) -> FloatArray:
+    """The recovered contour at the resolution of the target as given.
+
+    ``detection.recovered`` is built on :func:`detect`'s resampling of the target (100 points by
+    default), which cuts the corners of the visible outline too. This keeps every point of
+    ``contour`` that :func:`occluded_points` does not flag, as given, and puts in place of each
+    run of flagged points the part of ``detection.recovered`` that replaced the resampled
+    points there (the model the detection spliced in). Without an occlusion it is the contour
+    itself; a flagged run that no spliced part lies on keeps its own points.
+
+    Parameters
+    ----------
+    detection : Detection
+        A result of :func:`detect` (any method) for ``contour``.
+    contour : array-like of shape (N, 2) or (N, 1, 2)
+        The target as given to :func:`detect`.
+    end_tolerance : float or None, keyword-only
+        As for :func:`occluded_points`.
+
+    Returns
+    -------
+    ndarray of shape (K, 2)
+        Closed, no closing point, walked the way ``detection.recovered`` is (positive
+        orientation), whatever the orientation of ``contour``.
+
+    Examples
+    --------
+    >>> import numpy as np, recontour
+    >>> t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    >>> circle = np.c_[np.cos(t), np.sin(t)] * 50
+    >>> det = recontour.detect(circle, circle)
+    >>> recontour.recovered_contour(det, circle).shape
+    (400, 2)
+    """
+    c = as_contour(contour, name="contour")
+    if end_tolerance is not None:
+        _check_tolerance(end_tolerance, "end_tolerance")
+    flags = _occluded_points(detection, c, nearest_points, end_tolerance)
+    return _recovered_contour(detection, c, flags, nearest_points)
+
+
+def _along(contour: FloatArray, near: NDArray[np.intp]) -> NDArray[np.intp]:
+    """The contour point of each of m resampled points, equally spaced along ``contour`` from
+    an unknown start, given each one's nearest contour point ``near``: the start is the median
+    offset of those (on a contour that runs past itself, as a cut's thin slivers do, a point's
+    nearest contour point can lie on the other side), and each point is put where its arc
+    length falls."""
+    m, n = len(near), len(contour)
+    seg = np.linalg.norm(np.roll(contour, -1, axis=0) - contour, axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    length = float(cum[-1])
+    if m == 0 or length <= 0:
+        return np.asarray(near, dtype=np.intp)
+    step = length / m
+    offsets = (cum[near] - step * np.arange(m)) % length
+    # The median on the circle: around the circular mean, deviations wrapped to half a turn.
+    angle = 2 * np.pi * offsets / length
+    centre = float(np.arctan2(np.sin(angle).mean(), np.cos(angle).mean())) % (2 * np.pi)
+    ref = centre / (2 * np.pi) * length
+    start = ref + float(np.median((offsets - ref + length / 2) % length - length / 2))
+    at = (start + step * np.arange(m)) % length
+    k = np.clip(np.searchsorted(cum, at, side="right") - 1, 0, n - 1)
+    nxt = np.minimum(k + 1, n)
+    closer = (cum[nxt] - at) < (at - cum[k])
+    return np.asarray(np.where(closer, nxt % n, k), dtype=np.intp)
+
+
+def _recovered_contour(
+    detection: Detection,
+    contour: FloatArray,
+    flags: NDArray[np.bool_],
+    nearest: Callable[[FloatArray, FloatArray], NDArray[np.intp]],
+) -> FloatArray:
+    """:func:`recovered_contour` from the flags on ``contour``'s points (the evaluation passes
+    the ones it scores, and a faster ``nearest``).
+
+    ``detection.recovered`` holds the visible resampled points verbatim, in order, with each
+    run of occluded ones replaced by a spliced part; the resampled points give every such part
+    its place on ``contour`` (where the run's middle falls along it, :func:`_along`), and each
+    flagged run of ``contour`` takes the parts placed on it, in order."""
+    recovered = np.asarray(detection.recovered, np.float64).reshape(-1, 2)
+    points = np.asarray(detection.target_points, np.float64).reshape(-1, 2)
+    occluded = np.asarray(detection.target_occluded, np.bool_).reshape(-1)
+    c = np.asarray(contour, dtype=np.float64).reshape(-1, 2)
+    f = np.asarray(flags, dtype=np.bool_).reshape(-1)
+    reverse = np.sign(signed_area(c)) * np.sign(signed_area(points)) < 0
+    if reverse:
+        c, f = c[::-1], f[::-1]
+    if not f.any():
+        return np.array(c)
+    if f.all() or not occluded.any() or occluded.all() or len(points) != len(occluded):
+        return np.array(recovered)
+    n = len(c)
+    near = nearest(np.asarray(contour, np.float64).reshape(-1, 2), points)  # as given
+    on_contour = _along(c, n - 1 - near if reverse else near)
+    # Where each visible resampled point sits in `recovered` (walked from the first visible one).
+    m = len(points)
+    first = int(np.flatnonzero(~occluded)[0])
+    visible = [(first + k) % m for k in range(m) if not occluded[(first + k) % m]]
+    where: dict[tuple[float, float], list[int]] = {}
+    for k, q in enumerate(recovered.tolist()):
+        where.setdefault((q[0], q[1]), []).append(k)
+    at = np.full(m, -1)
+    i = 0
+    for j in visible:
+        found = where.get((float(points[j, 0]), float(points[j, 1])), [])
+        k = bisect.bisect_left(found, i)
+        if k == len(found):
+            return np.array(recovered)  # not a splice of these points: keep it as it is
+        at[j] = i = found[k]
+        i += 1
+    # Each resampled run's spliced part, placed where its middle falls on the contour.
+    parts: dict[int, list[tuple[int, FloatArray]]] = {}
+    owner = np.full(n, -1)
+    runs = [(u, (stop - u) % n) for u, stop in cyclic_runs(f)]  # (first, length): not all
+    for r, (u, length) in enumerate(runs):
+        owner[(u + np.arange(length)) % n] = r
+    for u, stop in cyclic_runs(occluded):
+        length = (stop - u) % m
+        before, after = at[(u - 1) % m], at[(u + length) % m]
+        part = recovered[
+            (before + 1 + np.arange((after - before - 1) % len(recovered))) % len(recovered)
+        ]
+        middle = int(on_contour[(u + length // 2) % m])
+        if owner[middle] >= 0:
+            r = int(owner[middle])
+            offset = (middle - runs[r][0]) % n
+            parts.setdefault(r, []).append((offset, part))
+    out: list[FloatArray] = []
+    for r, (u, length) in enumerate(runs):
+        end = (u + length) % n
+        nxt = runs[(r + 1) % len(runs)][0]
+        gap = (nxt - end) % n  # runs are maximal: at least one visible point between
+        if r in parts:
+            out.extend(part for _, part in sorted(parts[r], key=lambda x: x[0]))
+        else:
+            out.append(c[(u + np.arange(length)) % n])
+        out.append(c[(end + np.arange(gap)) % n])
+    return np.concatenate(out) if out else np.array(c)
 
 
 #: How :func:`misfits` and :func:`detect_best` choose the side: ``"auto"`` or a :data:`MisfitSide`.

@@ -88,3 +88,28 @@ def carry_flags(
     d_prev = (pos - at[prev]) % length
     d_next = (at[nxt] - pos) % length
     return np.asarray(np.where(d_prev <= d_next, fl[prev], fl[nxt]), dtype=np.bool_)
+
+
+def cyclic_runs(flags: ArrayLike) -> list[tuple[int, int]]:
+    """Cyclic runs of True as half-open (start, stop), in order from the first False; stop may
+    wrap past the end (stop < start); ``[(0, n)]`` when all are True, ``[]`` when none is."""
+    f = np.asarray(flags, dtype=np.bool_).reshape(-1)
+    n = len(f)
+    if n == 0 or not f.any():
+        return []
+    if f.all():
+        return [(0, n)]
+    start_at = int(np.flatnonzero(~f)[0])
+    rolled = np.roll(f, -start_at)
+    runs = []
+    i = 0
+    while i < n:
+        if rolled[i]:
+            j = i
+            while j < n and rolled[j]:
+                j += 1
+            runs.append(((i + start_at) % n, (j + start_at) % n))
+            i = j
+        else:
+            i += 1
+    return runs

@@ -11,8 +11,10 @@ contour length:
 * per-point **precision** ``|D & T| / |D|`` and **recall** ``|D & T| / |T|`` (NaN when the
   denominator is empty);
 * unoccluded members **judged unoccluded** (``det.occluded`` is False), per class (Figure 11);
-* **recovery error**: the symmetric mean contour distance of ``det.recovered`` to the unoccluded
-  original contour over sqrt(original area), against the same for the occluded contour itself.
+* **recovery error**: the symmetric mean contour distance of the recovered contour at the
+  traced contour's own resolution (``recontour.recovered_contour``: its visible pixels as they
+  are, ``det.recovered``'s stretch over each detected run) to the unoccluded original contour
+  over sqrt(original area), against the same for the occluded contour itself.
 
 ``det.target_points`` resample the target contour; each of them is projected to its nearest pixel
 of the target contour, and every contour pixel takes the flag of the resampled point nearest to
@@ -351,12 +353,16 @@ def contour_distance(
 
 
 def _distance_via_field(other: FloatArray, field_: _Field, own: FloatArray) -> float:
-    """Symmetric mean contour distance, one side (the pixel contour) through its field."""
+    """Symmetric mean contour distance of ``other`` to the pixel contour ``own`` (whose grid
+    field is ``field_``): each side's distances averaged over its own points weighted by the
+    length each stands for (``arc_weights``), ``other``'s through the field, ``own``'s to
+    ``other``'s polygon. The same number for the same contour whatever its start, orientation
+    or spacing of points along a straight stretch, so an occluded contour and a recovered one
+    are measured alike (NaN for fewer than 3 or non-finite points)."""
     if len(other) < 3 or not np.isfinite(other).all():
         return math.nan
-    r = _resample(other, _SAMPLES)
-    there = float(field_.distance(r).mean())
-    back = float(distances_to_polygon(_resample(own, _SAMPLES), other).mean())
+    there = float(np.average(field_.distance(other), weights=arc_weights(other)))
+    back = float(np.average(distances_to_polygon(own, other), weights=arc_weights(own)))
     return 0.5 * (there + back)
 
 
@@ -651,6 +657,19 @@ def _detected_on(
     return _occluded_points(det, c, nearest, tolerance)  # type: ignore[arg-type]
 
 
+def _recovered_on(
+    target: FloatArray, det: DetectionLike, detected: BoolArray, field_: _Field | None
+) -> FloatArray:
+    """The recovered contour at the target's own resolution (``recontour.recovered_contour``)
+    from the flags the case is scored on; the grid field speeds up the placing."""
+    from recontour._api import _recovered_contour
+
+    def nearest(contour: FloatArray, points: FloatArray) -> NDArray[np.intp]:
+        return field_.nearest(points) if field_ is not None else nearest_points(contour, points)
+
+    return _recovered_contour(det, target, detected, nearest)  # type: ignore[arg-type]
+
+
 def _score_case(
     *,
     task: _Task,
@@ -687,7 +706,7 @@ def _score_case(
     try:
         detected = _detected_on(target, det, target_field, refine_ends=refine_ends)
         score = score_flags(truth, detected, weights)
-        recovered = np.asarray(det.recovered, dtype=np.float64).reshape(-1, 2)
+        recovered = _recovered_on(target, det, detected, target_field)
         rec = _distance_via_field(recovered, original_field, original) / math.sqrt(area)
     except Exception as exc:  # a malformed detection is a failed case too
         return failed(f"{type(exc).__name__}: {exc}")
@@ -744,14 +763,7 @@ def _run_task(task: _Task) -> _TaskResult:
             truth = occ.truth.target_occluded
             achieved = occ.achieved
             target_field = _Field(target.astype(np.intp), grid)
-            occ_err = (
-                0.5
-                * float(
-                    np.average(original_field.distance(target), weights=arc_weights(target))
-                    + np.average(target_field.distance(original), weights=arc_weights(original))
-                )
-                / math.sqrt(shape.area)
-            )
+            occ_err = _distance_via_field(target, original_field, original) / math.sqrt(shape.area)
             gen += time.perf_counter() - t0
         for name, overrides in task.methods:
             options = dict(overrides)
@@ -1306,7 +1318,7 @@ def _plot_gallery(
             )
         )
         a[2].set_title(f"{method}: detected (red): {verdict}", fontsize=8)
-        recovered = np.asarray(det.recovered, np.float64).reshape(-1, 2)
+        recovered = _recovered_on(target, det, detected, None)
         a[3].plot(*np.vstack([original, original[:1]]).T, ":", color="0.6", lw=1)
         a[3].plot(*np.vstack([target, target[:1]]).T, "g-", lw=1.2)
         if len(recovered) >= 2:

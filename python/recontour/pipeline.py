@@ -45,6 +45,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from recontour._geometry import cyclic_runs
 from recontour.cli import UserError
 
 __all__ = [
@@ -548,29 +549,6 @@ class Tracker:
 # The per-frame loop
 
 
-def _runs(flags: NDArray[np.bool_]) -> list[tuple[int, int]]:
-    """Cyclic runs of True as half-open (start, stop); stop may wrap past the end (stop < start)."""
-    n = len(flags)
-    if n == 0 or not flags.any():
-        return []
-    if flags.all():
-        return [(0, n)]
-    start_at = int(np.flatnonzero(~flags)[0])
-    rolled = np.roll(flags, -start_at)
-    runs = []
-    i = 0
-    while i < n:
-        if rolled[i]:
-            j = i
-            while j < n and rolled[j]:
-                j += 1
-            runs.append(((i + start_at) % n, (j + start_at) % n))
-            i = j
-        else:
-            i += 1
-    return runs
-
-
 def _detect_split(pending: Sequence[Any], params: Any, cfg: TrackConfig) -> list[Any]:
     """Detections for a frame's pending targets, in order; those without an area event get
     thresholds ``steady_factor`` times higher (see :attr:`TrackConfig.steady_factor`)."""
@@ -737,7 +715,7 @@ def track(
                     model=model.name,
                     dissimilarity=dissimilarity,
                     occluded=bool(det.occluded),
-                    regions=_runs(occluded_points) if det.occluded else [],
+                    regions=cyclic_runs(occluded_points) if det.occluded else [],
                     contour=contour,
                     recovered=recovered,
                     occluded_points=occluded_points
