@@ -13,6 +13,7 @@ __all__ = [
     "detect",
     "detect_many",
     "dissimilarities",
+    "distances_to_polygon",
     "laii",
     "match_",
     "resample",
