@@ -21,18 +21,9 @@ use crate::contour::{dist, Point};
 /// Closest point of segment `a`–`b` to `p`, and the squared distance.
 #[inline]
 fn closest_on_segment(a: Point, b: Point, p: Point) -> (Point, f64) {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let len2 = d[0] * d[0] + d[1] * d[1];
-    let u = if len2 > 0.0 {
-        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let c = [a[0] + u * d[0], a[1] + u * d[1]];
-    (
-        c,
-        (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]),
-    )
+    let s = Segment::new(a, b);
+    let (d2, u) = s.distance2(p);
+    (s.at(u), d2)
 }
 
 /// The closest point to `p` on the closed polygon `poly` (at least one point), and its distance.
@@ -94,8 +85,8 @@ impl Segment {
         }
     }
 
-    /// The squared distance from `p`, and the parameter of the closest point: the same numbers
-    /// as [`closest_on_segment`], which [`Segment::at`] turns into the point.
+    /// The squared distance from `p`, and the parameter of the closest point, which
+    /// [`Segment::at`] turns into the point.
     #[inline]
     fn distance2(&self, p: Point) -> (f64, f64) {
         let (a, d) = (self.a, self.d);

@@ -434,6 +434,24 @@ fn detect_many<'py>(
     Ok(out)
 }
 
+/// A target described for matching; its error is prefixed "target: " (which
+/// `recovered_dissimilarity` tells from a model's).
+fn described_target(t: &[Point], p: &Params) -> PyResult<Prepared> {
+    Prepared::new(t, p.target_points(), &p.radii)
+        .map_err(|e| ContourError::new_err(format!("target: {e}")))
+}
+
+fn model_error(i: usize, e: CoreError) -> PyErr {
+    ContourError::new_err(format!("models[{i}]: {e}"))
+}
+
+/// Model `i`'s LAII dissimilarity to the target.
+fn dissimilarity(i: usize, model: &Prepared, target: &Prepared, p: &Params) -> PyResult<f64> {
+    match_prepared(model, target, p)
+        .map(|found| found.dissimilarity)
+        .map_err(|e| model_error(i, e))
+}
+
 /// Dissimilarity of one target to each of several models (the target described once).
 #[pyfunction]
 fn dissimilarities<'py>(
@@ -450,16 +468,13 @@ fn dissimilarities<'py>(
         .collect::<PyResult<_>>()?;
     let t = points("target", &target)?;
     let d = py.detach(|| {
-        let target = Prepared::new(&t, p.target_points(), &p.radii)
-            .map_err(|e| ContourError::new_err(format!("target: {e}")))?;
+        let target = described_target(&t, &p)?;
         models
             .iter()
             .enumerate()
             .map(|(i, m)| {
-                Prepared::new(m, p.n, &p.radii)
-                    .and_then(|model| match_prepared(&model, &target, &p))
-                    .map(|found| found.dissimilarity)
-                    .map_err(|e| ContourError::new_err(format!("models[{i}]: {e}")))
+                let model = Prepared::new(m, p.n, &p.radii).map_err(|e| model_error(i, e))?;
+                dissimilarity(i, &model, &target, &p)
             })
             .collect::<PyResult<Vec<f64>>>()
     })?;
@@ -525,15 +540,10 @@ impl ModelSet {
         let t = points("target", &target)?;
         let p = &self.params;
         let d = py.detach(|| {
-            let target = Prepared::new(&t, p.target_points(), &p.radii)
-                .map_err(|e| ContourError::new_err(format!("target: {e}")))?;
+            let target = described_target(&t, p)?;
             indices
                 .iter()
-                .map(|&i| {
-                    match_prepared(&self.models[i], &target, p)
-                        .map(|found| found.dissimilarity)
-                        .map_err(|e| ContourError::new_err(format!("models[{i}]: {e}")))
-                })
+                .map(|&i| dissimilarity(i, &self.models[i], &target, p))
                 .collect::<PyResult<Vec<f64>>>()
         })?;
         Ok(PyArray1::from_vec(py, d))

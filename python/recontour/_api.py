@@ -897,17 +897,16 @@ def _recovered_contour(
     recovered = np.asarray(detection.recovered, np.float64).reshape(-1, 2)
     points = np.asarray(detection.target_points, np.float64).reshape(-1, 2)
     occluded = np.asarray(detection.target_occluded, np.bool_).reshape(-1)
-    c = np.asarray(contour, dtype=np.float64).reshape(-1, 2)
+    given = np.asarray(contour, dtype=np.float64).reshape(-1, 2)
     f = np.asarray(flags, dtype=np.bool_).reshape(-1)
-    reverse = np.sign(signed_area(c)) * np.sign(signed_area(points)) < 0
-    if reverse:
-        c, f = c[::-1], f[::-1]
+    reverse = np.sign(signed_area(given)) * np.sign(signed_area(points)) < 0
+    c, f = (given[::-1], f[::-1]) if reverse else (given, f)
     if not f.any():
         return np.array(c)
     if f.all() or not occluded.any() or occluded.all() or len(points) != len(occluded):
         return np.array(recovered)
     n = len(c)
-    near = nearest(np.asarray(contour, np.float64).reshape(-1, 2), points)  # as given
+    near = nearest(given, points)  # indexes the contour as given
     on_contour = _along(c, n - 1 - near if reverse else near)
     # Where each visible resampled point sits in `recovered` (walked from the first visible one).
     m = len(points)

@@ -1,9 +1,11 @@
-"""Small polygon helpers shared by the Python layer (the compiled core has its own)."""
+"""Small polygon helpers shared by the Python layer (the distances come from the compiled core)."""
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from recontour import _core
 
 FloatArray = NDArray[np.float64]
 
@@ -20,8 +22,6 @@ def distances_to_polygon(points: ArrayLike, polygon: ArrayLike) -> FloatArray:
     """Each point's distance to a closed polygon's segments (exact; the compiled core's grid
     index, O(len(points) + len(polygon)) for points near a resampled contour); NaN for a
     non-finite point."""
-    from recontour import _core
-
     p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
     a = np.ascontiguousarray(np.asarray(polygon, dtype=np.float64).reshape(-1, 2))
     return _core.distances_to_polygon(p, a)
