@@ -52,7 +52,7 @@ use crate::nearest::{distances_to_polygon, SegmentIndex};
 use crate::params::{Method, Params, StiffnessMode};
 use crate::recover::{recover, splice, RecoveryInput};
 use crate::register::{refine_similarity, refine_similarity_gated, register};
-use crate::residual::{graded_runs, grow_runs};
+use crate::residual::{graded_runs, grow_runs, RunRule};
 use crate::stiffness::stiffness;
 use crate::tps::Tps;
 
@@ -61,6 +61,14 @@ use crate::tps::Tps;
 const SHORT_RUN: f64 = 0.5;
 /// See [`SHORT_RUN`].
 const STRONG_RESIDUAL: f64 = 3.0;
+/// `Ours`: when no run counts alone, two or more runs of at least [`SHORT_RUN`] T_n whose peak
+/// residuals reach this many times the seed threshold count together if they add up to T_n
+/// (three small occluders at 20 % each hide 6-7 % of the outline; see [`RunRule::pooled`]).
+/// Measured on the 5-member sweep with seven templates (levels 20-60 %): add at 20 % 0.72 ->
+/// 0.75 (six paper classes), 0.43 -> 0.44 and 0.50 -> 0.52 (two other sixes), 0.53 -> 0.53
+/// (a fourth); cut at 20 % +0.01 on one six; every other level within 0.01; unoccluded
+/// members unchanged. At 1.5 the unoccluded of one six fell 0.93 -> 0.90.
+const POOLED_RESIDUAL: f64 = 2.0;
 
 /// The larger of the target outline's turning angles near the two ends of run `r`: at each end,
 /// the largest turn between the segments two points before and two points after any of the
@@ -166,14 +174,7 @@ fn with_secondary_runs(
         .map(|j| runs.iter().any(|&r| in_run(j, r, m)))
         .collect();
     let main_outside = outside_share(tp, &in_main, reg).is_none_or(|s| s >= 0.5);
-    let (_, candidates) = graded_runs(
-        target_res,
-        high,
-        low,
-        SECONDARY_MIN,
-        SECONDARY_MIN,
-        f64::INFINITY,
-    );
+    let (_, candidates) = graded_runs(target_res, high, low, RunRule::plain(SECONDARY_MIN));
     let mut all = runs.clone();
     for r in candidates {
         if runs.iter().any(|&k| in_run(r.0, k, m)) {
@@ -465,23 +466,15 @@ fn detect_ours(
     let (high, low) = (params.residual_high * lift, params.residual_low * lift);
     let short = |len: usize| (len as f64 * SHORT_RUN).ceil() as usize;
     let strong = STRONG_RESIDUAL * high;
-    let (model_occluded, regions) = graded_runs(
-        &model_res,
-        high,
-        low,
-        params.min_run(),
-        short(params.min_run()),
+    let rule = |min_len: usize| RunRule {
+        min_len,
+        short_len: short(min_len),
         strong,
-    );
+        pooled: POOLED_RESIDUAL * high,
+    };
+    let (model_occluded, regions) = graded_runs(&model_res, high, low, rule(params.min_run()));
     let target_min = ((params.tn_fraction * m as f64).ceil() as usize).max(1);
-    let (_, target_runs) = graded_runs(
-        &target_res,
-        high,
-        low,
-        target_min,
-        short(target_min),
-        strong,
-    );
+    let (_, target_runs) = graded_runs(&target_res, high, low, rule(target_min));
     // An occluder's outline meets the object's at a corner; a deformation blends in smoothly.
     let target_runs: Vec<(usize, usize)> = if params.junction_angle > 0.0 {
         target_runs

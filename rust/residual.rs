@@ -6,8 +6,11 @@
 //! the cut edge). [`hysteresis_runs`] marks a cyclic run where the residual exceeds `high`,
 //! extended on both sides while it stays above `low` (so a run reaches the junctions where the
 //! pseudo-contour leaves the outline at a shallow angle), and keeps runs at least `min_len` long;
-//! [`graded_runs`] also keeps a shorter run (down to `short_len`) whose peak is strong: two or three
-//! occluders split the hidden part into pieces shorter than T_n, but each is unmistakable.
+//! [`graded_runs`] decides by a [`RunRule`]: it also keeps a shorter run (down to `short_len`)
+//! whose peak is strong, since two or three occluders split the hidden part into pieces shorter
+//! than T_n, each unmistakable; and when no run counts alone, it keeps two or more such pieces
+//! that peak less strongly (`pooled`) but together are as long as a run must be: small occluders
+//! each hide too little to stand out, but several at once hide T_n between them.
 //!
 //! [`grow_runs`] is the growing step alone, for the detector's other run extensions.
 //!
@@ -23,33 +26,74 @@ pub fn hysteresis_runs(
     low: f64,
     min_len: usize,
 ) -> (Vec<bool>, Vec<(usize, usize)>) {
-    graded_runs(values, high, low, min_len, min_len, f64::INFINITY)
+    graded_runs(values, high, low, RunRule::plain(min_len))
 }
 
-/// [`hysteresis_runs`], but a run shorter than `min_len` is kept too when it is at least
-/// `short_len` long and its peak reaches `strong`: strong evidence needs less extent.
+/// Which runs [`graded_runs`] keeps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunRule {
+    /// A run at least this long counts.
+    pub min_len: usize,
+    /// A shorter run, at least this long, counts when its peak reaches `strong`.
+    pub short_len: usize,
+    /// See `short_len`; infinite: no short run counts alone.
+    pub strong: f64,
+    /// When no run counts by the rules above, the runs at least `short_len` long whose peaks
+    /// reach this count together, if there are at least two and their lengths add up to
+    /// `min_len`; infinite: never.
+    pub pooled: f64,
+}
+
+impl RunRule {
+    /// Runs at least `min_len` long, nothing else.
+    pub fn plain(min_len: usize) -> Self {
+        Self {
+            min_len,
+            short_len: min_len,
+            strong: f64::INFINITY,
+            pooled: f64::INFINITY,
+        }
+    }
+}
+
+/// [`hysteresis_runs`], keeping the runs `rule` admits: a run at least `rule.min_len` long; a
+/// shorter one down to `rule.short_len` whose peak reaches `rule.strong`; failing both for
+/// every run, two or more of at least `rule.short_len` whose peaks reach `rule.pooled` and
+/// whose lengths add up to `rule.min_len`.
 pub fn graded_runs(
     values: &[f64],
     high: f64,
     low: f64,
-    min_len: usize,
-    short_len: usize,
-    strong: f64,
+    rule: RunRule,
 ) -> (Vec<bool>, Vec<(usize, usize)>) {
     let n = values.len();
     let mut mask: Vec<bool> = values.iter().map(|&v| v > high).collect();
     let above_low: Vec<bool> = values.iter().map(|&v| v > low).collect();
     grow_runs(&mut mask, &above_low);
-    let runs: Vec<(usize, usize)> = occluded_runs(&mask, short_len.min(min_len))
-        .into_iter()
-        .filter(|&r| {
-            let len = crate::changes::run_len(r, n);
-            len >= min_len || (0..len).any(|i| values[(r.0 + i) % n] >= strong)
-        })
+    let len = |r: (usize, usize)| crate::changes::run_len(r, n);
+    let peak = |r: (usize, usize)| {
+        (0..len(r))
+            .map(|i| values[(r.0 + i) % n])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let candidates = occluded_runs(&mask, rule.short_len.min(rule.min_len));
+    let mut runs: Vec<(usize, usize)> = candidates
+        .iter()
+        .copied()
+        .filter(|&r| len(r) >= rule.min_len || peak(r) >= rule.strong)
         .collect();
+    if runs.is_empty() {
+        let pooled: Vec<(usize, usize)> = candidates
+            .into_iter()
+            .filter(|&r| peak(r) >= rule.pooled)
+            .collect();
+        if pooled.len() >= 2 && pooled.iter().map(|&r| len(r)).sum::<usize>() >= rule.min_len {
+            runs = pooled;
+        }
+    }
     let mut kept = vec![false; n];
     for &r in &runs {
-        for i in 0..crate::changes::run_len(r, n) {
+        for i in 0..len(r) {
             kept[(r.0 + i) % n] = true;
         }
     }
@@ -97,10 +141,43 @@ mod tests {
     fn strong_short_runs_count() {
         let v = [0.0, 0.9, 0.9, 0.0, 0.0, 3.5, 0.9, 0.0, 0.0, 0.0];
         // Two runs of two: only the one that peaks at the strong level is kept.
-        let (_, runs) = graded_runs(&v, 0.8, 0.5, 4, 2, 3.0);
+        let rule = RunRule {
+            min_len: 4,
+            short_len: 2,
+            strong: 3.0,
+            pooled: f64::INFINITY,
+        };
+        let (_, runs) = graded_runs(&v, 0.8, 0.5, rule);
         assert_eq!(runs, vec![(5, 7)]);
         // Without a strong level it is the plain rule: nothing reaches 4.
         assert!(hysteresis_runs(&v, 0.8, 0.5, 4).1.is_empty());
+    }
+
+    #[test]
+    fn weaker_short_runs_count_together_only() {
+        // Three runs of two peaking at 1.2, 1.5 and 0.9: none counts alone (short of 4, below
+        // the strong 3.0); the two that reach the pooled 1.0 add up to 4 and count together.
+        let v = [0.0, 1.2, 0.9, 0.0, 1.5, 0.9, 0.0, 0.9, 0.9, 0.0];
+        let rule = RunRule {
+            min_len: 4,
+            short_len: 2,
+            strong: 3.0,
+            pooled: 1.0,
+        };
+        let (mask, runs) = graded_runs(&v, 0.8, 0.5, rule);
+        assert_eq!(runs, vec![(1, 3), (4, 6)]);
+        assert_eq!(mask.iter().filter(|&&b| b).count(), 4);
+        // One such run alone is not enough ...
+        let single = [0.0, 1.2, 0.9, 0.0, 0.0, 0.0];
+        assert!(graded_runs(&single, 0.8, 0.5, rule).1.is_empty());
+        // ... two that do not add up to min_len are not either,
+        assert!(graded_runs(&v, 0.8, 0.5, RunRule { min_len: 5, ..rule })
+            .1
+            .is_empty());
+        // and once a run counts by itself, the weaker ones are left to the caller.
+        let mut with_strong = v;
+        with_strong[8] = 3.5;
+        assert_eq!(graded_runs(&with_strong, 0.8, 0.5, rule).1, vec![(7, 9)]);
     }
 
     #[test]
