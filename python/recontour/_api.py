@@ -1026,8 +1026,11 @@ def misfits(
 RECOVERY_WEIGHT = 8.0
 
 #: How far above the least misfit a detection may be and still be ranked by its recovered
-#: contour too (:data:`RECOVERY_WEIGHT`); farther ones are out of the running.
-RECOVERY_MARGIN = 0.05
+#: contour too (:data:`RECOVERY_WEIGHT`); farther ones are out of the running. 0.1 (it was
+#: 0.05): on the occluded MPEG-7 sweep with seven templates (members 2-6, levels 20-60 %) 15
+#: of 40 level-and-mode cells of four class sets gained 0.01-0.03, one lost 0.01, the
+#: unoccluded members were judged as before; margins up to 0.2 did about as well.
+RECOVERY_MARGIN = 0.1
 
 
 def _check_nonnegative(value: object, name: str) -> None:
