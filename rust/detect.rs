@@ -61,14 +61,17 @@ use crate::tps::Tps;
 const SHORT_RUN: f64 = 0.5;
 /// See [`SHORT_RUN`].
 const STRONG_RESIDUAL: f64 = 3.0;
-/// `Ours`: when no run counts alone, two or more runs of at least [`SHORT_RUN`] T_n whose peak
-/// residuals reach this many times the seed threshold count together if they add up to T_n
-/// (three small occluders at 20 % each hide 6-7 % of the outline; see [`RunRule::pooled`]).
-/// Measured on the 5-member sweep with seven templates (levels 20-60 %): add at 20 % 0.72 ->
-/// 0.75 (six paper classes), 0.43 -> 0.44 and 0.50 -> 0.52 (two other sixes), 0.53 -> 0.53
-/// (a fourth); cut at 20 % +0.01 on one six; every other level within 0.01; unoccluded
-/// members unchanged. At 1.5 the unoccluded of one six fell 0.93 -> 0.90.
+/// `Ours`: when no run counts alone, [`POOLED_RUNS`] or more runs of at least [`SHORT_RUN`] T_n
+/// whose peak residuals reach this many times the seed threshold count together if they add up
+/// to T_n (three small occluders at 20 % each hide 6-7 % of the outline; see
+/// [`RunRule::pooled`]). Measured on the 5-member sweep with seven templates (levels 20-60 %):
+/// add at 20 % 0.72 -> 0.74 (six paper classes), 0.43 -> 0.43, 0.50 -> 0.52 and 0.53 -> 0.53
+/// (three other sixes), every other cell within 0.01; unoccluded members unchanged, on all 70
+/// classes too (5 members: 326 of 350 with seven templates, 270 -> 269 with one). Pooling two
+/// runs gained 0.01 more at 20 % but misread 4 and 8 of those 350 unoccluded members.
 const POOLED_RESIDUAL: f64 = 2.0;
+/// See [`POOLED_RESIDUAL`].
+const POOLED_RUNS: usize = 3;
 
 /// The larger of the target outline's turning angles near the two ends of run `r`: at each end,
 /// the largest turn between the segments two points before and two points after any of the
@@ -471,6 +474,7 @@ fn detect_ours(
         short_len: short(min_len),
         strong,
         pooled: POOLED_RESIDUAL * high,
+        pooled_runs: POOLED_RUNS,
     };
     let (model_occluded, regions) = graded_runs(&model_res, high, low, rule(params.min_run()));
     let target_min = ((params.tn_fraction * m as f64).ceil() as usize).max(1);

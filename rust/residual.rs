@@ -8,9 +8,10 @@
 //! pseudo-contour leaves the outline at a shallow angle), and keeps runs at least `min_len` long;
 //! [`graded_runs`] decides by a [`RunRule`]: it also keeps a shorter run (down to `short_len`)
 //! whose peak is strong, since two or three occluders split the hidden part into pieces shorter
-//! than T_n, each unmistakable; and when no run counts alone, it keeps two or more such pieces
-//! that peak less strongly (`pooled`) but together are as long as a run must be: small occluders
-//! each hide too little to stand out, but several at once hide T_n between them.
+//! than T_n, each unmistakable; and when no run counts alone, it keeps several such pieces
+//! (`pooled_runs` or more) that peak less strongly (`pooled`) but together are as long as a run
+//! must be: small occluders each hide too little to stand out, but several at once hide T_n
+//! between them.
 //!
 //! [`grow_runs`] is the growing step alone, for the detector's other run extensions.
 //!
@@ -39,9 +40,11 @@ pub struct RunRule {
     /// See `short_len`; infinite: no short run counts alone.
     pub strong: f64,
     /// When no run counts by the rules above, the runs at least `short_len` long whose peaks
-    /// reach this count together, if there are at least two and their lengths add up to
-    /// `min_len`; infinite: never.
+    /// reach this count together, if there are at least `pooled_runs` of them and their
+    /// lengths add up to `min_len`; infinite: never.
     pub pooled: f64,
+    /// See `pooled`.
+    pub pooled_runs: usize,
 }
 
 impl RunRule {
@@ -52,14 +55,15 @@ impl RunRule {
             short_len: min_len,
             strong: f64::INFINITY,
             pooled: f64::INFINITY,
+            pooled_runs: usize::MAX,
         }
     }
 }
 
 /// [`hysteresis_runs`], keeping the runs `rule` admits: a run at least `rule.min_len` long; a
 /// shorter one down to `rule.short_len` whose peak reaches `rule.strong`; failing both for
-/// every run, two or more of at least `rule.short_len` whose peaks reach `rule.pooled` and
-/// whose lengths add up to `rule.min_len`.
+/// every run, `rule.pooled_runs` or more of at least `rule.short_len` whose peaks reach
+/// `rule.pooled` and whose lengths add up to `rule.min_len`.
 pub fn graded_runs(
     values: &[f64],
     high: f64,
@@ -87,7 +91,9 @@ pub fn graded_runs(
             .into_iter()
             .filter(|&r| peak(r) >= rule.pooled)
             .collect();
-        if pooled.len() >= 2 && pooled.iter().map(|&r| len(r)).sum::<usize>() >= rule.min_len {
+        if pooled.len() >= rule.pooled_runs.max(1)
+            && pooled.iter().map(|&r| len(r)).sum::<usize>() >= rule.min_len
+        {
             runs = pooled;
         }
     }
@@ -146,6 +152,7 @@ mod tests {
             short_len: 2,
             strong: 3.0,
             pooled: f64::INFINITY,
+            pooled_runs: 2,
         };
         let (_, runs) = graded_runs(&v, 0.8, 0.5, rule);
         assert_eq!(runs, vec![(5, 7)]);
@@ -163,6 +170,7 @@ mod tests {
             short_len: 2,
             strong: 3.0,
             pooled: 1.0,
+            pooled_runs: 2,
         };
         let (mask, runs) = graded_runs(&v, 0.8, 0.5, rule);
         assert_eq!(runs, vec![(1, 3), (4, 6)]);
@@ -170,10 +178,21 @@ mod tests {
         // One such run alone is not enough ...
         let single = [0.0, 1.2, 0.9, 0.0, 0.0, 0.0];
         assert!(graded_runs(&single, 0.8, 0.5, rule).1.is_empty());
-        // ... two that do not add up to min_len are not either,
+        // ... two that do not add up to min_len are not either, nor fewer than pooled_runs,
         assert!(graded_runs(&v, 0.8, 0.5, RunRule { min_len: 5, ..rule })
             .1
             .is_empty());
+        let three = RunRule {
+            pooled_runs: 3,
+            ..rule
+        };
+        assert!(graded_runs(&v, 0.8, 0.5, three).1.is_empty());
+        let mut third = v;
+        third[7] = 1.1;
+        assert_eq!(
+            graded_runs(&third, 0.8, 0.5, three).1,
+            vec![(1, 3), (4, 6), (7, 9)]
+        );
         // and once a run counts by itself, the weaker ones are left to the caller.
         let mut with_strong = v;
         with_strong[8] = 3.5;
