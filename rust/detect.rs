@@ -65,10 +65,10 @@ const STRONG_RESIDUAL: f64 = 3.0;
 /// whose peak residuals reach this many times the seed threshold count together if they add up
 /// to T_n (three small occluders at 20 % each hide 6-7 % of the outline; see
 /// [`RunRule::pooled`]). Measured on the 5-member sweep with seven templates (levels 20-60 %):
-/// add at 20 % 0.72 -> 0.74 (six paper classes), 0.43 -> 0.43, 0.50 -> 0.52 and 0.53 -> 0.53
-/// (three other sixes), every other cell within 0.01; unoccluded members unchanged, on all 70
-/// classes too (5 members: 326 of 350 with seven templates, 270 -> 269 with one). Pooling two
-/// runs gained 0.01 more at 20 % but misread 4 and 8 of those 350 unoccluded members.
+/// add at 20 % 0.72 -> 0.74 (six paper classes), 0.50 -> 0.51 (a second six), unchanged on two
+/// more, every other cell within 0.01; unoccluded members unchanged, on all 70 classes too (5
+/// members: 326 of 350 with seven templates, 270 -> 269 with one). Pooling two runs gained
+/// 0.01 more at 20 % but misread 4 and 8 of those 350 unoccluded members.
 const POOLED_RESIDUAL: f64 = 2.0;
 /// See [`POOLED_RESIDUAL`].
 const POOLED_RUNS: usize = 3;
