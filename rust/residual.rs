@@ -143,18 +143,22 @@ mod tests {
         assert!(runs.is_empty());
     }
 
+    /// Runs of 4, or of 2 peaking at 3.0, or two of 2 peaking at `pooled`.
+    fn short_rule(pooled: f64) -> RunRule {
+        RunRule {
+            min_len: 4,
+            short_len: 2,
+            strong: 3.0,
+            pooled,
+            pooled_runs: 2,
+        }
+    }
+
     #[test]
     fn strong_short_runs_count() {
         let v = [0.0, 0.9, 0.9, 0.0, 0.0, 3.5, 0.9, 0.0, 0.0, 0.0];
         // Two runs of two: only the one that peaks at the strong level is kept.
-        let rule = RunRule {
-            min_len: 4,
-            short_len: 2,
-            strong: 3.0,
-            pooled: f64::INFINITY,
-            pooled_runs: 2,
-        };
-        let (_, runs) = graded_runs(&v, 0.8, 0.5, rule);
+        let (_, runs) = graded_runs(&v, 0.8, 0.5, short_rule(f64::INFINITY));
         assert_eq!(runs, vec![(5, 7)]);
         // Without a strong level it is the plain rule: nothing reaches 4.
         assert!(hysteresis_runs(&v, 0.8, 0.5, 4).1.is_empty());
@@ -165,13 +169,7 @@ mod tests {
         // Three runs of two peaking at 1.2, 1.5 and 0.9: none counts alone (short of 4, below
         // the strong 3.0); the two that reach the pooled 1.0 add up to 4 and count together.
         let v = [0.0, 1.2, 0.9, 0.0, 1.5, 0.9, 0.0, 0.9, 0.9, 0.0];
-        let rule = RunRule {
-            min_len: 4,
-            short_len: 2,
-            strong: 3.0,
-            pooled: 1.0,
-            pooled_runs: 2,
-        };
+        let rule = short_rule(1.0);
         let (mask, runs) = graded_runs(&v, 0.8, 0.5, rule);
         assert_eq!(runs, vec![(1, 3), (4, 6)]);
         assert_eq!(mask.iter().filter(|&&b| b).count(), 4);
