@@ -448,6 +448,29 @@ def test_a_crashing_worker_fails_its_cases_not_the_run(
     assert len(s.rows) == 2 * 3  # 2 classes x (add, cut, unoccluded), nothing lost
 
 
+@needs_data
+def test_workers_that_cannot_start_stop_the_run_with_a_reason(tmp_path: Path) -> None:
+    """A script without a __main__ guard: each spawned worker runs it again and dies. The run
+    says why and how to fix it, instead of recording every case as crashed."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        "import recontour.evaluation as ev\n"
+        f"ev.evaluate_mpeg7({str(DATA)!r}, {str(tmp_path / 'out')!r}, classes=['bottle'],\n"
+        "    members=1, levels=[40], kinds=['rectangle'], methods=['crude'], workers=2,\n"
+        "    quiet=True, plots=False)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode != 0
+    assert "RuntimeError: the evaluation's worker processes died" in done.stderr
+    assert "__main__" in done.stderr and "workers=1" in done.stderr
+    assert not (tmp_path / "out" / "cases.csv").exists()
+
+
 # ------------------------------------------------------------------------------------------
 # The command
 # ------------------------------------------------------------------------------------------

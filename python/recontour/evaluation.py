@@ -804,6 +804,19 @@ def _init_worker() -> None:
     os.environ.setdefault("RAYON_NUM_THREADS", "1")
 
 
+def _probe() -> int:
+    """Nothing, in a fresh worker: whether worker processes start at all."""
+    return os.getpid()
+
+
+#: Why a run stops when its worker processes cannot even start.
+_STARTUP_FAILED = (
+    "the evaluation's worker processes died before running anything (their errors are printed "
+    "above). With workers > 1 every worker imports the calling script again: run it from a "
+    'file whose entry point is guarded by `if __name__ == "__main__":`, or pass workers=1'
+)
+
+
 def _crashed(task: _Task, why: str) -> _TaskResult:
     """Rows for a task whose worker process died: every case failed, with the reason."""
     kinds = (
@@ -828,7 +841,10 @@ def _run_pool(
     """Run tasks over worker processes, surviving a worker that dies (e.g. a crash in the core).
 
     After a crash the unfinished tasks run again in a fresh pool; after two crashes they run one
-    at a time, so a task that kills its worker again is identified and recorded as failed.
+    at a time, so a task that kills its worker again is identified and recorded as failed. A
+    first pool whose workers die before running a no-op is not a task's fault: that raises
+    RuntimeError (the usual cause: a script without a ``__main__`` guard, which every spawned
+    worker runs again).
     """
     ctx = multiprocessing.get_context("spawn")  # fork is unsafe once threads exist
     results: list[_TaskResult] = []
@@ -841,6 +857,11 @@ def _run_pool(
         with ProcessPoolExecutor(
             1 if isolate else workers, mp_context=ctx, initializer=_init_worker
         ) as pool:
+            if not results and crashes == 0:
+                try:
+                    pool.submit(_probe).result()
+                except BrokenProcessPool as exc:
+                    raise RuntimeError(_STARTUP_FAILED) from exc
             futures: dict[Future[_TaskResult], _Task] = {
                 pool.submit(_run_task, t): t for t in batch
             }
