@@ -790,10 +790,29 @@ def occluded_points(
     return _occluded_points(detection, c, nearest_points, end_tolerance)
 
 
+#: Each resampled point's nearest contour point: ``nearest(contour, points)``.
+Nearest = Callable[[FloatArray, FloatArray], NDArray[np.intp]]
+
+
+def _asked_once(nearest: Nearest) -> Nearest:
+    """``nearest``, computed at the first call and given back at every later one: carrying the
+    flags over (:func:`occluded_points`) and placing the spliced parts
+    (:func:`recovered_contour`) both ask for the resampled target points' nearest points on the
+    same contour, a brute-force search on a large one. Only for calls with the same arguments."""
+    memo: list[NDArray[np.intp]] = []
+
+    def once(contour: FloatArray, points: FloatArray) -> NDArray[np.intp]:
+        if not memo:
+            memo.append(nearest(contour, points))
+        return memo[0]
+
+    return once
+
+
 def _occluded_points(
     detection: Detection,
     contour: FloatArray,
-    nearest: Callable[[FloatArray, FloatArray], NDArray[np.intp]],
+    nearest: Nearest,
     end_tolerance: float | None,
 ) -> NDArray[np.bool_]:
     """:func:`occluded_points` on a validated contour; ``nearest(contour, points)`` gives each
@@ -851,8 +870,9 @@ def recovered_contour(
     c = as_contour(contour, name="contour")
     if end_tolerance is not None:
         _check_tolerance(end_tolerance, "end_tolerance")
-    flags = _occluded_points(detection, c, nearest_points, end_tolerance)
-    return _recovered_contour(detection, c, flags, nearest_points)
+    nearest = _asked_once(nearest_points)
+    flags = _occluded_points(detection, c, nearest, end_tolerance)
+    return _recovered_contour(detection, c, flags, nearest)
 
 
 def _along(contour: FloatArray, near: NDArray[np.intp]) -> NDArray[np.intp]:
@@ -885,7 +905,7 @@ def _recovered_contour(
     detection: Detection,
     contour: FloatArray,
     flags: NDArray[np.bool_],
-    nearest: Callable[[FloatArray, FloatArray], NDArray[np.intp]],
+    nearest: Nearest,
 ) -> FloatArray:
     """:func:`recovered_contour` from the flags on ``contour``'s points (the evaluation passes
     the ones it scores, and a faster ``nearest``).

@@ -72,6 +72,8 @@ from recontour.occlusion import KINDS, LEVELS, MODES, Occlusion, Shape, arc_weig
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
+    from recontour._api import Nearest
+
 __all__ = [
     "DEFAULT_CLASSES",
     "GOALS",
@@ -642,15 +644,24 @@ def _refines_ends(overrides: Mapping[str, Any]) -> bool:
     return str(overrides.get("method", "ours")) == "ours"
 
 
-def _detected_on(
-    target: FloatArray, det: DetectionLike, field_: _Field | None, *, refine_ends: bool
-) -> BoolArray:
-    """The detection's flags on the target's own points, as ``recontour.occluded_points`` gives
-    them (``refine_ends``) or only carried over; the grid field speeds up the carrying."""
-    from recontour._api import END_TOLERANCE, _occluded_points
+def _nearest_via(field_: _Field | None) -> Nearest:
+    """Each resampled point's nearest target point, through the target's grid field when there
+    is one (faster than the search), asked once per case: the flags and the recovered contour
+    both need it (``recontour._api._asked_once``)."""
+    from recontour._api import _asked_once
 
     def nearest(contour: FloatArray, points: FloatArray) -> NDArray[np.intp]:
         return field_.nearest(points) if field_ is not None else nearest_points(contour, points)
+
+    return _asked_once(nearest)
+
+
+def _detected_on(
+    target: FloatArray, det: DetectionLike, nearest: Nearest, *, refine_ends: bool
+) -> BoolArray:
+    """The detection's flags on the target's own points, as ``recontour.occluded_points`` gives
+    them (``refine_ends``) or only carried over (``nearest``: :func:`_nearest_via`)."""
+    from recontour._api import END_TOLERANCE, _occluded_points
 
     tolerance = END_TOLERANCE if refine_ends else None
     c = np.asarray(target, np.float64)
@@ -658,14 +669,11 @@ def _detected_on(
 
 
 def _recovered_on(
-    target: FloatArray, det: DetectionLike, detected: BoolArray, field_: _Field | None
+    target: FloatArray, det: DetectionLike, detected: BoolArray, nearest: Nearest
 ) -> FloatArray:
     """The recovered contour at the target's own resolution (``recontour.recovered_contour``)
-    from the flags the case is scored on; the grid field speeds up the placing."""
+    from the flags the case is scored on (``nearest``: the same as for :func:`_detected_on`)."""
     from recontour._api import _recovered_contour
-
-    def nearest(contour: FloatArray, points: FloatArray) -> NDArray[np.intp]:
-        return field_.nearest(points) if field_ is not None else nearest_points(contour, points)
 
     return _recovered_contour(det, target, detected, nearest)  # type: ignore[arg-type]
 
@@ -704,9 +712,10 @@ def _score_case(
     if det is None:
         return failed(error)
     try:
-        detected = _detected_on(target, det, target_field, refine_ends=refine_ends)
+        nearest = _nearest_via(target_field)
+        detected = _detected_on(target, det, nearest, refine_ends=refine_ends)
         score = score_flags(truth, detected, weights)
-        recovered = _recovered_on(target, det, detected, target_field)
+        recovered = _recovered_on(target, det, detected, nearest)
         rec = _distance_via_field(recovered, original_field, original) / math.sqrt(area)
     except Exception as exc:  # a malformed detection is a failed case too
         return failed(f"{type(exc).__name__}: {exc}")
@@ -1322,8 +1331,9 @@ def _plot_gallery(
         if det is None:
             a[2].set_title(f"detector failed: {error[:50]}", fontsize=8)
             continue
+        nearest = _nearest_via(None)
         detected = _detected_on(
-            target, det, None, refine_ends=_refines_ends(METHODS.get(method, {}))
+            target, det, nearest, refine_ends=_refines_ends(METHODS.get(method, {}))
         )
         score = score_flags(truth, detected, arc_weights(target))
         a[2].scatter(target[:, 0], target[:, 1], s=0.5, c="green")
@@ -1339,7 +1349,7 @@ def _plot_gallery(
             )
         )
         a[2].set_title(f"{method}: detected (red): {verdict}", fontsize=8)
-        recovered = _recovered_on(target, det, detected, None)
+        recovered = _recovered_on(target, det, detected, nearest)
         a[3].plot(*np.vstack([original, original[:1]]).T, ":", color="0.6", lw=1)
         a[3].plot(*np.vstack([target, target[:1]]).T, "g-", lw=1.2)
         if len(recovered) >= 2:
