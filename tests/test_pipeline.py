@@ -63,6 +63,25 @@ def test_occlusion_found_when_and_where_the_pole_covers(scene, results) -> None:
     assert at_pole and np.mean(at_pole) >= 0.6
 
 
+def test_recovered_contours_keep_the_traced_outline(scene, results) -> None:  # type: ignore[no-untyped-def]
+    # The recovered outline is the traced one (integer pixels, one step apart) wherever nothing
+    # is occluded, and the whole of it when nothing is: not the 100 resampled points.
+    clear = occluded = 0
+    for r in results:
+        for t in r.targets:
+            rec = np.asarray(t.recovered)
+            on_pixels = np.all(rec == np.round(rec), axis=1)
+            if t.occluded:
+                occluded += 1
+                assert 0.0 < on_pixels.mean() < 1.0  # traced pixels and the spliced model
+            else:
+                clear += 1
+                assert len(rec) > len(t.contour) and on_pixels.all()
+                steps = np.abs(np.diff(np.vstack([rec, rec[:1]]), axis=0)).max(axis=1)
+                assert steps.max() == 1
+    assert clear and occluded
+
+
 def test_exact_masks_give_the_same_people(scene) -> None:  # type: ignore[no-untyped-def]
     masks = [scene.foreground(i).astype(np.uint8) * 255 for i in range(len(scene.frames))]
     results = list(track(masks, open_size=0, close_size=0))

@@ -45,6 +45,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from recontour._api import recovered_contour
 from recontour._geometry import cyclic_runs
 from recontour.cli import UserError
 
@@ -195,7 +196,10 @@ class Target:
     contour : ndarray of shape (m, 2)
         The region's contour as matched (resampled), in pixels.
     recovered : ndarray of shape (k, 2)
-        The recovered contour (the contour itself when nothing is occluded).
+        The recovered contour at the resolution of the region's own outline (every pixel of
+        it, :func:`recontour.recovered_contour`): its visible points as traced, the spliced
+        model in place of each occluded part; the traced outline itself when nothing is
+        occluded.
     occluded_points : ndarray of shape (m,), bool
         Per ``contour`` point, whether it is on the occluded part.
     merged_ids : tuple of int
@@ -705,9 +709,7 @@ def track(
         ):
             occluded_points = np.asarray(det.target_occluded, dtype=bool)
             contour = np.asarray(det.target_points, dtype=np.float64)
-            recovered = np.asarray(det.recovered, dtype=np.float64)
-            if recovered.size == 0:
-                recovered = contour
+            recovered = recovered_contour(det, region.contour)
             targets.append(
                 Target(
                     id=group[0].id,
@@ -871,7 +873,8 @@ def run(
 
       ``regions`` are half-open, cyclic index runs on ``contour`` (``[95, 5]`` wraps past the
       end); ``contour`` is the region's contour as matched (resampled), ``recovered`` the
-      recovered whole contour (equal to ``contour`` when nothing is occluded); ``merged_ids``
+      recovered whole contour at the traced outline's resolution (the outline itself when
+      nothing is occluded; :attr:`Target.recovered`); ``merged_ids``
       lists other people hidden in the same region; ``event`` is ``"merge"``, ``"grow"``,
       ``"shrink"`` or null (see the module doc);
     - ``annotated.mp4`` (unless ``video`` is false): see :func:`annotate`;
