@@ -87,6 +87,14 @@ def test_video_or_masks(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixtur
     _error(capsys)
 
 
+def test_bad_confirm(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for k, n in (("0", "3"), ("4", "3")):
+        argv = ["track", str(clip), "-o", str(tmp_path / "o"), "--confirm", k, n]
+        assert main(argv) == 2
+        assert "--confirm K N needs 1 <= K <= N" in _error(capsys)
+    assert not (tmp_path / "o").exists()
+
+
 def test_demo(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "demo"
     assert main(["demo", "-o", str(out), "-q", "--frames", "30", "--no-video"]) == 0

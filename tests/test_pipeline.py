@@ -13,6 +13,7 @@ from recontour.pipeline import (
     SourceError,
     TrackConfig,
     Tracker,
+    _confirmed,
     clean_mask,
     foreground_regions,
     read_source,
@@ -80,6 +81,34 @@ def test_recovered_contours_keep_the_traced_outline(scene, results) -> None:  # 
                 steps = np.abs(np.diff(np.vstack([rec, rec[:1]]), axis=0)).max(axis=1)
                 assert steps.max() == 1
     assert clear and occluded
+
+
+def test_an_occlusion_is_reported_once_the_track_confirms_it() -> None:
+    tracker = Tracker(TrackConfig())
+    mask = np.zeros((100, 200), np.uint8)
+    mask[30:80, 10:30] = 255
+    (region,) = foreground_regions(mask, min_area=10)
+    track_ = tracker.new_track(region)
+    found = [True, False, True, True, False, False, True]
+    cfg = TrackConfig()  # 2 of the last 3 frames
+    assert [_confirmed(track_, f, cfg) for f in found] == [
+        False, False, True, True, False, False, False,
+    ]  # fmt: skip
+    raw = TrackConfig(confirm_frames=1, confirm_window=1)
+    assert [_confirmed(tracker.new_track(region), f, raw) for f in found[:1]] == [True]
+    for bad in ({"confirm_frames": 0}, {"confirm_frames": 4, "confirm_window": 3}):
+        with pytest.raises(ValueError, match="confirm_frames must be at least 1"):
+            TrackConfig(**bad)
+
+
+def test_confirmation_removes_the_passing_false_alarms(scene, results) -> None:  # type: ignore[no-untyped-def]
+    # Limbs that the average models do not explain come and go; the pole stays. Every frame's
+    # detection as it is called 10 of the scene's 57 clear person-frames occluded.
+    confirmed = score(scene, results)
+    raw = score(scene, track(scene.frames, confirm_frames=1, confirm_window=1, **SETTINGS))
+    assert confirmed.false_alarms <= 0.05 * confirmed.clear_frames
+    assert raw.false_alarms > confirmed.false_alarms
+    assert confirmed.pole_found >= raw.pole_found - 2
 
 
 def test_exact_masks_give_the_same_people(scene) -> None:  # type: ignore[no-untyped-def]

@@ -148,6 +148,18 @@ class TrackConfig:
         found in 7 of 12.
     area_window : int
         Frames of area history.
+    confirm_frames, confirm_window : int
+        A person is reported occluded only when the detections of their track found an
+        occlusion in at least ``confirm_frames`` of its last ``confirm_window`` frames, this one
+        included (1 and 1: every frame's detection as it is). An occluder stays for a while; most
+        false alarms (a limb the models do not explain) come and go. Measured at 2 of 3 on the
+        pipeline test's scene: pole frames found 10 -> 8 of 12, false alarms 10 -> 0 of 57; on
+        the demo scene pole 19 -> 17 of 21, false alarms 31 -> 18 of 132 (the first frame of
+        each occlusion is the one lost). 2 of 2: 8 of 12 and 0 of 57; 15 of 21 and 18 of 132.
+        3 of 5: 6 of 12 and 0 of 57; 16 of 21 and 13 of 132. Letting a frame with an area jump
+        (a merge, growth or shrinkage) report at once raised the demo scene's false alarms
+        from 18 to 20. The numbers given for the other settings above were measured before
+        this confirmation, on every frame's detection as it is.
     """
 
     history: int = 200
@@ -173,6 +185,15 @@ class TrackConfig:
     arc_candidates: int = 0
     opposite_sides: bool = False
     pairing_angle: float = math.pi
+    confirm_frames: int = 2
+    confirm_window: int = 3
+
+    def __post_init__(self) -> None:
+        if not (1 <= self.confirm_frames <= self.confirm_window):
+            raise ValueError(
+                "confirm_frames must be at least 1 and at most confirm_window; got "
+                f"confirm_frames={self.confirm_frames}, confirm_window={self.confirm_window}"
+            )
 
 
 @dataclass(frozen=True, eq=False)
@@ -190,7 +211,8 @@ class Target:
     dissimilarity : float
         Its LAII dissimilarity.
     occluded : bool
-        Whether an occluded part was found.
+        Whether an occluded part was found (and confirmed by the track's recent frames,
+        :attr:`TrackConfig.confirm_frames`).
     regions : list of (int, int)
         The occluded parts as half-open cyclic index runs on ``contour``.
     contour : ndarray of shape (m, 2)
@@ -407,6 +429,7 @@ class _Track:
     person_frames: int = 0
     template: FloatArray | None = None
     template_frame: int = -1
+    occlusions: list[bool] = field(default_factory=list)
 
     def predict(self) -> tuple[float, float]:
         p = self.kalman.predict()
@@ -551,6 +574,14 @@ class Tracker:
 
 # --------------------------------------------------------------------------------------------
 # The per-frame loop
+
+
+def _confirmed(track: _Track, found: bool, cfg: TrackConfig) -> bool:
+    """Whether this frame reports an occlusion for ``track``: its detection found one, and the
+    track's detections found one in at least ``confirm_frames`` of its last ``confirm_window``
+    frames, this one included (see :attr:`TrackConfig.confirm_frames`)."""
+    track.occlusions.append(found)
+    return found and sum(track.occlusions[-cfg.confirm_window :]) >= cfg.confirm_frames
 
 
 def _detect_split(pending: Sequence[Any], params: Any, cfg: TrackConfig) -> list[Any]:
@@ -707,22 +738,25 @@ def track(
         for (region, group, model, dissimilarity, event, _), det in zip(
             pending, detections, strict=True
         ):
-            occluded_points = np.asarray(det.target_occluded, dtype=bool)
             contour = np.asarray(det.target_points, dtype=np.float64)
-            recovered = recovered_contour(det, region.contour)
+            found = _confirmed(group[0], bool(det.occluded), cfg)
+            if found:
+                occluded_points = np.asarray(det.target_occluded, dtype=bool)
+                recovered = recovered_contour(det, region.contour)
+            else:
+                occluded_points = np.zeros(len(contour), bool)
+                recovered = np.array(region.contour, dtype=np.float64)
             targets.append(
                 Target(
                     id=group[0].id,
                     bbox=region.bbox,
                     model=model.name,
                     dissimilarity=dissimilarity,
-                    occluded=bool(det.occluded),
-                    regions=cyclic_runs(occluded_points) if det.occluded else [],
+                    occluded=found,
+                    regions=cyclic_runs(occluded_points) if found else [],
                     contour=contour,
                     recovered=recovered,
-                    occluded_points=occluded_points
-                    if det.occluded
-                    else np.zeros(len(contour), bool),
+                    occluded_points=occluded_points,
                     merged_ids=tuple(t.id for t in group[1:]),
                     event=event,
                 )
@@ -1033,6 +1067,15 @@ def register(subparsers: Any) -> None:
         default=None,
         help="dissimilarity above which a region is not a person (default: shipped)",
     )
+    p.add_argument(
+        "--confirm",
+        type=int,
+        nargs=2,
+        default=(2, 3),
+        metavar=("K", "N"),
+        help="report a person occluded when found so in K of their last N frames "
+        "(default 2 3; 1 1: every frame as detected)",
+    )
     p.add_argument("--no-video", action="store_true", help="do not write annotated.mp4")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run_cli)
@@ -1045,6 +1088,9 @@ def _run_cli(args: argparse.Namespace) -> int:
         raise UserError("--history must be at least 1")
     if args.min_area < 0:
         raise UserError("--min-area must not be negative")
+    confirm_frames, confirm_window = args.confirm
+    if not 1 <= confirm_frames <= confirm_window:
+        raise UserError("--confirm K N needs 1 <= K <= N")
     models = None
     if args.models is not None:
         from recontour.models import load_models
@@ -1074,6 +1120,8 @@ def _run_cli(args: argparse.Namespace) -> int:
             detect_shadows=not args.no_shadows,
             min_area=args.min_area,
             not_a_person=args.not_a_person,
+            confirm_frames=confirm_frames,
+            confirm_window=confirm_window,
         )
     except SourceError as exc:
         raise UserError(str(exc)) from None
