@@ -26,8 +26,10 @@
 //!    the occluded parts ([`crate::residual`]), with the short pieces an occluder leaves where it
 //!    re-emerges beside them; an added occlusion's runs then grow through the points the unbent,
 //!    aligned model leaves outside (where the registration bent the model onto the occluder);
-//!    the registered model is spliced in over them ([`crate::recover::splice`]). The evidence is
-//!    the model's residual over sqrt(area).
+//!    when the runs read as a cut, the model is registered again with a looser inlier cut-off
+//!    ([`Params::cut_inlier_factor`]) and the runs found again; the registered model is spliced
+//!    in over them ([`crate::recover::splice`]). The evidence is the model's residual over
+//!    sqrt(area).
 //!
 //! Edge cases: every input error of the steps above is returned, never a panic; a degenerate
 //! candidate or spline degrades (skipped, or the model placed by its moments) rather than
@@ -35,8 +37,8 @@
 //!
 //! Complexity: O(N + M) for validation and resampling, then O(n m K) LAII (see [`crate::laii`]),
 //! O(c n m) matching for c start points, O(c^3) splines on c controls, O(I n) ICP and
-//! registration steps with the grid index, O(h n) morphing and evidence; at n = m = 100 about
-//! 2 ms (benches/).
+//! registration steps with the grid index (twice for a cut), O(h n) morphing and evidence; at
+//! n = m = 100 about 2 ms (benches/).
 
 use crate::align::{fit_similarity_robust, Similarity};
 use crate::arcs::{arc_hypotheses, ArcOptions};
@@ -51,7 +53,7 @@ use crate::morph::morph;
 use crate::nearest::{distances_to_polygon, SegmentIndex};
 use crate::params::{Method, Params, StiffnessMode};
 use crate::recover::{recover, splice, RecoveryInput};
-use crate::register::{refine_similarity, refine_similarity_gated, register};
+use crate::register::{refine_similarity, refine_similarity_gated, register, RegisterOptions};
 use crate::residual::{graded_runs, grow_runs, RunRule};
 use crate::stiffness::stiffness;
 use crate::tps::Tps;
@@ -441,24 +443,76 @@ fn detect_ours(
     correspondence: Vec<usize>,
     springs: Vec<f64>,
 ) -> Detection {
-    let n = model.points.len();
+    let tp = &target.points;
+    let opts = params.register_options();
+    let registered =
+        |opts: &RegisterOptions| match register(&aligned, &target.index, target.scale, opts) {
+            Ok(r) => r.warped,
+            Err(_) => aligned.clone(),
+        };
+    let mut reg = registered(&opts);
+    let mut found = occlusion_of(&reg, target, params, &aligned);
+    // A cut's hidden part lies outside the target, where no target edge can pull it: the model
+    // may follow a more deformed visible outline without bending onto the cut's edge.
+    if params.cut_inlier_factor != 1.0
+        && !found.regions.is_empty()
+        && !outside_share(tp, &found.target_occluded, &reg).is_some_and(|s| s > 0.5)
+    {
+        let looser = RegisterOptions {
+            max_residual: opts.max_residual * params.cut_inlier_factor,
+            ..opts
+        };
+        let again = registered(&looser);
+        let second = occlusion_of(&again, target, params, &aligned);
+        if !second.regions.is_empty() {
+            (reg, found) = (again, second);
+        }
+    }
+    let Found {
+        model_res,
+        model_occluded,
+        regions,
+        target_occluded,
+    } = found;
+    let recovered = splice(tp, &target_occluded, &reg, mt.mirrored);
+    Detection {
+        model_points: model.points.clone(),
+        target_points: tp.clone(),
+        aligned_model: aligned,
+        correspondence,
+        dissimilarity: mt.dissimilarity,
+        mirrored: mt.mirrored,
+        stiffness: springs,
+        evidence: model_res,
+        model_occluded,
+        target_occluded,
+        regions,
+        recovered,
+        intermediate: vec![reg],
+    }
+}
+
+/// What [`occlusion_of`] finds on one registration.
+struct Found {
+    /// Each registered model point's distance to the target, over the target's sqrt(area).
+    model_res: Vec<f64>,
+    model_occluded: Vec<bool>,
+    regions: Vec<(usize, usize)>,
+    target_occluded: Vec<bool>,
+}
+
+/// The occluded runs of both contours for the registered model `reg` (see [`detect_ours`]):
+/// residual runs, the junction and side tests, secondary runs, and an added occlusion's growth.
+fn occlusion_of(reg: &[Point], target: &Prepared, params: &Params, aligned: &[Point]) -> Found {
+    let n = reg.len();
     let m = target.points.len();
     let tp = &target.points;
-    let reg = match register(
-        &aligned,
-        &target.index,
-        target.scale,
-        &params.register_options(),
-    ) {
-        Ok(r) => r.warped,
-        Err(_) => aligned.clone(),
-    };
     let unit = target.scale;
     let model_res: Vec<f64> = reg
         .iter()
         .map(|&p| target.index.closest(p).1 / unit)
         .collect();
-    let target_res: Vec<f64> = distances_to_polygon(tp, &reg)
+    let target_res: Vec<f64> = distances_to_polygon(tp, reg)
         .iter()
         .map(|d| d / unit)
         .collect();
@@ -488,41 +542,30 @@ fn detect_ours(
     } else {
         target_runs
     };
-    let target_runs =
-        with_secondary_runs(target_runs, &target_res, &model_res, tp, &reg, high, low);
+    let target_runs = with_secondary_runs(target_runs, &target_res, &model_res, tp, reg, high, low);
     let target_occluded: Vec<bool> = (0..m)
         .map(|j| target_runs.iter().any(|&r| crate::changes::in_run(j, r, m)))
         .collect();
     // Both contours must agree that something is hidden, on opposite sides of each other.
     let (model_occluded, regions, target_occluded) = if regions.is_empty()
         || target_runs.is_empty()
-        || (params.opposite_sides && !sides_consistent(tp, &reg, &target_occluded, &model_occluded))
+        || (params.opposite_sides && !sides_consistent(tp, reg, &target_occluded, &model_occluded))
     {
         (vec![false; n], Vec::new(), vec![false; m])
     } else {
         let grow = params.grow_residual * lift;
         let target_occluded = if grow > 0.0 {
-            grown_added_runs(target_occluded, tp, &aligned, &reg, grow * unit)
+            grown_added_runs(target_occluded, tp, aligned, reg, grow * unit)
         } else {
             target_occluded
         };
         (model_occluded, regions, target_occluded)
     };
-    let recovered = splice(tp, &target_occluded, &reg, mt.mirrored);
-    Detection {
-        model_points: model.points.clone(),
-        target_points: tp.clone(),
-        aligned_model: aligned,
-        correspondence,
-        dissimilarity: mt.dissimilarity,
-        mirrored: mt.mirrored,
-        stiffness: springs,
-        evidence: model_res,
+    Found {
+        model_res,
         model_occluded,
-        target_occluded,
         regions,
-        recovered,
-        intermediate: vec![reg],
+        target_occluded,
     }
 }
 

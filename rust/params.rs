@@ -141,6 +141,21 @@ pub struct Params {
     /// 0.31 0.39 0.37 0.33 0.12 -> 0.31 0.39 0.41 0.39 0.16 (six others); cut success and
     /// unoccluded members unchanged (only an occlusion that reads as added grows).
     pub grow_residual: f64,
+    /// `Ours`: when the runs found read as a cut (most flagged target points inside the
+    /// registered model), the model is registered again with the registration's largest inlier
+    /// cut-off (`residual_high`) this many times larger, and the runs are found again on it
+    /// (kept unless they vanish); 1: one registration. A cut leaves nothing beside the model's
+    /// hidden part to pull it, so a looser cut-off only lets the model follow a visible outline
+    /// that differs more from the template. Measured at 1.4 on the 5-member sweep with seven
+    /// templates (members 2-6, levels 20-60 %), cut mode: six paper classes .61 .64 .70 .66 .40
+    /// -> .60 .68 .70 .68 .42; three more sets of six classes .32 .34 .33 .38 .41 -> .35 .32
+    /// .37 .39 .46, .44 .47 .46 .36 .24 -> .46 .50 .46 .38 .27 and .39 .49 .42 .40 .32 -> .40
+    /// .52 .42 .41 .29; add mode within .01, unoccluded members unchanged. At 1.8 the paper
+    /// classes' 50 % fell to .61. A cut-off 0.6 times as large for added occluders (whose
+    /// outline runs beside the hidden part and pulls it) moved add mode at 50-60 % by -.01 to
+    /// +.06 but lost .02-.03 at 20 % on three of the four sets, so added occlusions keep one
+    /// registration.
+    pub cut_inlier_factor: f64,
     /// `Ours`: both residual thresholds are raised, if need be, so that `residual_high` is at
     /// least this many robust standard deviations (1.4826 x median) of the model's residuals;
     /// 0 keeps them fixed. Off by default: at 4 the six other classes' unoccluded members were
@@ -188,6 +203,7 @@ impl Default for Params {
             opposite_sides: true,
             pairing_angle: std::f64::consts::FRAC_PI_4,
             grow_residual: 0.03,
+            cut_inlier_factor: 1.4,
         }
     }
 }
@@ -359,6 +375,7 @@ impl Params {
         finite_at_least("residual_low", self.residual_low, 0.0, true)?;
         finite_at_least("residual_sigmas", self.residual_sigmas, 0.0, true)?;
         finite_at_least("grow_residual", self.grow_residual, 0.0, true)?;
+        finite_at_least("cut_inlier_factor", self.cut_inlier_factor, 0.0, false)?;
         if !(self.pairing_angle.is_finite()
             && (0.0..=std::f64::consts::PI).contains(&self.pairing_angle))
         {

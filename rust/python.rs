@@ -124,6 +124,7 @@ fn params_from(d: &Bound<'_, PyDict>) -> PyResult<Params> {
             "opposite_sides" => p.opposite_sides = get!(bool, "a bool"),
             "pairing_angle" => p.pairing_angle = get!(f64, "a float"),
             "grow_residual" => p.grow_residual = get!(f64, "a float"),
+            "cut_inlier_factor" => p.cut_inlier_factor = get!(f64, "a float"),
             _ => return Err(PyTypeError::new_err(format!("unknown parameter {key:?}"))),
         }
     }
@@ -179,6 +180,7 @@ fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("opposite_sides", p.opposite_sides)?;
     d.set_item("pairing_angle", p.pairing_angle)?;
     d.set_item("grow_residual", p.grow_residual)?;
+    d.set_item("cut_inlier_factor", p.cut_inlier_factor)?;
     Ok(d)
 }
 

@@ -195,6 +195,27 @@ def test_added_runs_grow_to_the_junctions_the_registration_bent_away(
     assert not stopped.success and stopped.recall < 0.9
 
 
+#: Cut rectangles (the benchmark's generator, seed 0) where the template, registered once,
+#: cannot follow the member's visible outline closely enough and flags part of it with the cut
+#: (precision 0.47-0.88, or a run cut short); registered again with the looser inlier cut-off a
+#: cut allows (``cut_inlier_factor``), each passes (issue 3): (class, member, level in
+#: percent). The same sweep found four cases that pass only with one registration (apple-4 and
+#: bell-9 at 30 %, bell-2 and car-7 at 40 %) against eleven that pass only with two.
+REREGISTERED = [("cup", 6, 40), ("bone", 4, 50), ("car", 4, 20), ("device0", 6, 20)]
+
+
+@pytest.mark.parametrize(("cls", "i", "level"), REREGISTERED, ids=lambda v: str(v))
+def test_a_cut_is_found_again_on_a_looser_registration(
+    mpeg7: Path, cls: str, i: int, level: int
+) -> None:
+    target, true = generated(mpeg7, cls, i, "cut", level)
+    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+    twice = scored(recontour.detect(model, target), target, true)
+    once = scored(recontour.detect(model, target, cut_inlier_factor=1.0), target, true)
+    assert twice.success and twice.precision >= 0.98, (twice.precision, twice.recall)
+    assert not once.success
+
+
 #: Added rectangles (the benchmark's generator, seed 0) where the template that runs along the
 #: occluder's outline explains the target best on the target's side, and the right one on the
 #: model's side, which ``recontour.misfits`` takes when most detections read the occlusion as
@@ -268,7 +289,7 @@ def test_hidden_model_points_inside_the_target_cost_less_than_unexplained_ones(
 #: explain the target about equally (misfits within ``recontour.RECOVERY_MARGIN``), and the one
 #: whose recovered contour looks like the other templates passes the paper's rule while the one
 #: of least misfit alone fails (issue 3): (class, member, mode, level in percent).
-RECOVERED = [("hammer", 2, "add", 40), ("flatfish", 2, "cut", 40), ("car", 5, "cut", 60)]
+RECOVERED = [("hammer", 2, "add", 40), ("bell", 2, "cut", 40), ("cup", 4, "cut", 30)]
 
 
 @pytest.mark.parametrize(("cls", "i", "mode", "level"), RECOVERED, ids=lambda v: str(v))

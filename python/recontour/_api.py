@@ -130,6 +130,12 @@ class Params:
         neighbouring points outside the similarity-aligned model by more than this (relative to
         sqrt(area); 0: no growing): where the occluder's outline runs along the hidden part,
         the registration bends the model onto it and the run would stop short.
+    cut_inlier_factor : float
+        ``"ours"``: when the occlusion found reads as a cut, the model is registered again with
+        the registration's largest inlier cut-off (``residual_high``) this many times larger,
+        and the runs are found again (kept unless they vanish); 1: one registration. Nothing
+        lies beside a cut's hidden part to pull the model onto, so a looser cut-off only lets
+        it follow a visible outline that differs more from the template.
     """
 
     n: int = 100
@@ -168,6 +174,7 @@ class Params:
     opposite_sides: bool = True
     pairing_angle: float = math.pi / 4
     grow_residual: float = 0.03
+    cut_inlier_factor: float = 1.4
 
     def replace(self, **changes: Any) -> Params:
         """A copy with some fields changed (unknown names raise :class:`TypeError`)."""
