@@ -26,9 +26,10 @@
 //!    the occluded parts ([`crate::residual`]), with the short pieces an occluder leaves where it
 //!    re-emerges beside them; an added occlusion's runs then grow through the points the unbent,
 //!    aligned model leaves outside (where the registration bent the model onto the occluder);
-//!    when the runs read as a cut, the model is registered again with a looser inlier cut-off
-//!    ([`Params::cut_inlier_factor`]) and the runs found again; the registered model is spliced
-//!    in over them ([`crate::recover::splice`]). The evidence is the model's residual over
+//!    when the runs read as a cut, or as an added occlusion that covers much of the outline,
+//!    the model is registered again with a looser or a tighter inlier cut-off
+//!    ([`Params::cut_inlier_factor`], [`Params::added_inlier_factor`]) and the runs found again;
+//!    the registered model is spliced in over them ([`crate::recover::splice`]). The evidence is the model's residual over
 //!    sqrt(area).
 //!
 //! Edge cases: every input error of the steps above is returned, never a panic; a degenerate
@@ -37,7 +38,7 @@
 //!
 //! Complexity: O(N + M) for validation and resampling, then O(n m K) LAII (see [`crate::laii`]),
 //! O(c n m) matching for c start points, O(c^3) splines on c controls, O(I n) ICP and
-//! registration steps with the grid index (twice for a cut), O(h n) morphing and evidence; at
+//! registration steps with the grid index (twice for some), O(h n) morphing and evidence; at
 //! n = m = 100 about 2 ms (benches/).
 
 use crate::align::{fit_similarity_robust, Similarity};
@@ -452,17 +453,27 @@ fn detect_ours(
         };
     let mut reg = registered(&opts);
     let mut found = occlusion_of(&reg, target, params, &aligned);
-    // A cut's hidden part lies outside the target, where no target edge can pull it: the model
-    // may follow a more deformed visible outline without bending onto the cut's edge.
-    if params.cut_inlier_factor != 1.0
-        && !found.regions.is_empty()
-        && !outside_share(tp, &found.target_occluded, &reg).is_some_and(|s| s > 0.5)
-    {
-        let looser = RegisterOptions {
-            max_residual: opts.max_residual * params.cut_inlier_factor,
+    // The reading decides how far a point may lie and still pull the model: nothing lies beside
+    // a cut's hidden part, so the model may follow a more deformed visible outline; an added
+    // occluder's outline runs beside the hidden part and, when it is long, pulls it on.
+    let factor = if found.regions.is_empty() {
+        1.0
+    } else if !outside_share(tp, &found.target_occluded, &reg).is_some_and(|s| s > 0.5) {
+        params.cut_inlier_factor
+    } else {
+        let flagged = found.target_occluded.iter().filter(|&&f| f).count();
+        if flagged as f64 >= ADDED_REREGISTER_SHARE * tp.len() as f64 {
+            params.added_inlier_factor
+        } else {
+            1.0
+        }
+    };
+    if factor != 1.0 {
+        let second_opts = RegisterOptions {
+            max_residual: opts.max_residual * factor,
             ..opts
         };
-        let again = registered(&looser);
+        let again = registered(&second_opts);
         let second = occlusion_of(&again, target, params, &aligned);
         if !second.regions.is_empty() {
             (reg, found) = (again, second);
@@ -491,6 +502,16 @@ fn detect_ours(
         intermediate: vec![reg],
     }
 }
+
+/// `Ours`: an added occlusion is found again on a second registration
+/// ([`Params::added_inlier_factor`]) only when its runs cover at least this share of the
+/// target's points: the longer the occluder's outline beside the model's hidden part, the
+/// further it pulls the model on. Measured with the factor at 0.6 on the 5-member sweep (seven
+/// templates, members 2-6), add mode at 20-60 %: six paper classes .74 .75 .70 .50 .23 -> .74
+/// .75 .69 .55 .26; three more sets of six classes .43 .47 .47 .44 .21 -> .43 .49 .47 .43 .25,
+/// .52 .59 .53 .40 .19 -> .52 .60 .53 .40 .22 and .53 .57 .49 .46 .29 -> .52 .56 .49 .50 .33.
+/// At 0.35 the 20 % cases lost .01 on three sets (at 0: .03 on the paper classes).
+const ADDED_REREGISTER_SHARE: f64 = 0.45;
 
 /// What [`occlusion_of`] finds on one registration.
 struct Found {

@@ -156,6 +156,14 @@ pub struct Params {
     /// +.06 but lost .02-.03 at 20 % on three of the four sets, so added occlusions keep one
     /// registration.
     pub cut_inlier_factor: f64,
+    /// `Ours`: the same for an added occlusion whose runs cover much of the target (see
+    /// `detect::ADDED_REREGISTER_SHARE`): registered again with the inlier cut-off this many
+    /// times `residual_high`; 1: one registration. Where an added occluder's outline runs
+    /// beside the model's hidden part, each iteration's inliers reach a little further onto it
+    /// and the registration bends the model over; a tighter cut-off stops that sooner. Measured
+    /// at 0.6 (sweep as above, add mode at 20-60 %): .74 .75 .70 .50 .23 -> .74 .75 .69 .55 .26
+    /// on the paper classes, 50-60 % +.03 to +.05 on the other three sets, 20 % within .01.
+    pub added_inlier_factor: f64,
     /// `Ours`: both residual thresholds are raised, if need be, so that `residual_high` is at
     /// least this many robust standard deviations (1.4826 x median) of the model's residuals;
     /// 0 keeps them fixed. Off by default: at 4 the six other classes' unoccluded members were
@@ -204,6 +212,7 @@ impl Default for Params {
             pairing_angle: std::f64::consts::FRAC_PI_4,
             grow_residual: 0.03,
             cut_inlier_factor: 1.4,
+            added_inlier_factor: 0.6,
         }
     }
 }
@@ -376,6 +385,7 @@ impl Params {
         finite_at_least("residual_sigmas", self.residual_sigmas, 0.0, true)?;
         finite_at_least("grow_residual", self.grow_residual, 0.0, true)?;
         finite_at_least("cut_inlier_factor", self.cut_inlier_factor, 0.0, false)?;
+        finite_at_least("added_inlier_factor", self.added_inlier_factor, 0.0, false)?;
         if !(self.pairing_angle.is_finite()
             && (0.0..=std::f64::consts::PI).contains(&self.pairing_angle))
         {

@@ -125,6 +125,7 @@ fn params_from(d: &Bound<'_, PyDict>) -> PyResult<Params> {
             "pairing_angle" => p.pairing_angle = get!(f64, "a float"),
             "grow_residual" => p.grow_residual = get!(f64, "a float"),
             "cut_inlier_factor" => p.cut_inlier_factor = get!(f64, "a float"),
+            "added_inlier_factor" => p.added_inlier_factor = get!(f64, "a float"),
             _ => return Err(PyTypeError::new_err(format!("unknown parameter {key:?}"))),
         }
     }
@@ -181,6 +182,7 @@ fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("pairing_angle", p.pairing_angle)?;
     d.set_item("grow_residual", p.grow_residual)?;
     d.set_item("cut_inlier_factor", p.cut_inlier_factor)?;
+    d.set_item("added_inlier_factor", p.added_inlier_factor)?;
     Ok(d)
 }
 

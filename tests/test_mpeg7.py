@@ -189,8 +189,11 @@ def test_added_runs_grow_to_the_junctions_the_registration_bent_away(
 ) -> None:
     target, true = generated(mpeg7, cls, i, "add", level)
     model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
-    grown = scored(recontour.detect(model, target), target, true)
-    stopped = scored(recontour.detect(model, target, grow_residual=0.0), target, true)
+    # On one registration: a second, tighter one (added_inlier_factor) also stops the bending
+    # at 50-60 %, and with it these pass without growing.
+    once = {"added_inlier_factor": 1.0}
+    grown = scored(recontour.detect(model, target, **once), target, true)
+    stopped = scored(recontour.detect(model, target, grow_residual=0.0, **once), target, true)
     assert grown.success and grown.recall >= 0.95, (grown.precision, grown.recall)
     assert not stopped.success and stopped.recall < 0.9
 
@@ -214,6 +217,27 @@ def test_a_cut_is_found_again_on_a_looser_registration(
     once = scored(recontour.detect(model, target, cut_inlier_factor=1.0), target, true)
     assert twice.success and twice.precision >= 0.98, (twice.precision, twice.recall)
     assert not once.success
+
+
+#: Added rectangles (the benchmark's generator, seed 0) hiding half or more of the member's
+#: outline, beside which the registration bends the template onto the rectangle's edge and the
+#: run stops short (recall 0.79-0.87); registered again with the tighter inlier cut-off such an
+#: occlusion gets (``added_inlier_factor``), each passes (issue 3): (class, member, level in
+#: percent). The sweep that found them (9 classes, members 2-8, 50 and 60 %) found four cases
+#: gained and one lost (bat-6 at 50 %: precision 0.99 -> 0.82).
+TIGHTENED = [("bone", 7, 60), ("elephant", 3, 50)]
+
+
+@pytest.mark.parametrize(("cls", "i", "level"), TIGHTENED, ids=lambda v: str(v))
+def test_a_long_added_occlusion_is_found_again_on_a_tighter_registration(
+    mpeg7: Path, cls: str, i: int, level: int
+) -> None:
+    target, true = generated(mpeg7, cls, i, "add", level)
+    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+    twice = scored(recontour.detect(model, target), target, true)
+    once = scored(recontour.detect(model, target, added_inlier_factor=1.0), target, true)
+    assert twice.success and twice.recall >= 0.92, (twice.precision, twice.recall)
+    assert not once.success and once.recall < 0.9
 
 
 #: Added rectangles (the benchmark's generator, seed 0) where the template that runs along the

@@ -136,6 +136,11 @@ class Params:
         and the runs are found again (kept unless they vanish); 1: one registration. Nothing
         lies beside a cut's hidden part to pull the model onto, so a looser cut-off only lets
         it follow a visible outline that differs more from the template.
+    added_inlier_factor : float
+        ``"ours"``: the same for an added occlusion whose runs cover at least 45 % of the
+        target's points, with a cut-off this many times ``residual_high`` (1: one
+        registration): an occluder's outline that runs beside the model's hidden part pulls
+        the model onto it a little further at each iteration, less with a tighter cut-off.
     """
 
     n: int = 100
@@ -175,6 +180,7 @@ class Params:
     pairing_angle: float = math.pi / 4
     grow_residual: float = 0.03
     cut_inlier_factor: float = 1.4
+    added_inlier_factor: float = 0.6
 
     def replace(self, **changes: Any) -> Params:
         """A copy with some fields changed (unknown names raise :class:`TypeError`)."""
