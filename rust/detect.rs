@@ -29,8 +29,8 @@
 //!    when the runs read as a cut, or as an added occlusion that covers much of the outline,
 //!    the model is registered again with a looser or a tighter inlier cut-off
 //!    ([`Params::cut_inlier_factor`], [`Params::added_inlier_factor`]) and the runs found again;
-//!    the registered model is spliced in over them ([`crate::recover::splice`]). The evidence is the model's residual over
-//!    sqrt(area).
+//!    the registered model is spliced in over them ([`crate::recover::splice`]). The evidence
+//!    is the model's residual over sqrt(area).
 //!
 //! Edge cases: every input error of the steps above is returned, never a panic; a degenerate
 //! candidate or spline degrades (skipped, or the model placed by its moments) rather than
@@ -104,6 +104,13 @@ fn outside_share(pts: &[Point], flags: &[bool], poly: &[Point]) -> Option<f64> {
     (all > 0).then(|| out as f64 / all as f64)
 }
 
+/// Whether an occlusion reads as added: most flagged target points lie outside the registered
+/// model `reg` (an added occluder's outline runs outside the object; a cut's edge inside it).
+/// False when nothing is flagged.
+fn reads_added(tp: &[Point], target_flags: &[bool], reg: &[Point]) -> bool {
+    outside_share(tp, target_flags, reg).is_some_and(|s| s > 0.5)
+}
+
 /// Whether flagged target points and flagged (registered) model points lie on opposite sides of
 /// each other's outline, as an occlusion puts them: an added occluder's outline runs outside the
 /// model while the model's hidden part lies inside the target (within the occluder); a cut's edge
@@ -131,8 +138,7 @@ fn sides_consistent(
 /// occluder's outline runs near and along the model's hidden part, the registration bends the
 /// model onto it, its residuals there fall below the thresholds, and the run stops short of the
 /// junction; the aligned model, which no registration bent, still sees those points outside
-/// the object. Added: most flagged points lie outside the registered model (a cut's edge lies
-/// inside it, and is left as found).
+/// the object. A cut ([`reads_added`] false) is left as found.
 fn grown_added_runs(
     mut target_occluded: Vec<bool>,
     tp: &[Point],
@@ -140,7 +146,7 @@ fn grown_added_runs(
     reg: &[Point],
     reach: f64,
 ) -> Vec<bool> {
-    if !outside_share(tp, &target_occluded, reg).is_some_and(|s| s > 0.5) {
+    if !reads_added(tp, &target_occluded, reg) {
         return target_occluded;
     }
     let eligible: Vec<bool> = distances_to_polygon(tp, aligned)
@@ -458,7 +464,7 @@ fn detect_ours(
     // occluder's outline runs beside the hidden part and, when it is long, pulls it on.
     let factor = if found.regions.is_empty() {
         1.0
-    } else if !outside_share(tp, &found.target_occluded, &reg).is_some_and(|s| s > 0.5) {
+    } else if !reads_added(tp, &found.target_occluded, &reg) {
         params.cut_inlier_factor
     } else {
         let flagged = found.target_occluded.iter().filter(|&&f| f).count();

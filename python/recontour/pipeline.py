@@ -753,7 +753,7 @@ def track(
                     model=model.name,
                     dissimilarity=dissimilarity,
                     occluded=found,
-                    regions=cyclic_runs(occluded_points) if found else [],
+                    regions=cyclic_runs(occluded_points),
                     contour=contour,
                     recovered=recovered,
                     occluded_points=occluded_points,
