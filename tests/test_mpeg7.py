@@ -264,7 +264,7 @@ def test_three_templates_are_ranked_on_the_side_the_occluder_leaves_clean(
 
 #: Unoccluded bells (member numbers) that member 1 and the two lowest-numbered others read as
 #: occluded, their own proportions taken for a hidden part, and that member 1 and the two others
-#: least LAII-dissimilar to them (``recontour.shortlist``, as the evaluation picks ours-7's
+#: least LAII-dissimilar to them (``recontour.shortlist``, as the evaluation picks ours-10's
 #: templates) read as unoccluded (issue 3).
 SHORTLISTED = [6, 13, 20]
 

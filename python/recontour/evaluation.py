@@ -110,7 +110,7 @@ ArrayLikeFloat = NDArray[np.floating] | Sequence[float]
 METHODS: dict[str, dict[str, Any]] = {
     "paper": {"method": "paper"},  # the paper's method as written
     "ours": {"method": "ours"},  # the improved method (recontour's default)
-    "ours-7": {"method": "ours", "templates": 7},  # ... with seven templates per class
+    "ours-10": {"method": "ours", "templates": 10},  # ... with ten templates per class
     "crude": {"method": "crude"},  # §3's crude method: match, threshold displacements
     "no-morph": {"method": "paper", "morph": False},  # ablation: only (aligned model, target)
     "uniform": {"method": "paper", "stiffness": "uniform"},  # ablation: every spring alpha
