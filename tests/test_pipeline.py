@@ -16,6 +16,7 @@ from recontour.pipeline import (
     _confirmed,
     clean_mask,
     foreground_regions,
+    join_fragments,
     read_source,
     run,
     track,
@@ -109,6 +110,89 @@ def test_confirmation_removes_the_passing_false_alarms(scene, results) -> None: 
     assert confirmed.false_alarms <= 0.05 * confirmed.clear_frames
     assert raw.false_alarms > confirmed.false_alarms
     assert confirmed.pole_found >= raw.pole_found - 2
+
+
+def test_a_person_cut_by_the_pole_is_joined_across_it(scene, results) -> None:  # type: ignore[no-untyped-def]
+    # A pole 14 px wide cuts a walker 35-40 px wide into pieces; with the pieces joined, the
+    # tracked region spans the pole, and the hidden contour lies nearer the recovered one than
+    # without (measured: 10.2 vs 16.1 px; the largest piece alone, 8 of 12 frames found).
+    x0, _, w, _ = scene.poles[0]
+    split = [t for r in results for t in r.targets if t.event == "split"]
+    assert split
+    assert all(t.contour[:, 0].min() < x0 and t.contour[:, 0].max() > x0 + w for t in split)
+    joined = score(scene, results)
+    alone = score(scene, track(scene.frames, join_gap=0.0, **SETTINGS))
+    assert not [t for r in track(scene.frames, join_gap=0.0, **SETTINGS) for t in r.targets
+                if t.event == "split"]  # fmt: skip
+    assert joined.pole_found >= alone.pole_found
+    assert joined.recovery_error < alone.recovery_error - 2.0
+    with pytest.raises(ValueError, match="join_gap must be finite and at least 0"):
+        TrackConfig(join_gap=-1.0)
+
+
+def _cut_person(pole: slice) -> np.ndarray:
+    person = np.zeros((140, 200), np.uint8)
+    person[20:120, 40:80] = 255
+    person[:, pole] = 0
+    return person
+
+
+def test_join_fragments_bridges_straight_parallel_gaps_only() -> None:
+    box, size, area = (40.0, 20.0, 40.0, 100.0), (52.0, 130.0), 4000.0
+    joined, bridges = join_fragments(
+        _cut_person(slice(55, 67)), [box], [size], [area], [20], min_area=20
+    )
+    assert bridges.sum() == 100 * 12 and bridges[20:120, 55:67].all()
+    assert (joined[20:120, 40:80] == 255).all() and (joined[:20] == 0).all()
+    # a slanted pole: straight, parallel edges still
+    slanted = np.zeros((140, 200), np.uint8)
+    slanted[20:120, 40:80] = 255
+    for y in range(140):
+        slanted[y, 52 + y // 10 : 62 + y // 10] = 0
+    _, bridges = join_fragments(slanted, [box], [size], [area], [20], min_area=20)
+    assert bridges.sum() == 100 * 10
+    # two discs, one above the other: the gap between them is no occluder's
+    discs = np.zeros((140, 200), np.uint8)
+    yy, xx = np.mgrid[:140, :200]
+    discs[(yy - 45) ** 2 + (xx - 60) ** 2 <= 15**2] = 255
+    discs[(yy - 80) ** 2 + (xx - 60) ** 2 <= 15**2] = 255
+    _, bridges = join_fragments(
+        discs, [(45.0, 30.0, 30.0, 65.0)], [(40.0, 85.0)], [area], [20], min_area=20
+    )
+    assert not bridges.any()
+    # the same with straight, parallel edges: joined
+    bars = np.zeros((140, 200), np.uint8)
+    bars[30:45, 45:75] = bars[56:95, 45:75] = 255
+    _, bridges = join_fragments(
+        bars, [(45.0, 30.0, 30.0, 65.0)], [(40.0, 85.0)], [area], [20], min_area=20
+    )
+    assert bridges.sum() == 11 * 30
+    # two people side by side, as wide as tall: not one person standing upright
+    wide = np.zeros((140, 200), np.uint8)
+    wide[40:100, 40:100] = 255
+    wide[:, 66:74] = 0
+    _, bridges = join_fragments(
+        wide, [(40.0, 40.0, 60.0, 60.0)], [(80.0, 80.0)], [area], [20], min_area=20
+    )
+    assert not bridges.any()
+
+
+@pytest.mark.parametrize(
+    "boxes, sizes, areas, gaps",
+    [
+        ([(40.0, 20.0, 40.0, 100.0)], [(52.0, 130.0)], [4000.0], [8]),  # gap wider than 8 px
+        ([(40.0, 20.0, 40.0, 100.0)], [(30.0, 130.0)], [4000.0], [20]),  # wider than the person
+        ([(40.0, 20.0, 40.0, 100.0)], [(52.0, 130.0)], [2000.0], [20]),  # more pixels than they had
+        ([(40.0, 20.0, 15.0, 100.0), (67.0, 20.0, 13.0, 100.0)], [(52.0, 130.0)] * 2, [4000.0] * 2,
+         [20] * 2),  # each piece is a person of its own
+        ([(40.0, 20.0, 40.0, 100.0)] * 2, [(52.0, 130.0)] * 2, [4000.0] * 2, [20] * 2),  # a merge
+        ([(40.0, 20.0, 40.0, 100.0)], [(52.0, 130.0)], [4000.0], [0]),  # joining off
+    ],
+)  # fmt: skip
+def test_join_fragments_leaves_what_is_not_one_person_s_pieces(boxes, sizes, areas, gaps) -> None:  # type: ignore[no-untyped-def]
+    mask = _cut_person(slice(55, 67))
+    joined, bridges = join_fragments(mask, boxes, sizes, areas, gaps, min_area=20)
+    assert not bridges.any() and (joined == mask).all()
 
 
 def test_exact_masks_give_the_same_people(scene) -> None:  # type: ignore[no-untyped-def]

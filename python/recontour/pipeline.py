@@ -8,6 +8,9 @@ Per frame:
    (``open_size``) removes specks, a closing (``close_size``) joins a body split by thin gaps,
    and holes are filled. With ``--masks`` the masks are read instead (non-zero = foreground).
 2. **Regions.** Connected components; those smaller than ``min_area`` pixels are dropped.
+   First, the pieces into which a pole (any occluder with straight, parallel edges) has cut a
+   tracked person are joined by bridges across it (:func:`join_fragments`, ``join_gap``); the
+   joined region's ``event`` is ``"split"``.
 3. **Association.** Each track (one person) has an OpenCV Kalman filter on its centroid
    (constant velocity). Tracks and regions are paired greedily by a cost of centroid distance
    (relative to the track's height) minus bounding-box overlap, within a gate. A region that is
@@ -58,6 +61,7 @@ __all__ = [
     "Tracker",
     "annotate",
     "foreground_regions",
+    "join_fragments",
     "read_source",
     "register",
     "run",
@@ -66,6 +70,8 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 Image = NDArray[Any]
+#: A background run between two pieces of a person: (row, start, stop).
+Bridge = tuple[int, int, int]
 
 _IMAGE_SUFFIXES = frozenset({".png", ".bmp", ".jpg", ".jpeg", ".tif", ".tiff", ".pgm", ".gif"})
 
@@ -160,6 +166,25 @@ class TrackConfig:
         (a merge, growth or shrinkage) report at once raised the demo scene's false alarms
         from 18 to 20. The numbers given for the other settings above were measured before
         this confirmation, on every frame's detection as it is.
+    join_gap : float
+        Pieces of a tracked person at most this many times the square root of their median
+        area apart (0.5: 22 px for a person of 1900 px) are joined across an occluder with
+        straight, parallel edges (:func:`join_fragments`); 0 joins nothing. A pole 14 px wide
+        cuts a person 35-40 px wide into pieces, of which only the largest was tracked. Measured
+        against 0 on the demo scene: pole found in 17 -> 19 of 21 frames, flagged points at the
+        pole 0.25 -> 0.30, hidden contour 14.8 -> 11.4 px from the recovered contour (from the
+        visible contour: 12.4 -> 9.1 px, now with the bridges), identity switches 4 -> 3, false
+        alarms 18 of 132 either way; the pipeline test's scene 8 -> 9 of 12, 0.23 -> 0.32,
+        16.1 -> 10.2 px (12.3 -> 7.7), switches 1 -> 0. At 0.8: pole 7 of 12 and 17 of 21, no
+        better than 0. Bridging every short gap, straight or not, found the pole as often and
+        also joined a head that the background subtraction had cut off (demo false alarms 18
+        -> 10), but on vtest.mp4 it joined two people walking side by side whose track had
+        been one region in 10 of 24 of its 157 joins looked at; with the straightness test
+        66 joins remained there, about half of them still such pairs, and with the upright
+        limit (:data:`JOIN_ASPECT`) 38, of which 2 of 24 looked at (the others a person's own
+        pieces: a foot, a head or dark clothes the background subtraction cut off).
+    join_min_area : int
+        Smaller pieces are not joined.
     """
 
     history: int = 200
@@ -187,8 +212,12 @@ class TrackConfig:
     pairing_angle: float = math.pi
     confirm_frames: int = 2
     confirm_window: int = 3
+    join_gap: float = 0.5
+    join_min_area: int = 20
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.join_gap) and self.join_gap >= 0):
+            raise ValueError(f"join_gap must be finite and at least 0; got {self.join_gap!r}")
         if not (1 <= self.confirm_frames <= self.confirm_window):
             raise ValueError(
                 "confirm_frames must be at least 1 and at most confirm_window; got "
@@ -227,7 +256,8 @@ class Target:
     merged_ids : tuple of int
         Other tracks hidden in the same region (people merged with this one).
     event : str or None
-        ``"merge"``, ``"grow"`` or ``"shrink"`` when the region's area jumped (see module doc).
+        ``"merge"``, ``"grow"`` or ``"shrink"`` when the region's area jumped, ``"split"`` when
+        its pieces were joined across an occluder (see module doc).
     """
 
     id: int
@@ -413,6 +443,185 @@ def foreground_regions(mask: Image, *, min_area: int) -> list[Region]:
     return out
 
 
+def _bridges(labels: NDArray[np.int32], max_gap: int) -> dict[tuple[int, int], list[Bridge]]:
+    """Per pair of different non-zero labels of ``labels``, the background runs of its rows
+    that lie between a pixel of each, at most ``max_gap`` long: (row, start, stop)."""
+    out: dict[tuple[int, int], list[Bridge]] = {}
+    for y, row in enumerate(labels):
+        xs = np.flatnonzero(row)
+        for g in np.flatnonzero(np.diff(xs) > 1):
+            a, b = int(row[xs[g]]), int(row[xs[g + 1]])
+            if a != b and xs[g + 1] - xs[g] - 1 <= max_gap:
+                out.setdefault((min(a, b), max(a, b)), []).append((y, xs[g] + 1, xs[g + 1]))
+    return out
+
+
+def _straight(bridges: Sequence[Bridge]) -> bool:
+    """Whether a pair's bridges span an occluder with straight, parallel edges: at least 3
+    rows, lengths within :data:`JOIN_WIDTH` px of each other, both ends within
+    :data:`JOIN_STRAIGHT` px (root mean square) of a line."""
+    if len(bridges) < 3:
+        return False
+    rows, starts, stops = (np.array(v, np.float64) for v in zip(*bridges, strict=True))
+    if np.ptp(stops - starts) > JOIN_WIDTH:
+        return False
+    for ends in (starts, stops):
+        fit = np.polyval(np.polyfit(rows, ends, 1), rows)
+        if math.sqrt(float(np.mean((ends - fit) ** 2))) > JOIN_STRAIGHT:
+            return False
+    return True
+
+
+def _gap(a: Sequence[float], b: Sequence[float]) -> float:
+    """How far apart two boxes (x, y, w, h) are: the larger of their gaps along x and y (0
+    where they overlap)."""
+    dx = max(0.0, b[0] - (a[0] + a[2]), a[0] - (b[0] + b[2]))
+    dy = max(0.0, b[1] - (a[1] + a[3]), a[1] - (b[1] + b[3]))
+    return max(dx, dy)
+
+
+def _union(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
+    x0, y0 = min(a[0], b[0]), min(a[1], b[1])
+    return x0, y0, max(a[0] + a[2], b[0] + b[2]) - x0, max(a[1] + a[3], b[1] + b[3]) - y0
+
+
+def join_fragments(
+    mask: Image,
+    boxes: Sequence[tuple[float, float, float, float]],
+    sizes: Sequence[tuple[float, float]],
+    areas: Sequence[float],
+    gaps: Sequence[float],
+    *,
+    min_area: int,
+) -> tuple[Image, NDArray[np.bool_]]:
+    """Join the pieces into which a thin occluder (a pole) has cut a person's region.
+
+    Each person's main piece is the component that overlaps their expected box most. The
+    components that are no person's main piece join it, nearest first, while they are at most
+    the person's gap away from the pieces joined so far, all of them together fit in the
+    person's size and stand upright (at most :data:`JOIN_ASPECT` times as wide as tall), and
+    their pixels add up to at most the person's area. Between two pieces of
+    a person, the background runs of every row (and of every column) at most the gap long are
+    filled when they span an occluder with straight, parallel edges (:func:`_straight`): the
+    bridges, which the detector then reads as a cut's edges. A component that is the main piece
+    of two people (a merge) is left alone, and so is everything else.
+
+    Parameters
+    ----------
+    mask : ndarray of shape (H, W)
+        Non-zero is foreground.
+    boxes : sequence of (x, y, w, h)
+        Where each tracked person is expected.
+    sizes : sequence of (w, h)
+        Per person, the largest box their joined pieces may fill.
+    areas : sequence of float
+        Per person, the most pixels their joined pieces may have.
+    gaps : sequence of float
+        Per person, the longest bridge (px); below 1 joins nothing.
+    min_area : int
+        Smaller components are left alone.
+
+    Returns
+    -------
+    mask : ndarray of shape (H, W), uint8
+        255 on the foreground, the bridges included.
+    filled : ndarray of shape (H, W), bool
+        The bridges.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from recontour.pipeline import join_fragments
+    >>> person = np.zeros((120, 80), np.uint8)
+    >>> person[10:110, 20:60] = 255
+    >>> person[:, 35:45] = 0  # a pole 10 px wide
+    >>> joined, bridges = join_fragments(
+    ...     person, [(20, 10, 40, 100)], [(48, 120)], [4000], [20], min_area=20
+    ... )
+    >>> int(bridges.sum()), bool((joined[10:110, 20:60] == 255).all())
+    (1000, True)
+    """
+    binary = (np.asarray(mask) != 0).astype(np.uint8)
+    filled = np.zeros(binary.shape, np.bool_)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
+    comps = {
+        i: tuple(float(v) for v in stats[i, :4]) for i in range(1, count) if stats[i, 4] >= min_area
+    }
+    if len(comps) < 2:
+        return np.where(binary != 0, 255, 0).astype(np.uint8), filled
+
+    def overlap(cb: Sequence[float], box: Sequence[float]) -> float:
+        return _inside(cb, box) * cb[2] * cb[3]
+
+    mains: list[int | None] = []
+    for box in boxes:
+        best = max(comps, key=lambda i: overlap(comps[i], box))
+        mains.append(best if overlap(comps[best], box) > 0 else None)
+    claimed = {i for i in mains if i is not None}
+    used: set[int] = set()
+    for main, size, area, gap in zip(mains, sizes, areas, gaps, strict=True):
+        if main is None or mains.count(main) > 1 or gap < 1:
+            continue
+        pieces, union, total = [main], comps[main], int(stats[main, 4])
+        while True:
+            free = [
+                i
+                for i in comps
+                if i not in claimed
+                and i not in used
+                and i not in pieces
+                and total + stats[i, 4] <= area
+                and _gap(comps[i], union) <= gap
+                and _union(comps[i], union)[2] <= size[0]
+                and _union(comps[i], union)[3] <= size[1]
+                and _union(comps[i], union)[2] <= JOIN_ASPECT * _union(comps[i], union)[3]
+            ]
+            if not free:
+                break
+            nearest = min(free, key=lambda i: _gap(comps[i], union))
+            pieces.append(nearest)
+            union = _union(comps[nearest], union)
+            total += int(stats[nearest, 4])
+        if len(pieces) < 2:
+            continue
+        used.update(pieces)
+        x0, y0, w, h = (int(v) for v in union)
+        crop = labels[y0 : y0 + h, x0 : x0 + w]
+        sub = np.where(np.isin(crop, pieces), crop, 0).astype(np.int32)
+        bridge = np.zeros(sub.shape, np.bool_)
+        for grid, dest in ((sub, bridge), (sub.T, bridge.T)):  # rows, then columns (a view)
+            for runs in _bridges(grid, int(gap)).values():
+                if _straight(runs):
+                    for row, start, stop in runs:
+                        dest[row, start:stop] = True
+        filled[y0 : y0 + h, x0 : x0 + w] |= bridge
+    out: Image = np.where((binary != 0) | filled, 255, 0).astype(np.uint8)
+    return out, filled
+
+
+def _bridged(region: Region, bridges: NDArray[np.bool_]) -> bool:
+    """Whether ``region`` holds a bridge of :func:`join_fragments`."""
+    x, y, w, h = region.bbox
+    return bool(bridges[y : y + h, x : x + w].any())
+
+
+#: :func:`join_fragments` (:attr:`TrackConfig.join_gap`): a person's joined pieces may fill a
+#: box this many times as wide and as tall as the largest of their last 3 x ``area_window``
+#: regions, and add up to at most this many times the largest of those regions' areas.
+JOIN_SLACK = 1.3
+JOIN_AREA = 1.0
+#: ... and fill a box at most this many times as wide as it is tall: a person standing, not two
+#: people walking side by side (whose track may have been one region): on vtest.mp4 about half
+#: of 24 joins looked at were such pairs without it, 2 of 24 with it (66 -> 38 joins); the
+#: generated scenes' numbers are the same at 0.6, 0.7 and 0.8.
+JOIN_ASPECT = 0.6
+#: A pair of pieces is bridged when its bridges span at least 3 rows (or columns), their lengths
+#: differ by at most :data:`JOIN_WIDTH` px, and both their ends lie within :data:`JOIN_STRAIGHT`
+#: px (root mean square) of a line: an occluder with straight, parallel edges, such as a pole.
+JOIN_WIDTH = 4.0
+JOIN_STRAIGHT = 1.5
+
+
 # --------------------------------------------------------------------------------------------
 # Tracking
 
@@ -430,6 +639,7 @@ class _Track:
     template: FloatArray | None = None
     template_frame: int = -1
     occlusions: list[bool] = field(default_factory=list)
+    sizes: list[tuple[int, int]] = field(default_factory=list)
 
     def predict(self) -> tuple[float, float]:
         p = self.kalman.predict()
@@ -443,6 +653,19 @@ class _Track:
     def predicted_bbox(self, centre: tuple[float, float]) -> tuple[float, float, float, float]:
         _, _, w, h = self.bbox
         return centre[0] - w / 2, centre[1] - h / 2, float(w), float(h)
+
+    def largest_size(self, window: int, slack: float) -> tuple[float, float]:
+        """The width and height of the largest of the last ``window`` regions, times ``slack``."""
+        recent = self.sizes[-window:] or [self.bbox[2:]]
+        return max(s[0] for s in recent) * slack, max(s[1] for s in recent) * slack
+
+    def expected_bbox(self, window: int) -> tuple[float, float, float, float]:
+        """Where the next frame's region should be: as wide and as tall as the largest of the
+        last ``window`` regions (a pole shrinks the last one), at the constant-velocity
+        prediction (without advancing the filter)."""
+        x, y, vx, vy = self.state
+        w, h = self.largest_size(window, 1.0)
+        return x + vx - w / 2, y + vy - h / 2, w, h
 
     def median_area(self, window: int) -> float:
         recent = self.areas[-window:]
@@ -560,6 +783,8 @@ class Tracker:
         track.bbox = region.bbox
         track.areas.append(region.area)
         del track.areas[: -self.config.area_window * 3]
+        track.sizes.append(region.bbox[2:])
+        del track.sizes[: -self.config.area_window * 3]
 
     def end_frame(self, seen: set[int]) -> None:
         """Age tracks not seen in this frame and drop the stale ones."""
@@ -689,7 +914,18 @@ def track(
             raw = subtractor.apply(frame, learningRate=cfg.learning_rate)
             foreground = clean_mask(raw, cfg)
             image = frame
-        regions = foreground_regions(foreground, min_area=cfg.min_area)
+        joined, bridges = foreground, None
+        if cfg.join_gap > 0:
+            known = [t for t in tracker.tracks if t.areas]
+            joined, bridges = join_fragments(
+                foreground,
+                [t.expected_bbox(cfg.area_window) for t in known],
+                [t.largest_size(3 * cfg.area_window, JOIN_SLACK) for t in known],
+                [max(t.areas[-3 * cfg.area_window :]) * JOIN_AREA for t in known],
+                [cfg.join_gap * math.sqrt(t.median_area(cfg.area_window)) for t in known],
+                min_area=cfg.join_min_area,
+            )
+        regions = foreground_regions(joined, min_area=cfg.min_area)
         assigned = tracker.associate(regions)
         targets: list[Target] = []
         pending: list[tuple[Region, list[_Track], Any, float, str | None, Any]] = []
@@ -702,6 +938,8 @@ def track(
                 ratio = region.area / max(main.median_area(cfg.area_window), 1.0)
                 if len(group) > 1:
                     event = "merge"
+                elif bridges is not None and _bridged(region, bridges):
+                    event = "split"
                 elif ratio >= cfg.grow_ratio:
                     event = "grow"
                 elif ratio <= cfg.shrink_ratio:
@@ -910,7 +1148,7 @@ def run(
       recovered whole contour at the traced outline's resolution (the outline itself when
       nothing is occluded; :attr:`Target.recovered`); ``merged_ids``
       lists other people hidden in the same region; ``event`` is ``"merge"``, ``"grow"``,
-      ``"shrink"`` or null (see the module doc);
+      ``"shrink"``, ``"split"`` or null (see the module doc);
     - ``annotated.mp4`` (unless ``video`` is false): see :func:`annotate`;
     - ``summary.json``: :class:`Summary`.
 
@@ -1076,6 +1314,14 @@ def register(subparsers: Any) -> None:
         help="report a person occluded when found so in K of their last N frames "
         "(default 2 3; 1 1: every frame as detected)",
     )
+    p.add_argument(
+        "--join-gap",
+        type=float,
+        default=0.5,
+        metavar="G",
+        help="join a person's pieces across a pole up to G x sqrt(their area) apart "
+        "(default 0.5; 0: never)",
+    )
     p.add_argument("--no-video", action="store_true", help="do not write annotated.mp4")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run_cli)
@@ -1091,6 +1337,8 @@ def _run_cli(args: argparse.Namespace) -> int:
     confirm_frames, confirm_window = args.confirm
     if not 1 <= confirm_frames <= confirm_window:
         raise UserError("--confirm K N needs 1 <= K <= N")
+    if not (math.isfinite(args.join_gap) and args.join_gap >= 0):
+        raise UserError("--join-gap must be finite and at least 0")
     models = None
     if args.models is not None:
         from recontour.models import load_models
@@ -1122,6 +1370,7 @@ def _run_cli(args: argparse.Namespace) -> int:
             not_a_person=args.not_a_person,
             confirm_frames=confirm_frames,
             confirm_window=confirm_window,
+            join_gap=args.join_gap,
         )
     except SourceError as exc:
         raise UserError(str(exc)) from None
