@@ -24,8 +24,10 @@
 //! 5. [`Method::Ours`]: the aligned model is registered onto the visible outline by an annealed,
 //!    trimmed TPS-ICP ([`crate::register`]); long runs of large residuals on both contours are
 //!    the occluded parts ([`crate::residual`]), with the short pieces an occluder leaves where it
-//!    re-emerges beside them; an added occlusion's runs then grow through the points the unbent,
-//!    aligned model leaves outside (where the registration bent the model onto the occluder);
+//!    re-emerges beside them and, with [`Params::cut_edges`], the short edge a cut leaves across
+//!    a protrusion whose model run is long; an added occlusion's runs then grow through the
+//!    points the unbent, aligned model leaves outside (where the registration bent the model
+//!    onto the occluder);
 //!    when the runs read as a cut, or as an added occlusion that covers much of the outline,
 //!    the model is registered again with a looser or a tighter inlier cut-off
 //!    ([`Params::cut_inlier_factor`], [`Params::added_inlier_factor`]) and the runs found again;
@@ -156,6 +158,98 @@ fn grown_added_runs(
         .collect();
     grow_runs(&mut target_occluded, &eligible);
     target_occluded
+}
+
+/// `Ours`: a cut's edge across a removed part counts when the model run it stands for is at
+/// least this many times as long (see [`with_cut_edges`]).
+const CUT_EDGE_RATIO: f64 = 2.0;
+
+/// `runs` (the target's occluded runs) and the edges of the cuts that removed a part of the
+/// object: a cut across a protrusion (a tail, a handle, a tip) leaves a target edge far shorter
+/// than `T_n` where the model's hidden part is long, and the occlusion level is the model's
+/// (the original contour's). For each model run (`regions`) that lies mostly outside the target,
+/// the target stretch between the target points nearest the point before the run and the point
+/// after it (the shorter way round), trimmed to where its residuals reach `low`, counts when it
+/// holds at least [`SECONDARY_MIN`] and at most `T_n` points, none in a run already, its peak
+/// residual reaches `high`, the model run is at least [`CUT_EDGE_RATIO`] times as long, and
+/// the outline turns by at least `junction_angle` at both of its ends (an occluder's edge
+/// crosses the outline at two corners). Measured on the 5-member sweep with ten templates, cut
+/// mode at 20-60 %: paper classes .59 .71 .73 .71 .42 -> .62 .72 .75 .73 .42, a second six .36
+/// .32 .41 .38 .45 -> .38 .37 .44 .42 .45, a third .46 .54 .50 .39 .29 -> .47 .53 .51 .39 .29, a
+/// fourth .41 .52 .46 .45 .34 -> .41 .55 .45 .45 .34; add mode unchanged but for 0.01 at 50 %
+/// on the second six. It reads a member whose part is shorter than the template's as cut
+/// there (a hammer's handle, a pencil): unoccluded members of all 70 classes (5 each) judged
+/// so 326 -> 324 of 350 with ten templates, 269 -> 264 with one (hammers 4-6), hence off by
+/// default ([`Params::cut_edges`]). Without the length ratio the second and fourth six lost
+/// one unoccluded member each (a bone's knob read as cut); with a corner at either end instead
+/// of both, one more of the 350. O(|regions| m).
+#[allow(clippy::too_many_arguments)]
+fn with_cut_edges(
+    runs: Vec<(usize, usize)>,
+    regions: &[(usize, usize)],
+    target_res: &[f64],
+    tp: &[Point],
+    reg: &[Point],
+    target: &Prepared,
+    (high, low): (f64, f64),
+    params: &Params,
+) -> Vec<(usize, usize)> {
+    let (m, n) = (tp.len(), reg.len());
+    let limit = ((params.tn_fraction * m as f64).ceil() as usize).max(SECONDARY_MIN);
+    let arc = |pts: &[Point], start: usize, count: usize| -> f64 {
+        let k = pts.len();
+        (0..count)
+            .map(|i| dist(pts[(start + i) % k], pts[(start + i + 1) % k]))
+            .sum()
+    };
+    let mut all = runs.clone();
+    for &r in regions {
+        let len = crate::changes::run_len(r, n);
+        let outside = (0..len)
+            .filter(|&i| !target.index.contains(reg[(r.0 + i) % n]))
+            .count();
+        if 2 * outside < len {
+            continue;
+        }
+        let a = nearest(tp, reg[(r.0 + n - 1) % n]);
+        let b = nearest(tp, reg[r.1 % n]);
+        let forward = (b + m - a) % m;
+        let (mut s, mut e) = if forward <= m - forward {
+            (a, b)
+        } else {
+            (b, a)
+        };
+        while (e + m - s) % m > 0 && target_res[s] < low {
+            s = (s + 1) % m;
+        }
+        while (e + m - s) % m > 0 && target_res[(e + m - 1) % m] < low {
+            e = (e + m - 1) % m;
+        }
+        let stretch = (e + m - s) % m;
+        if stretch < SECONDARY_MIN || stretch > limit {
+            continue;
+        }
+        if all
+            .iter()
+            .any(|&k| in_run(s, k, m) || in_run((e + m - 1) % m, k, m))
+        {
+            continue;
+        }
+        let peak = (0..stretch)
+            .map(|i| target_res[(s + i) % m])
+            .fold(0.0, f64::max);
+        if peak < high
+            || arc(reg, (r.0 + n - 1) % n, len + 1) < CUT_EDGE_RATIO * arc(tp, s, stretch)
+        {
+            continue;
+        }
+        let corners = junction_turn(tp, (s, s)).min(junction_turn(tp, (e, e)));
+        if params.junction_angle > 0.0 && corners < params.junction_angle {
+            continue;
+        }
+        all.push((s, e));
+    }
+    all
 }
 
 /// `Ours`: a secondary run needs at least this many target points (see [`with_secondary_runs`]).
@@ -570,6 +664,21 @@ fn occlusion_of(reg: &[Point], target: &Prepared, params: &Params, aligned: &[Po
         target_runs
     };
     let target_runs = with_secondary_runs(target_runs, &target_res, &model_res, tp, reg, high, low);
+    let target_runs = if params.cut_edges {
+        let bounds = (high, low);
+        with_cut_edges(
+            target_runs,
+            &regions,
+            &target_res,
+            tp,
+            reg,
+            target,
+            bounds,
+            params,
+        )
+    } else {
+        target_runs
+    };
     let target_occluded: Vec<bool> = (0..m)
         .map(|j| target_runs.iter().any(|&r| crate::changes::in_run(j, r, m)))
         .collect();
@@ -952,6 +1061,55 @@ mod tests {
             .collect();
         let det = detect(&s, &t, &Params::default()).unwrap();
         assert!(det.is_occluded(), "no region; evidence {:?}", det.evidence);
+    }
+
+    /// `star(600, 0.0)` with a tab: the points within `half_width` radians of angle 0.5 pushed
+    /// out along their radius by `length`.
+    fn star_with_tab(half_width: f64, length: f64) -> Vec<Point> {
+        star(600, 0.0)
+            .into_iter()
+            .map(|p| {
+                let r = p[0].hypot(p[1]);
+                if (p[1].atan2(p[0]) - 0.5).abs() < half_width {
+                    [p[0] * (r + length) / r, p[1] * (r + length) / r]
+                } else {
+                    p
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_cut_across_a_protrusion_is_found_by_the_model_s_length() {
+        // The target is the star without the model's tab: its edge across the tab's base is
+        // far shorter than T_n, the model's hidden tab long. (No corners on this smooth star,
+        // so the corner test is off.)
+        let target = star(600, 0.0);
+        let params = Params {
+            junction_angle: 0.0,
+            cut_edges: true,
+            ..Params::default()
+        };
+        let model = star_with_tab(0.15, 35.0);
+        let off = Params {
+            cut_edges: false,
+            ..params.clone()
+        };
+        assert!(!detect(&model, &target, &off).unwrap().is_occluded());
+        let det = detect(&model, &target, &params).unwrap();
+        assert!(det.is_occluded(), "no region; evidence {:?}", det.evidence);
+        let flagged: Vec<Point> = det
+            .target_points
+            .iter()
+            .zip(&det.target_occluded)
+            .filter(|(_, &f)| f)
+            .map(|(&p, _)| p)
+            .collect();
+        assert!((2..=10).contains(&flagged.len()), "{flagged:?}");
+        assert!(flagged.iter().all(|p| (p[1].atan2(p[0]) - 0.5).abs() < 0.2));
+        // A tab too short to leave a long hidden run: nothing.
+        let det = detect(&star_with_tab(0.15, 3.0), &target, &params).unwrap();
+        assert!(!det.is_occluded(), "{:?}", det.regions);
     }
 
     #[test]

@@ -126,6 +126,7 @@ fn params_from(d: &Bound<'_, PyDict>) -> PyResult<Params> {
             "grow_residual" => p.grow_residual = get!(f64, "a float"),
             "cut_inlier_factor" => p.cut_inlier_factor = get!(f64, "a float"),
             "added_inlier_factor" => p.added_inlier_factor = get!(f64, "a float"),
+            "cut_edges" => p.cut_edges = get!(bool, "a bool"),
             _ => return Err(PyTypeError::new_err(format!("unknown parameter {key:?}"))),
         }
     }
@@ -183,6 +184,7 @@ fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("grow_residual", p.grow_residual)?;
     d.set_item("cut_inlier_factor", p.cut_inlier_factor)?;
     d.set_item("added_inlier_factor", p.added_inlier_factor)?;
+    d.set_item("cut_edges", p.cut_edges)?;
     Ok(d)
 }
 

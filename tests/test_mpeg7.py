@@ -219,6 +219,35 @@ def test_a_cut_is_found_again_on_a_looser_registration(
     assert not once.success
 
 
+#: Cut rectangles (the benchmark's generator, seed 0) that remove the end of a handle, a bit or
+#: a knob: the target's edge across it is far shorter than T_n, the template's hidden part long
+#: (``cut_edges``, issue 3): (class, member, level in percent).
+CUT_EDGES = [("key", 2, 30), ("hammer", 2, 30), ("bone", 4, 30)]
+
+
+@pytest.mark.parametrize(("cls", "i", "level"), CUT_EDGES, ids=lambda v: str(v))
+def test_a_cut_across_a_protrusion_is_found_by_the_template_s_length(
+    mpeg7: Path, cls: str, i: int, level: int
+) -> None:
+    target, true = generated(mpeg7, cls, i, "cut", level)
+    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+    edges = scored(recontour.detect(model, target, cut_edges=True), target, true)
+    assert edges.success and edges.precision >= 0.95, (edges.precision, edges.recall)
+    assert scored(recontour.detect(model, target), target, true).recall == 0.0
+
+
+@pytest.mark.parametrize("i", [4, 5, 6], ids=lambda v: f"hammer-{v}")
+def test_one_template_reads_a_shorter_handle_as_cut_so_cut_edges_is_off(
+    mpeg7: Path, i: int
+) -> None:
+    # Why ``cut_edges`` is off by default: unoccluded hammers whose handles are shorter than
+    # member 1's are, to one template, hammers whose handle was cut.
+    model = contour_from_mask(read_mask(member(mpeg7, "hammer", 1)))
+    target = contour_from_mask(read_mask(member(mpeg7, "hammer", i)))
+    assert recontour.detect(model, target, cut_edges=True).occluded
+    assert not recontour.detect(model, target).occluded
+
+
 #: Added rectangles (the benchmark's generator, seed 0) hiding half or more of the member's
 #: outline, beside which the registration bends the template onto the rectangle's edge and the
 #: run stops short (recall 0.79-0.87); registered again with the tighter inlier cut-off such an

@@ -141,6 +141,13 @@ class Params:
         target's points, with a cut-off this many times ``residual_high`` (1: one
         registration): an occluder's outline that runs beside the model's hidden part pulls
         the model onto it a little further at each iteration, less with a tighter cut-off.
+    cut_edges : bool
+        ``"ours"``: also count the short edge a cut leaves across a protrusion it removed (a
+        tail, a handle, a tip), where a model run at least twice as long lies outside the
+        target and the edge meets the outline at corners at both ends. Off by default: one
+        template cannot tell a member whose part is shorter from one whose part was cut (a
+        shorter hammer handle reads as cut); with several templates (:func:`detect_best`, as
+        the evaluation's ``ours-10``) one in the member's own proportions explains it.
     """
 
     n: int = 100
@@ -181,6 +188,7 @@ class Params:
     grow_residual: float = 0.03
     cut_inlier_factor: float = 1.4
     added_inlier_factor: float = 0.6
+    cut_edges: bool = False
 
     def replace(self, **changes: Any) -> Params:
         """A copy with some fields changed (unknown names raise :class:`TypeError`)."""
