@@ -161,8 +161,11 @@ fn grown_added_runs(
 }
 
 /// `Ours`: a cut's edge across a removed part counts when the model run it stands for is at
-/// least this many times as long (see [`with_cut_edges`]).
-const CUT_EDGE_RATIO: f64 = 2.0;
+/// least this many times as long (see [`with_cut_edges`]). At 2 the sweep's numbers were
+/// within 0.01 of those at 3, but one more template reading a flatfish's fuller body as cut
+/// took the multi-template ranking past its three-quarters rule (`recontour.HIDDEN_COST`) and
+/// the paper classes' flatfish fell to 18 of 19 unoccluded members judged so.
+const CUT_EDGE_RATIO: f64 = 3.0;
 
 /// `runs` (the target's occluded runs) and the edges of the cuts that removed a part of the
 /// object: a cut across a protrusion (a tail, a handle, a tip) leaves a target edge far shorter
@@ -174,15 +177,15 @@ const CUT_EDGE_RATIO: f64 = 2.0;
 /// residual reaches `high`, the model run is at least [`CUT_EDGE_RATIO`] times as long, and
 /// the outline turns by at least `junction_angle` at both of its ends (an occluder's edge
 /// crosses the outline at two corners). Measured on the 5-member sweep with ten templates, cut
-/// mode at 20-60 %: paper classes .59 .71 .73 .71 .42 -> .62 .72 .75 .73 .42, a second six .36
-/// .32 .41 .38 .45 -> .38 .37 .44 .42 .45, a third .46 .54 .50 .39 .29 -> .47 .53 .51 .39 .29, a
-/// fourth .41 .52 .46 .45 .34 -> .41 .55 .45 .45 .34; add mode unchanged but for 0.01 at 50 %
-/// on the second six. It reads a member whose part is shorter than the template's as cut
-/// there (a hammer's handle, a pencil): unoccluded members of all 70 classes (5 each) judged
-/// so 326 -> 324 of 350 with ten templates, 269 -> 264 with one (hammers 4-6), hence off by
-/// default ([`Params::cut_edges`]). Without the length ratio the second and fourth six lost
-/// one unoccluded member each (a bone's knob read as cut); with a corner at either end instead
-/// of both, one more of the 350. O(|regions| m).
+/// mode at 20-60 %: paper classes .59 .71 .73 .71 .42 -> .62 .71 .75 .73 .42, a second six .36
+/// .32 .41 .38 .45 -> .37 .36 .43 .42 .45, a third .46 .54 .50 .39 .29 -> .47 .54 .51 .39 .29, a
+/// fourth .41 .52 .46 .45 .34 -> .41 .54 .45 .45 .34; add mode within .01. It reads a member
+/// whose part is shorter than the template's as cut there (a hammer's handle, a pencil):
+/// unoccluded members of all 70 classes (5 each) judged so 326 -> 324 of 350 with ten
+/// templates, 269 -> 265 with one (hammers 4-6), hence off by default ([`Params::cut_edges`]).
+/// Without the length ratio the second and fourth six lost one unoccluded member each (a
+/// bone's knob read as cut); with a corner at either end instead of both, one more of the 350.
+/// O(|regions| m).
 #[allow(clippy::too_many_arguments)]
 fn with_cut_edges(
     runs: Vec<(usize, usize)>,

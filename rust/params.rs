@@ -169,12 +169,12 @@ pub struct Params {
     /// the target, between two corners (see `detect::with_cut_edges`). Off by default: one
     /// template cannot tell a member whose part is shorter from one whose part was cut, and
     /// calls it occluded (all 70 classes, 5 members each, one template: unoccluded members
-    /// judged so 269 -> 264 of 350, three of them hammers with shorter handles). With several
-    /// templates (`detect_best`), one of them in the member's own proportions explains it:
-    /// ten templates, 326 -> 324, while cut mode gains (5-member sweep, 20-60 %: paper classes
-    /// .59 .71 .73 .71 .42 -> .62 .72 .75 .73 .42, three more sets of six classes .36 .32 .41
-    /// .38 .45 -> .38 .37 .44 .42 .45, .46 .54 .50 .39 .29 -> .47 .53 .51 .39 .29, .41 .52 .46
-    /// .45 .34 -> .41 .55 .45 .45 .34; add mode within .01).
+    /// judged so 269 -> 265 of 350, three of them hammers with shorter handles). With several
+    /// templates (`detect_best`), one of them in the member's own proportions mostly explains
+    /// it: ten templates, 326 -> 324, while cut mode gains (5-member sweep, 20-60 %: paper
+    /// classes .59 .71 .73 .71 .42 -> .62 .71 .75 .73 .42, three more sets of six classes .36
+    /// .32 .41 .38 .45 -> .37 .36 .43 .42 .45, .46 .54 .50 .39 .29 -> .47 .54 .51 .39 .29, .41
+    /// .52 .46 .45 .34 -> .41 .54 .45 .45 .34; add mode within .01).
     pub cut_edges: bool,
     /// `Ours`: both residual thresholds are raised, if need be, so that `residual_high` is at
     /// least this many robust standard deviations (1.4826 x median) of the model's residuals;

@@ -143,8 +143,8 @@ class Params:
         the model onto it a little further at each iteration, less with a tighter cut-off.
     cut_edges : bool
         ``"ours"``: also count the short edge a cut leaves across a protrusion it removed (a
-        tail, a handle, a tip), where a model run at least twice as long lies outside the
-        target and the edge meets the outline at corners at both ends. Off by default: one
+        tail, a handle, a tip), where a model run at least three times as long lies outside
+        the target and the edge meets the outline at corners at both ends. Off by default: one
         template cannot tell a member whose part is shorter from one whose part was cut (a
         shorter hammer handle reads as cut); with several templates (:func:`detect_best`, as
         the evaluation's ``ours-10``) one in the member's own proportions explains it.
