@@ -144,6 +144,11 @@ def test_join_fragments_bridges_straight_parallel_gaps_only() -> None:
     )
     assert bridges.sum() == 100 * 12 and bridges[20:120, 55:67].all()
     assert (joined[20:120, 40:80] == 255).all() and (joined[:20] == 0).all()
+    # a speck in the gap (too small to join) stays foreground, not bridge
+    specked = _cut_person(slice(55, 67))
+    specked[60:63, 60:63] = 255
+    _, bridges = join_fragments(specked, [box], [size], [area], [20], min_area=20)
+    assert bridges.sum() == 100 * 12 - 9 and not bridges[60:63, 60:63].any()
     # a slanted pole: straight, parallel edges still
     slanted = np.zeros((140, 200), np.uint8)
     slanted[20:120, 40:80] = 255

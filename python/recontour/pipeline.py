@@ -594,15 +594,21 @@ def join_fragments(
                 if _straight(runs):
                     for row, start, stop in runs:
                         dest[row, start:stop] = True
-        filled[y0 : y0 + h, x0 : x0 + w] |= bridge
+        filled[y0 : y0 + h, x0 : x0 + w] |= bridge & (crop == 0)  # background only
     out: Image = np.where((binary != 0) | filled, 255, 0).astype(np.uint8)
     return out, filled
 
 
 def _bridged(region: Region, bridges: NDArray[np.bool_]) -> bool:
-    """Whether ``region`` holds a bridge of :func:`join_fragments`."""
+    """Whether ``region`` holds a bridge of :func:`join_fragments` (inside its outline, not
+    only its box, which may overlap a neighbour's)."""
     x, y, w, h = region.bbox
-    return bool(bridges[y : y + h, x : x + w].any())
+    window = bridges[y : y + h, x : x + w]
+    if not window.any():
+        return False
+    inside = np.zeros(window.shape, np.uint8)
+    cv2.fillPoly(inside, [np.round(region.contour - [x, y]).astype(np.int32)], 1)
+    return bool((window & inside.astype(np.bool_)).any())
 
 
 #: :func:`join_fragments` (:attr:`TrackConfig.join_gap`): a person's joined pieces may fill a
