@@ -170,6 +170,11 @@ def test_contour_distance() -> None:
     a, b = 50 * circle, 40 * circle + [5.0, 0.0]
     assert ev.contour_distance(a, b) == pytest.approx(ev.contour_distance(b, a), rel=1e-3)
     assert math.isnan(ev.contour_distance(a[:2], b))
+    assert math.isnan(ev.contour_distance(np.zeros((5, 2)), b))  # no length
+    # the start and the orientation do not matter
+    assert ev.contour_distance(np.roll(a, 37, axis=0)[::-1], b) == pytest.approx(
+        ev.contour_distance(a, b), rel=1e-3
+    )
 
 
 def test_field_distance_agrees_with_exact() -> None:

@@ -321,20 +321,6 @@ def transfer_flags(
     return carry_flags(c, idx, f)
 
 
-def _resample(contour: FloatArray, count: int) -> FloatArray:
-    """``count`` points equally spaced along a closed polygon."""
-    c = np.asarray(contour, dtype=np.float64)
-    closed = np.vstack([c, c[:1]])
-    seg = np.linalg.norm(np.diff(closed, axis=0), axis=1)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    if cum[-1] <= 0:
-        return np.repeat(c[:1], count, axis=0)
-    s = np.linspace(0.0, cum[-1], count, endpoint=False)
-    x = np.interp(s, cum, closed[:, 0])
-    y = np.interp(s, cum, closed[:, 1])
-    return np.stack([x, y], axis=1)
-
-
 def contour_distance(
     a: NDArray[np.floating], b: NDArray[np.floating], *, samples: int = _SAMPLES
 ) -> float:
@@ -346,12 +332,18 @@ def contour_distance(
     Returns
     -------
     float
-        NaN if either contour has fewer than 3 points or is not finite.
+        NaN if either contour has fewer than 3 points, is not finite or has no length.
     """
+    from recontour._api import resample
+    from recontour._core import ContourError
+
     pa, pb = np.asarray(a, np.float64).reshape(-1, 2), np.asarray(b, np.float64).reshape(-1, 2)
     if len(pa) < 3 or len(pb) < 3 or not (np.isfinite(pa).all() and np.isfinite(pb).all()):
         return math.nan
-    ra, rb = _resample(pa, samples), _resample(pb, samples)
+    try:
+        ra, rb = resample(pa, samples), resample(pb, samples)
+    except ContourError:  # degenerate: no length, or a single point repeated
+        return math.nan
     return 0.5 * float(distances_to_polygon(ra, pb).mean() + distances_to_polygon(rb, pa).mean())
 
 
