@@ -805,10 +805,17 @@ def occluded_points(
     >>> recontour.occluded_points(recontour.detect(circle, circle), circle).any()
     np.False_
     """
+    c = _target_checked(contour, end_tolerance)
+    return _occluded_points(detection, c, nearest_points, end_tolerance)
+
+
+def _target_checked(contour: ArrayLike, end_tolerance: float | None) -> FloatArray:
+    """The validated ``contour`` of :func:`occluded_points` and :func:`recovered_contour`, its
+    ``end_tolerance`` checked too."""
     c = as_contour(contour, name="contour")
     if end_tolerance is not None:
         _check_tolerance(end_tolerance, "end_tolerance")
-    return _occluded_points(detection, c, nearest_points, end_tolerance)
+    return c
 
 
 #: Each resampled point's nearest contour point: ``nearest(contour, points)``.
@@ -888,9 +895,7 @@ def recovered_contour(
     >>> recontour.recovered_contour(det, circle).shape
     (400, 2)
     """
-    c = as_contour(contour, name="contour")
-    if end_tolerance is not None:
-        _check_tolerance(end_tolerance, "end_tolerance")
+    c = _target_checked(contour, end_tolerance)
     nearest = _asked_once(nearest_points)
     flags = _occluded_points(detection, c, nearest, end_tolerance)
     return _recovered_contour(detection, c, flags, nearest)
