@@ -198,14 +198,14 @@ fn with_cut_edges(
     params: &Params,
 ) -> Vec<(usize, usize)> {
     let (m, n) = (tp.len(), reg.len());
-    let limit = ((params.tn_fraction * m as f64).ceil() as usize).max(SECONDARY_MIN);
+    let limit = params.min_run_of(m).max(SECONDARY_MIN);
     let arc = |pts: &[Point], start: usize, count: usize| -> f64 {
         let k = pts.len();
         (0..count)
             .map(|i| dist(pts[(start + i) % k], pts[(start + i + 1) % k]))
             .sum()
     };
-    let mut all = runs.clone();
+    let mut all = runs;
     for &r in regions {
         let len = crate::changes::run_len(r, n);
         let outside = (0..len)
@@ -655,7 +655,7 @@ fn occlusion_of(reg: &[Point], target: &Prepared, params: &Params, aligned: &[Po
         pooled_runs: POOLED_RUNS,
     };
     let (model_occluded, regions) = graded_runs(&model_res, high, low, rule(params.min_run()));
-    let target_min = ((params.tn_fraction * m as f64).ceil() as usize).max(1);
+    let target_min = params.min_run_of(m);
     let (_, target_runs) = graded_runs(&target_res, high, low, rule(target_min));
     // An occluder's outline meets the object's at a corner; a deformation blends in smoothly.
     let target_runs: Vec<(usize, usize)> = if params.junction_angle > 0.0 {

@@ -304,7 +304,12 @@ impl Params {
 
     /// The shortest occluded run T_n, in points (at least 1).
     pub fn min_run(&self) -> usize {
-        ((self.tn_fraction * self.n as f64).ceil() as usize).max(1)
+        self.min_run_of(self.n)
+    }
+
+    /// `T_n` for a contour of `points` points: `ceil(tn_fraction * points)`, at least 1.
+    pub fn min_run_of(&self, points: usize) -> usize {
+        ((self.tn_fraction * points as f64).ceil() as usize).max(1)
     }
 
     /// Checks every field's range.

@@ -485,6 +485,13 @@ def _union(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float,
     return x0, y0, max(a[0] + a[2], b[0] + b[2]) - x0, max(a[1] + a[3], b[1] + b[3]) - y0
 
 
+def _fits(box: Sequence[float], size: Sequence[float]) -> bool:
+    """Whether a box (x, y, w, h) of joined pieces fits a person's ``size`` (w, h), upright (at
+    most :data:`JOIN_ASPECT` times as wide as tall)."""
+    _, _, w, h = box
+    return w <= size[0] and h <= size[1] and w <= JOIN_ASPECT * h
+
+
 def join_fragments(
     mask: Image,
     boxes: Sequence[tuple[float, float, float, float]],
@@ -572,9 +579,7 @@ def join_fragments(
                 and i not in pieces
                 and total + stats[i, 4] <= area
                 and _gap(comps[i], union) <= gap
-                and _union(comps[i], union)[2] <= size[0]
-                and _union(comps[i], union)[3] <= size[1]
-                and _union(comps[i], union)[2] <= JOIN_ASPECT * _union(comps[i], union)[3]
+                and _fits(_union(comps[i], union), size)
             ]
             if not free:
                 break
