@@ -318,21 +318,45 @@ def test_occluded_points_end_an_added_box_at_its_junctions(x0: float) -> None:
     np.testing.assert_array_equal(np.roll(restarted, -37), refined)
 
 
-def test_occluded_points_carry_the_flags_over_everywhere_on_a_cut() -> None:
+@pytest.mark.parametrize("x0", [20.0, 23.0, 26.0, 28.0, 31.0, 34.0])
+def test_occluded_points_end_a_cut_at_its_junctions(x0: float) -> None:
+    # A 40 x 40 notch cut into the top of a 100-px square, traced at 1 px: carried over from
+    # the 100 resampled points, the cut's edge runs on past a junction by up to half a spacing
+    # (2.4 px) along the square's side; decided on the contour's own points, it stops where the
+    # edge leaves the side's line by more than CUT_END_STEPS steps (1.3 px here).
     model = _dense([[0, 0], [100, 0], [100, 100], [0, 100]])
-    target = _dense([[0, 0], [100, 0], [100, 100], [70, 100], [70, 60], [30, 60], [30, 100],
-                     [0, 100]])  # fmt: skip
+    target = _dense(
+        [[0, 0], [100, 0], [100, 100], [x0 + 40, 100], [x0 + 40, 60], [x0, 60], [x0, 100],
+         [0, 100]]
+    )  # fmt: skip
+    det = recontour.detect(model, target)
+    assert det.occluded and not recontour.occluder_added(det)
+    x, y = target[:, 0], target[:, 1]
+    truth = (x > x0 - 0.5) & (x < x0 + 40.5) & (y > 59.5) & (y < 100.0 - recontour.CUT_END_STEPS)
+    refined = recontour.occluded_points(det, target)
+    carried = recontour.occluded_points(det, target, end_tolerance=None)
+    np.testing.assert_array_equal(refined, truth)
+    far = np.abs(y - 100.0) > 5.0  # away from the junctions nothing changes
+    np.testing.assert_array_equal(refined[far], carried[far])
+    np.testing.assert_array_equal(recontour.occluded_points(det, target[::-1])[::-1], refined)
+    restarted = recontour.occluded_points(det, np.roll(target, 37, axis=0))
+    np.testing.assert_array_equal(np.roll(restarted, -37), refined)
+    clean = recontour.detect(model, model)
+    assert not recontour.occluded_points(clean, model).any()
+
+
+def test_occluded_points_end_a_slanted_cut_at_its_junctions() -> None:
+    # A cut across a corner meets both sides at 45 degrees: its edge leaves each side's line
+    # more slowly than a notch's, and is occluded from 1.3 px off it.
+    model = _dense([[0, 0], [100, 0], [100, 100], [0, 100]])
+    target = _dense([[0, 0], [100, 0], [100, 60], [60, 100], [0, 100]])
     det = recontour.detect(model, target)
     assert det.occluded and not recontour.occluder_added(det)
     refined = recontour.occluded_points(det, target)
-    np.testing.assert_array_equal(
-        refined, recontour.occluded_points(det, target, end_tolerance=None)
-    )
     x, y = target[:, 0], target[:, 1]
-    notch = (x > 29.5) & (x < 70.5) & (y > 59.5) & (y < 99.0)  # the cut's edge
-    assert refined[notch].mean() > 0.9 and refined.sum() < 1.2 * notch.sum()
-    clean = recontour.detect(model, model)
-    assert not recontour.occluded_points(clean, model).any()
+    diagonal = (x + y > 159.5) & (x + y < 160.5)
+    edge = diagonal & (np.minimum(100.0 - x, 100.0 - y) > recontour.CUT_END_STEPS)
+    np.testing.assert_array_equal(refined, edge)
 
 
 def test_occluded_points_bad_inputs() -> None:

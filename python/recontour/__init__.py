@@ -5,6 +5,7 @@ Environments", Computational and Mathematical Methods in Medicine 2012, doi:10.1
 """
 
 from recontour._api import (
+    CUT_END_STEPS,
     END_TOLERANCE,
     HIDDEN_COST,
     HIDDEN_QUORUM,
@@ -35,6 +36,7 @@ from recontour.models import NOT_A_PERSON, PedestrianModel, pedestrian_models, s
 from recontour.pipeline import track
 
 __all__ = [
+    "CUT_END_STEPS",
     "END_TOLERANCE",
     "HIDDEN_COST",
     "HIDDEN_QUORUM",

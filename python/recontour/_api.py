@@ -744,21 +744,36 @@ def _path_end(detection: Detection) -> FloatArray | None:
 #: relative to the target's sqrt(area) (1.5 px on a 150 px shape).
 END_TOLERANCE = 0.01
 
+#: :func:`occluded_points`: where a cut's run ends, a contour point within one resampled spacing
+#: of the end is occluded when farther than this many of the contour's mean steps from the
+#: visible outline beyond the end, extended in a straight line (1.5 px on an outline traced
+#: pixel by pixel, whose steps average 1.1-1.2 px). Measured on the 5-member sweep (ten
+#: templates, members 2-6, cut mode, 20-60 %) against the flags as carried: six paper classes
+#: .62 .71 .75 .73 .42 -> .64 .72 .75 .73 .45; three more sets of six classes .37 .36 .43 .42
+#: .45 -> .37 .40 .50 .47 .48, .30 .38 .40 .30 .21 -> .29 .38 .40 .31 .23 and .51 .45 .50 .42
+#: .49 -> .50 .54 .58 .50 .48. With 0.01 x sqrt(area) instead (as for an added occlusion's
+#: ends; 2-4 px on these shapes) the paper classes fell to .51 .61 .67 .57 .41; the same rule
+#: for an added run's ends, instead of the registered model or beside it, lost up to .03.
+CUT_END_STEPS = 1.3
+
 
 def _refined_ends(
     detection: Detection, contour: FloatArray, flags: NDArray[np.bool_], end_tolerance: float
 ) -> NDArray[np.bool_]:
     """``flags`` (``detection.target_occluded`` carried over to ``contour``'s points) with the
-    ends of an added occlusion's runs decided at the contour's own resolution."""
-    if not (detection.occluded and occluder_added(detection)) or flags.all() or not flags.any():
+    ends of the occlusion's runs decided at the contour's own resolution: an added one's
+    against the registered model, a cut's against the visible outline (:func:`_cut_ends`)."""
+    if not detection.occluded or flags.all() or not flags.any():
         return flags
+    points = np.asarray(detection.target_points, dtype=np.float64)
+    n = len(contour)
+    reach = math.ceil(n / max(len(points), 1))  # one resampled spacing, in contour points
+    if not occluder_added(detection):
+        return _cut_ends(contour, flags, reach)
     registered = _path_end(detection)
     if registered is None:
         return flags
-    points = np.asarray(detection.target_points, dtype=np.float64)
     scale = math.sqrt(abs(signed_area(points)))
-    n = len(contour)
-    reach = math.ceil(n / max(len(points), 1))  # one resampled spacing, in contour points
     ends = np.flatnonzero(flags != np.roll(flags, -1))
     near = np.zeros(n, np.bool_)
     for k in range(-reach + 1, reach + 1):
@@ -769,6 +784,42 @@ def _refined_ends(
     return out
 
 
+def _cut_ends(contour: FloatArray, flags: NDArray[np.bool_], reach: int) -> NDArray[np.bool_]:
+    """``flags`` with each end of a cut's runs decided on the contour's own points.
+
+    Where a cut's edge meets the visible outline, the outline beyond the junction, extended,
+    is where the hidden outline runs (the edge starts on it and leaves it), and the registered
+    model is no judge (it is off the traced outline there by more than a pixel). So the outline
+    is extended by the line through the ``reach + 1`` unflagged points just past the end's
+    window (the ``reach`` points either side of the end), and walking out from the run's inside
+    the window's points are occluded while farther from that line than :data:`CUT_END_STEPS`
+    mean steps of the contour. Left as carried: runs shorter than three windows, ends whose
+    line would pass through another run, and ends whose innermost window point lies on the
+    line (an edge meeting the outline too gently to tell)."""
+    n = len(contour)
+    steps = np.hypot(*np.diff(contour, axis=0, append=contour[:1]).T)
+    tolerance = CUT_END_STEPS * float(steps.mean())
+    out = flags.copy()
+    window = np.arange(-reach + 1, reach + 1)  # inside the run to outside, from its end
+    for start, stop in cyclic_runs(flags):
+        if (stop - start) % n < 3 * reach:
+            continue
+        for end, outward in (((stop - 1) % n, 1), (start, -1)):
+            beyond = (end + outward * np.arange(reach + 1, 2 * reach + 2)) % n
+            if flags[beyond].any():
+                continue
+            line = contour[beyond]
+            centre = line.mean(axis=0)
+            normal = np.linalg.svd(line - centre)[2][1]
+            at = (end + outward * window) % n
+            far = np.abs((contour[at] - centre) @ normal) > tolerance
+            if not far[0]:
+                continue
+            last = len(far) - 1 if far.all() else int(np.argmin(far)) - 1
+            out[at] = np.arange(len(at)) <= last
+    return out
+
+
 def occluded_points(
     detection: Detection, contour: ArrayLike, *, end_tolerance: float | None = END_TOLERANCE
 ) -> NDArray[np.bool_]:
@@ -776,12 +827,14 @@ def occluded_points(
 
     :func:`detect` resamples the target (``detection.target_points``); this carries
     ``target_occluded`` back to the contour as given, at any resolution: each point takes the
-    flag of the resampled point nearest to it along the contour. Where an *added* occlusion's run
-    ends (:func:`occluder_added`), the resampling puts the end anywhere within half a spacing of
-    the junction; the points within one spacing of each end are therefore decided at the
-    contour's own resolution: occluded when farther than ``end_tolerance`` (relative to the
-    target's sqrt(area)) from the registered model (the last contour of ``intermediate``). A cut
-    is left as carried: its edge runs inside the model, where the distance does not tell.
+    flag of the resampled point nearest to it along the contour. Where a run ends, the
+    resampling puts the end anywhere within half a spacing of the junction; the points within
+    one spacing of each end are therefore decided at the contour's own resolution. Where an
+    *added* occlusion's run ends (:func:`occluder_added`), they are occluded when farther than
+    ``end_tolerance`` (relative to the target's sqrt(area)) from the registered model (the last
+    contour of ``intermediate``). A cut's edge runs inside the model, where that distance does
+    not tell: there they are occluded when farther than :data:`CUT_END_STEPS` of the contour's
+    mean steps from the visible outline beyond the end, extended in a straight line.
 
     Parameters
     ----------
@@ -791,7 +844,7 @@ def occluded_points(
     contour : array-like of shape (N, 2) or (N, 1, 2)
         The target as given to :func:`detect`.
     end_tolerance : float or None, keyword-only
-        Positive; ``None`` only carries the flags over.
+        Positive; ``None`` only carries the flags over (an added occlusion's and a cut's).
 
     Returns
     -------
