@@ -256,9 +256,14 @@ def bench_ranking(repeat: int) -> list[Row]:
     best (against the plain carrying, ``end_tolerance=None``); ``detect_best`` over the five
     with every detection in the running for the recovered contour's ranking
     (``recovery_margin=1``: its worst case, 5 x 4 LAII matchings) against the misfit alone
-    (``recovery_weight=0``)."""
+    (``recovery_weight=0``); and ``occluded_points`` of the demo's cut pair the same way (a
+    cut's ends are decided against the visible outline's extension)."""
     from recontour.shapes import demo_pair
 
+    cut = demo_pair(mode="cut")
+    cut_target = np.asarray(cut.target, np.float64)
+    cut_det = recontour.detect(cut.model, cut_target)
+    reading = "cut" if cut_det.occluded and not recontour.occluder_added(cut_det) else "not cut"
     pair = demo_pair(mode="add")
     base = np.asarray(pair.model, np.float64)
     turn = np.array([[0.96, -0.28], [0.28, 0.96]])  # the model turned, scaled, shifted, restarted
@@ -285,6 +290,16 @@ def bench_ranking(repeat: int) -> list[Row]:
             f"occluded_points on the {len(target)}-point target",
             median_time(lambda: recontour.occluded_points(best, target), repeat) * 1e3,
             median_time(lambda: recontour.occluded_points(best, target, end_tolerance=None), repeat)
+            * 1e3,
+            "ms",
+            note="baseline: end_tolerance=None (carried only); ratio < 1: the refined ends cost",
+        ),
+        row(
+            f"occluded_points on the {len(cut_target)}-point cut target ({reading})",
+            median_time(lambda: recontour.occluded_points(cut_det, cut_target), repeat) * 1e3,
+            median_time(
+                lambda: recontour.occluded_points(cut_det, cut_target, end_tolerance=None), repeat
+            )
             * 1e3,
             "ms",
             note="baseline: end_tolerance=None (carried only); ratio < 1: the refined ends cost",
