@@ -6,6 +6,8 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import recontour
 from recontour import _core
@@ -343,6 +345,33 @@ def test_occluded_points_end_a_cut_at_its_junctions(x0: float) -> None:
     np.testing.assert_array_equal(np.roll(restarted, -37), refined)
     clean = recontour.detect(model, model)
     assert not recontour.occluded_points(clean, model).any()
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    width=st.integers(40, 50),
+    left=st.integers(12, 38),
+    depth=st.integers(20, 45),
+    shift=st.integers(0, 479),
+    reverse=st.booleans(),
+)
+def test_a_cut_notch_ends_at_its_junctions_wherever_it_lies(
+    width: int, left: int, depth: int, shift: int, reverse: bool
+) -> None:
+    # Any notch 40-50 px wide cut into the square's top, the outline started anywhere and walked
+    # either way: exactly the notch's points off the top's line by more than CUT_END_STEPS.
+    x0, x1, y0 = float(left), float(min(left + width, 88)), 100.0 - depth
+    model = _dense([[0, 0], [100, 0], [100, 100], [0, 100]])
+    target = _dense(
+        [[0, 0], [100, 0], [100, 100], [x1, 100], [x1, y0], [x0, y0], [x0, 100], [0, 100]]
+    )  # fmt: skip
+    target = np.roll(target, shift, axis=0)
+    target = target[::-1] if reverse else target
+    det = recontour.detect(model, target)
+    assert det.occluded and not recontour.occluder_added(det)
+    x, y = target[:, 0], target[:, 1]
+    truth = (x > x0 - 0.5) & (x < x1 + 0.5) & (y > y0 - 0.5) & (y < 100.0 - recontour.CUT_END_STEPS)
+    np.testing.assert_array_equal(recontour.occluded_points(det, target), truth)
 
 
 def test_occluded_points_end_a_slanted_cut_at_its_junctions() -> None:
