@@ -52,6 +52,11 @@ def member(folder: Path, cls: str, i: int) -> Path:
     raise FileNotFoundError(f"{cls}-{i} not in {folder}")
 
 
+def outline(folder: Path, cls: str, i: int) -> np.ndarray:
+    """The traced outer contour of member ``i`` of class ``cls``."""
+    return contour_from_mask(read_mask(member(folder, cls, i)))
+
+
 def add_rectangle(mask: np.ndarray, box: tuple[float, float, float, float]) -> np.ndarray:
     """The mask with a filled rectangle, given as fractions of the object's bounding box."""
     ys, xs = np.nonzero(mask)
@@ -90,7 +95,7 @@ def _case(cls: str, i: int, box: tuple[float, float, float, float]) -> object:
 def test_rectangle_occlusion_is_found_and_clean_member_is_not(
     mpeg7: Path, cls: str, i: int, box: tuple[float, float, float, float]
 ) -> None:
-    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+    model = outline(mpeg7, cls, 1)
     # Pad so that the rectangle may overhang the object's bounding box.
     mask = cv2.copyMakeBorder(
         read_mask(member(mpeg7, cls, i)), *[60] * 4, cv2.BORDER_CONSTANT, value=0
@@ -150,11 +155,11 @@ def shortlisted(folder: Path, cls: str, i: int, target: np.ndarray, count: int) 
     """Member 1 and the ``count`` other members (never member ``i``, the target's) least
     LAII-dissimilar to ``target``, as the evaluation picks a multi-template method's templates."""
 
-    def shape(k: int) -> np.ndarray:
-        return contour_from_mask(read_mask(member(folder, cls, k)))
-
-    library = [shape(k) for k in range(2, 21) if k != i]
-    return [shape(1), *(library[j] for j in recontour.shortlist(library, target, count))]
+    library = [outline(folder, cls, k) for k in range(2, 21) if k != i]
+    return [
+        outline(folder, cls, 1),
+        *(library[j] for j in recontour.shortlist(library, target, count)),
+    ]
 
 
 def scored(det: recontour.Detection, target: np.ndarray, true: np.ndarray) -> ev.Score:
@@ -168,7 +173,7 @@ def test_heavy_rectangle_occlusion_is_found(
     mpeg7: Path, cls: str, i: int, mode: str, level: int
 ) -> None:
     target, true = generated(mpeg7, cls, i, mode, level)
-    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+    model = outline(mpeg7, cls, 1)
     det = recontour.detect(model, target)
     assert det.occluded
     score = scored(det, target, true)
@@ -188,7 +193,7 @@ def test_added_runs_grow_to_the_junctions_the_registration_bent_away(
     mpeg7: Path, cls: str, i: int, level: int
 ) -> None:
     target, true = generated(mpeg7, cls, i, "add", level)
-    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+    model = outline(mpeg7, cls, 1)
     # On one registration: a second, tighter one (added_inlier_factor) also stops the bending
     # at 50-60 %, and with it these pass without growing.
     once = {"added_inlier_factor": 1.0}
@@ -212,7 +217,7 @@ def test_a_cut_is_found_again_on_a_looser_registration(
     mpeg7: Path, cls: str, i: int, level: int
 ) -> None:
     target, true = generated(mpeg7, cls, i, "cut", level)
-    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+    model = outline(mpeg7, cls, 1)
     twice = scored(recontour.detect(model, target), target, true)
     once = scored(recontour.detect(model, target, cut_inlier_factor=1.0), target, true)
     assert twice.success and twice.precision >= 0.98, (twice.precision, twice.recall)
@@ -230,7 +235,7 @@ def test_a_cut_across_a_protrusion_is_found_by_the_template_s_length(
     mpeg7: Path, cls: str, i: int, level: int
 ) -> None:
     target, true = generated(mpeg7, cls, i, "cut", level)
-    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+    model = outline(mpeg7, cls, 1)
     edges = scored(recontour.detect(model, target, cut_edges=True), target, true)
     assert edges.success and edges.precision >= 0.95, (edges.precision, edges.recall)
     assert scored(recontour.detect(model, target), target, true).recall == 0.0
@@ -242,8 +247,8 @@ def test_one_template_reads_a_shorter_handle_as_cut_so_cut_edges_is_off(
 ) -> None:
     # Why ``cut_edges`` is off by default: unoccluded hammers whose handles are shorter than
     # member 1's are, to one template, hammers whose handle was cut.
-    model = contour_from_mask(read_mask(member(mpeg7, "hammer", 1)))
-    target = contour_from_mask(read_mask(member(mpeg7, "hammer", i)))
+    model = outline(mpeg7, "hammer", 1)
+    target = outline(mpeg7, "hammer", i)
     assert recontour.detect(model, target, cut_edges=True).occluded
     assert not recontour.detect(model, target).occluded
 
@@ -262,7 +267,7 @@ def test_a_long_added_occlusion_is_found_again_on_a_tighter_registration(
     mpeg7: Path, cls: str, i: int, level: int
 ) -> None:
     target, true = generated(mpeg7, cls, i, "add", level)
-    model = contour_from_mask(read_mask(member(mpeg7, cls, 1)))
+    model = outline(mpeg7, cls, 1)
     twice = scored(recontour.detect(model, target), target, true)
     once = scored(recontour.detect(model, target, added_inlier_factor=1.0), target, true)
     assert twice.success and twice.recall >= 0.92, (twice.precision, twice.recall)
@@ -282,7 +287,7 @@ def test_three_templates_are_ranked_on_the_side_the_occluder_leaves_clean(
 ) -> None:
     target, true = generated(mpeg7, cls, i, "add", level)
     others = [k for k in range(2, 6) if k != i][:2]  # two fixed templates besides member 1
-    models = [contour_from_mask(read_mask(member(mpeg7, cls, k))) for k in (1, *others)]
+    models = [outline(mpeg7, cls, k) for k in (1, *others)]
     best = recontour.detect_best(models, target)
     on_target = recontour.detect_best(models, target, side="target")
     assert best.index != on_target.index
@@ -303,7 +308,7 @@ def test_shortlisted_templates_take_a_bell_in_its_own_proportions_for_unoccluded
     mpeg7: Path, i: int
 ) -> None:
     def shape(k: int) -> np.ndarray:
-        return contour_from_mask(read_mask(member(mpeg7, "bell", k)))
+        return outline(mpeg7, "bell", k)
 
     target = shape(i)
     others = [k for k in range(2, 21) if k != i]
@@ -372,7 +377,7 @@ def test_recovered_contour_keeps_its_parts_in_place_where_the_outline_runs_past_
     case = ev.occlusion_case(str(path), "bottle", 4, "three", 40, "cut", 0)
     assert case is not None
     target = case.truth.target.astype(float)
-    det = recontour.detect(contour_from_mask(read_mask(member(mpeg7, "bottle", 1))), target)
+    det = recontour.detect(outline(mpeg7, "bottle", 1), target)
     assert det.occluded and len(det.regions) == 3
 
     def perimeter(c: np.ndarray) -> float:
