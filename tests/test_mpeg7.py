@@ -365,6 +365,26 @@ def test_the_recovered_contour_decides_between_near_equal_misfits(
     assert not scored(flat.detection, target, true).success
 
 
+#: Rectangles (the benchmark's generator, seed 0) that member 1 and nine shortlisted templates
+#: with ``cut_edges`` (the evaluation's ours-10) get wrong on a target resampled to the models'
+#: 100 points and right on one of 150 (issue 3): (class, member, mode, level in percent).
+FINER = [("cup", 2, "cut", 60), ("car", 4, "add", 50), ("bone", 3, "cut", 30)]
+
+
+@pytest.mark.parametrize(("cls", "i", "mode", "level"), FINER, ids=lambda v: str(v))
+def test_ten_templates_rank_better_on_a_finer_target(
+    mpeg7: Path, cls: str, i: int, mode: str, level: int
+) -> None:
+    target, true = generated(mpeg7, cls, i, mode, level)
+    models = shortlisted(mpeg7, cls, i, target, 9)
+    fine = recontour.detect_best(models, target, cut_edges=True, target_n=150)
+    coarse = recontour.detect_best(models, target, cut_edges=True)
+    assert len(fine.detection.target_points) == 150
+    score = scored(fine.detection, target, true)
+    assert score.success, (score.precision, score.recall)
+    assert not scored(coarse.detection, target, true).success
+
+
 def test_recovered_contour_keeps_its_parts_in_place_where_the_outline_runs_past_itself(
     mpeg7: Path,
 ) -> None:

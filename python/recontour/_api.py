@@ -65,7 +65,9 @@ class Params:
     n : int
         Points the model is resampled to.
     target_n : int or None
-        Points the target is resampled to (None: ``n``).
+        Points the target is resampled to (None: ``n``). With several templates
+        (:func:`detect_best`) a finer target than the models ranks better; with one it does
+        not (see :func:`detect_best`).
     radii : tuple of float
         LAII radii relative to sqrt(area), strictly ascending, in (0, 2].
     allow_mirror : bool
@@ -1290,6 +1292,12 @@ def detect_best(
     whose recovered contour is a plausible member of the class. On the occluded MPEG-7
     benchmark with five templates it lifts success at most levels of both modes on every class
     set measured and leaves unoccluded members about as they were (the README has the numbers).
+
+    With ten templates, resampling the target finer than the models (``target_n=150`` with
+    the default ``n=100``, as the evaluation's ``ours-10`` does) lifted success on all four
+    class sets of the benchmark's 5-member sweep, cut mode most, and judged as many or more
+    unoccluded members so; with a single template (:func:`detect`) the same change misread
+    more unoccluded members (the README has the numbers), so it is not the default.
 
     Parameters
     ----------
