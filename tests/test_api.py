@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -547,6 +548,48 @@ def test_detect_best_ranks_near_equal_misfits_by_the_recovered_contour() -> None
         assert short.recovered_dissimilarities[j] == pytest.approx(
             recontour.recovered_dissimilarity(dets[j], other), abs=1e-12
         )
+
+
+def _reading(*flagged: int, points: int = 20) -> SimpleNamespace:
+    """A detection-like with these target points flagged (occluded when any is)."""
+    flags = np.zeros(points, bool)
+    flags[list(flagged)] = True
+    return SimpleNamespace(occluded=bool(flagged), target_occluded=flags)
+
+
+def test_an_occluded_winner_no_other_template_agrees_with_gives_way_to_an_unoccluded_fit() -> None:
+    from recontour._api import _agreed
+
+    scores = np.array([0.20, 0.23, 0.40, 0.41])
+    alone = [_reading(1, 2, 3, 4), _reading(), _reading(10, 11, 12), _reading()]
+    # IoU 0 with the other occluded reading, an unoccluded fit within the margin: it wins.
+    assert _agreed(alone, scores, 0, 0.3, 0.05) == 1
+    # ... not when that fit is farther off than the margin, nor with the check off.
+    assert _agreed(alone, scores, 0, 0.3, 0.02) == 0
+    assert _agreed(alone, scores, 0, 0.0, 0.05) == 0
+    # Another template hides the same points: the occlusion stands.
+    shared = [_reading(1, 2, 3, 4), _reading(), _reading(2, 3, 4, 5), _reading()]
+    assert _agreed(shared, scores, 0, 0.3, 0.05) == 0  # IoU 3/5
+    # The only occluded reading agrees with nobody; the best unoccluded fit is the least misfit.
+    only = [_reading(1, 2, 3), _reading(), _reading(), _reading()]
+    assert _agreed(only, np.array([0.2, 0.3, 0.22, 0.5]), 0, 0.3, 0.05) == 2
+    # An unoccluded winner, or no unoccluded reading at all, is kept.
+    assert _agreed(alone, scores, 1, 0.3, 0.05) == 1
+    occluded = [_reading(1, 2), _reading(8, 9), _reading(14, 15), _reading(17)]
+    assert _agreed(occluded, scores, 0, 0.3, 0.05) == 0
+    # Readings of differently resampled targets cannot be compared: kept.
+    mixed = [_reading(1, 2, 3), _reading(), _reading(1, 2, 3, points=30), _reading()]
+    assert _agreed(mixed, scores, 0, 0.3, 0.05) == 0
+
+
+@pytest.mark.parametrize("bad", [-0.1, 1.5, float("nan"), True, "0.3", None])
+def test_agreement_must_be_in_the_unit_interval_and_its_margin_not_negative(bad: object) -> None:
+    circle = _circle()
+    with pytest.raises(recontour.ContourError, match="agreement must be a number in"):
+        recontour.detect_best([circle], circle, agreement=bad)  # type: ignore[arg-type]
+    if bad != 1.5:
+        with pytest.raises(recontour.ContourError, match="agreement_margin must be"):
+            recontour.detect_best([circle], circle, agreement_margin=bad)  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("bad", [-0.1, float("nan"), float("inf"), True, "1"])

@@ -385,6 +385,27 @@ def test_ten_templates_rank_better_on_a_finer_target(
     assert not scored(coarse.detection, target, true).success
 
 
+#: Unoccluded members (class, member number) that member 1 and nine shortlisted templates, as the
+#: evaluation's ours-10 runs them, read as occluded through one template's difference from the
+#: target that none of the others sees there, and that an unoccluded reading nearly as good
+#: explains (``recontour.AGREEMENT``; issue 3).
+DISAGREED = [("cup", 4), ("fork", 2), ("elephant", 6)]
+
+
+@pytest.mark.parametrize(("cls", "i"), DISAGREED, ids=lambda v: str(v))
+def test_an_occlusion_only_one_template_sees_gives_way_to_an_unoccluded_reading(
+    mpeg7: Path, cls: str, i: int
+) -> None:
+    target = outline(mpeg7, cls, i)
+    models = shortlisted(mpeg7, cls, i, target, 9)
+    best = recontour.detect_best(models, target, cut_edges=True, target_n=150)
+    unchecked = recontour.detect_best(models, target, cut_edges=True, target_n=150, agreement=0)
+    assert unchecked.detection.occluded
+    assert not best.detection.occluded
+    margin = recontour.AGREEMENT_MARGIN
+    assert best.misfits[best.index] <= unchecked.misfits[unchecked.index] + margin
+
+
 def test_recovered_contour_keeps_its_parts_in_place_where_the_outline_runs_past_itself(
     mpeg7: Path,
 ) -> None:

@@ -5,6 +5,8 @@ Environments", Computational and Mathematical Methods in Medicine 2012, doi:10.1
 """
 
 from recontour._api import (
+    AGREEMENT,
+    AGREEMENT_MARGIN,
     CUT_END_STEPS,
     END_TOLERANCE,
     HIDDEN_COST,
@@ -36,6 +38,8 @@ from recontour.models import NOT_A_PERSON, PedestrianModel, pedestrian_models, s
 from recontour.pipeline import track
 
 __all__ = [
+    "AGREEMENT",
+    "AGREEMENT_MARGIN",
     "CUT_END_STEPS",
     "END_TOLERANCE",
     "HIDDEN_COST",

@@ -627,10 +627,14 @@ HIDDEN_COST = 0.75
 HIDDEN_QUORUM = 0.75
 
 
+def _check_unit(value: object, name: str) -> None:
+    ok = isinstance(value, int | float) and not isinstance(value, bool)
+    if not (ok and 0.0 <= cast(float, value) <= 1.0):
+        raise ContourError(f"{name} must be a number in [0, 1], got {value!r}")
+
+
 def _check_hidden_cost(hidden_cost: object) -> None:
-    ok = isinstance(hidden_cost, int | float) and not isinstance(hidden_cost, bool)
-    if not (ok and 0.0 <= cast(float, hidden_cost) <= 1.0):
-        raise ContourError(f"hidden_cost must be a number in [0, 1], got {hidden_cost!r}")
+    _check_unit(hidden_cost, "hidden_cost")
 
 
 #: Which contour :func:`misfit` measures: the target's points against the aligned model, or the
@@ -1212,6 +1216,47 @@ def _recovered_dissimilarity(detection: Detection, compare: Compare, indices: li
         raise
 
 
+#: :func:`detect_best`'s agreement check: an occluded winner whose flagged target points overlap
+#: those of the other occluded detections by less than this (mean intersection over union) gives
+#: way to the best unoccluded detection when that one's misfit is within
+#: :data:`AGREEMENT_MARGIN` of the winner's: an occlusion no other template sees where it does is
+#: more likely the template's own difference from the target. 0 turns the check off.
+AGREEMENT = 0.3
+
+#: See :data:`AGREEMENT`.
+AGREEMENT_MARGIN = 0.05
+
+
+def _agreement(dets: Sequence[Detection], at: int) -> float:
+    """The mean intersection over union of ``dets[at]``'s flagged target points with those of
+    every other occluded detection (0 when there is none); NaN when the detections do not share
+    one resampled target."""
+    own = np.asarray(dets[at].target_occluded, dtype=np.bool_)
+    others = [
+        np.asarray(d.target_occluded, dtype=np.bool_)
+        for j, d in enumerate(dets)
+        if j != at and d.occluded
+    ]
+    if any(o.shape != own.shape for o in others):
+        return math.nan
+    ious = [float((own & o).sum()) / max(int((own | o).sum()), 1) for o in others]
+    return float(np.mean(ious)) if ious else 0.0
+
+
+def _agreed(
+    dets: Sequence[Detection], scores: FloatArray, at: int, agreement: float, margin: float
+) -> int:
+    """``at``, or the best unoccluded detection when ``dets[at]`` fails the agreement check
+    (:data:`AGREEMENT`)."""
+    clear = [j for j, d in enumerate(dets) if not d.occluded]
+    if agreement == 0 or not dets[at].occluded or not clear:
+        return at
+    alt = min(clear, key=lambda j: float(scores[j]))
+    if scores[alt] > scores[at] + margin or not _agreement(dets, at) < agreement:
+        return at
+    return alt
+
+
 def _best(
     dets: Sequence[Detection],
     models: list[FloatArray],
@@ -1223,6 +1268,8 @@ def _best(
     hidden_cost: float = HIDDEN_COST,
     weight: float = RECOVERY_WEIGHT,
     margin: float = RECOVERY_MARGIN,
+    agreement: float = AGREEMENT,
+    agreement_margin: float = AGREEMENT_MARGIN,
     compare: Compare | None = None,
 ) -> tuple[int, FloatArray, FloatArray]:
     """The ranking of :func:`detect_best`: ``dets[j]`` is the detection against
@@ -1234,13 +1281,15 @@ def _best(
     recovered = np.full(len(dets), np.nan)
     near = np.flatnonzero(scores <= scores.min() + margin)
     if weight == 0 or len(near) < 2 or len(models) < 2:
-        return int(np.argmin(scores)), scores, recovered
-    compare = compare or _comparer(models, params)
-    for j in near.tolist():
-        others = [i for i in range(len(models)) if i != own[j]]
-        recovered[j] = _recovered_dissimilarity(dets[j], compare, others)
-    ranked = scores[near] + weight * recovered[near]
-    return int(near[np.argmin(ranked)]), scores, recovered
+        at = int(np.argmin(scores))
+    else:
+        compare = compare or _comparer(models, params)
+        for j in near.tolist():
+            others = [i for i in range(len(models)) if i != own[j]]
+            recovered[j] = _recovered_dissimilarity(dets[j], compare, others)
+        ranked = scores[near] + weight * recovered[near]
+        at = int(near[np.argmin(ranked)])
+    return _agreed(dets, scores, at, agreement, agreement_margin), scores, recovered
 
 
 @dataclass(frozen=True, slots=True)
@@ -1278,6 +1327,8 @@ def detect_best(
     shortlist: int | None = None,
     recovery_weight: float = RECOVERY_WEIGHT,
     recovery_margin: float = RECOVERY_MARGIN,
+    agreement: float = AGREEMENT,
+    agreement_margin: float = AGREEMENT_MARGIN,
     **overrides: Any,
 ) -> BestDetection:
     """:func:`detect` against several models (e.g. several templates of a class), keeping the
@@ -1292,6 +1343,13 @@ def detect_best(
     whose recovered contour is a plausible member of the class. On the occluded MPEG-7
     benchmark with five templates it lifts success at most levels of both modes on every class
     set measured and leaves unoccluded members about as they were (the README has the numbers).
+
+    An occluded winner must agree with the other templates' readings: when its flagged target
+    points overlap those of the other occluded detections by less than ``agreement`` (mean
+    intersection over union; none at all when it is the only one) and the best unoccluded
+    detection's misfit is within ``agreement_margin`` of its own, that one wins instead. A
+    template's own difference from the target (a longer fin, a thinner leg) is read as occlusion
+    where that template differs; a real occluder hides the same part from all of them.
 
     With ten templates, resampling the target finer than the models (``target_n=150`` with
     the default ``n=100``, as the evaluation's ``ours-10`` does) lifted success on all four
@@ -1322,6 +1380,11 @@ def detect_best(
         At least 0; 0 ranks by misfit alone (see above).
     recovery_margin : float, keyword-only
         At least 0: how far above the least misfit a detection stays in the running (see above).
+    agreement : float, keyword-only
+        In [0, 1]; 0 turns the agreement check off (see above and :data:`AGREEMENT`).
+    agreement_margin : float, keyword-only
+        At least 0: how far above the winner's misfit the best unoccluded detection may be and
+        still replace a winner that fails the agreement check.
     **overrides
         Fields of :class:`Params` to change.
 
@@ -1347,6 +1410,8 @@ def detect_best(
     _check_hidden_cost(hidden_cost)
     _check_nonnegative(recovery_weight, "recovery_weight")
     _check_nonnegative(recovery_margin, "recovery_margin")
+    _check_unit(agreement, "agreement")
+    _check_nonnegative(agreement_margin, "agreement_margin")
     options = _params(params, overrides)
     if shortlist is None:
         chosen = np.arange(len(model_list))
@@ -1364,6 +1429,8 @@ def detect_best(
         hidden_cost=hidden_cost,
         weight=recovery_weight,
         margin=recovery_margin,
+        agreement=agreement,
+        agreement_margin=agreement_margin,
     )
     every, every_recovered = np.full(len(model_list), np.nan), np.full(len(model_list), np.nan)
     every[chosen], every_recovered[chosen] = scores, recovered

@@ -106,7 +106,9 @@ ArrayLikeFloat = NDArray[np.floating] | Sequence[float]
 #: per class: member ``template`` and the k - 1 other members (never the target) least
 #: dissimilar to the target by LAII matching (``recontour.shortlist``), the detection kept being
 #: the one ``recontour.detect_best`` keeps (least ``recontour.misfits``, the recovered contour
-#: deciding between near-equals: ``recontour.recovered_dissimilarity``).
+#: deciding between near-equals: ``recontour.recovered_dissimilarity``; an occlusion the other
+#: templates do not see there giving way to an unoccluded reading nearly as good:
+#: ``recontour.AGREEMENT``).
 METHODS: dict[str, dict[str, Any]] = {
     "paper": {"method": "paper"},  # the paper's method as written
     "ours": {"method": "ours"},  # the improved method (recontour's default)
