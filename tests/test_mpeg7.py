@@ -168,6 +168,18 @@ def scored(det: recontour.Detection, target: np.ndarray, true: np.ndarray) -> ev
     return ev.score_flags(true, found, arc_weights(target))
 
 
+def only_first_passes(
+    first: recontour.BestDetection,
+    second: recontour.BestDetection,
+    target: np.ndarray,
+    true: np.ndarray,
+) -> None:
+    """The paper's rule passes the first ranking's detection and fails the second's."""
+    score = scored(first.detection, target, true)
+    assert score.success, (score.precision, score.recall)
+    assert not scored(second.detection, target, true).success
+
+
 @pytest.mark.parametrize(("cls", "i", "mode", "level"), HEAVY, ids=lambda v: str(v))
 def test_heavy_rectangle_occlusion_is_found(
     mpeg7: Path, cls: str, i: int, mode: str, level: int
@@ -291,9 +303,7 @@ def test_three_templates_are_ranked_on_the_side_the_occluder_leaves_clean(
     best = recontour.detect_best(models, target)
     on_target = recontour.detect_best(models, target, side="target")
     assert best.index != on_target.index
-    score = scored(best.detection, target, true)
-    assert score.success, (score.precision, score.recall)
-    assert not scored(on_target.detection, target, true).success
+    only_first_passes(best, on_target, target, true)
 
 
 #: Unoccluded bells (member numbers) that member 1 and the two lowest-numbered others read as
@@ -338,9 +348,7 @@ def test_hidden_model_points_inside_the_target_cost_less_than_unexplained_ones(
     best = recontour.detect_best(models, target, recovery_weight=0.0)
     flat = recontour.detect_best(models, target, hidden_cost=1.0, recovery_weight=0.0)
     assert best.index != flat.index
-    score = scored(best.detection, target, true)
-    assert score.success, (score.precision, score.recall)
-    assert not scored(flat.detection, target, true).success
+    only_first_passes(best, flat, target, true)
 
 
 #: Rectangles (the benchmark's generator, seed 0) where member 1 and four shortlisted templates
@@ -360,9 +368,7 @@ def test_the_recovered_contour_decides_between_near_equal_misfits(
     flat = recontour.detect_best(models, target, recovery_weight=0.0)
     assert best.index != flat.index
     assert best.misfits[best.index] <= best.misfits.min() + recontour.RECOVERY_MARGIN
-    score = scored(best.detection, target, true)
-    assert score.success, (score.precision, score.recall)
-    assert not scored(flat.detection, target, true).success
+    only_first_passes(best, flat, target, true)
 
 
 #: Rectangles (the benchmark's generator, seed 0) that member 1 and nine shortlisted templates
@@ -380,9 +386,7 @@ def test_ten_templates_rank_better_on_a_finer_target(
     fine = recontour.detect_best(models, target, cut_edges=True, target_n=150)
     coarse = recontour.detect_best(models, target, cut_edges=True)
     assert len(fine.detection.target_points) == 150
-    score = scored(fine.detection, target, true)
-    assert score.success, (score.precision, score.recall)
-    assert not scored(coarse.detection, target, true).success
+    only_first_passes(fine, coarse, target, true)
 
 
 #: Unoccluded members (class, member number) that member 1 and nine shortlisted templates, as the
