@@ -633,10 +633,6 @@ def _check_unit(value: object, name: str) -> None:
         raise ContourError(f"{name} must be a number in [0, 1], got {value!r}")
 
 
-def _check_hidden_cost(hidden_cost: object) -> None:
-    _check_unit(hidden_cost, "hidden_cost")
-
-
 #: Which contour :func:`misfit` measures: the target's points against the aligned model, or the
 #: model's against the target.
 MisfitSide = Literal["target", "model"]
@@ -687,7 +683,7 @@ def misfit(
     """
     _check_tolerance(tolerance)
     _check_side(side, _SIDES)
-    _check_hidden_cost(hidden_cost)
+    _check_unit(hidden_cost, "hidden_cost")
     model = np.asarray(detection.aligned_model, dtype=np.float64)
     target = np.asarray(detection.target_points, dtype=np.float64)
     size = math.sqrt(abs(signed_area(model)))
@@ -1112,7 +1108,7 @@ def misfits(
     """
     _check_tolerance(tolerance)
     _check_side(side, _RANK_SIDES)
-    _check_hidden_cost(hidden_cost)
+    _check_unit(hidden_cost, "hidden_cost")
     chosen: MisfitSide
     if side == "auto":
         votes = [occluder_added(d) for d in detections if d.occluded]
@@ -1407,7 +1403,7 @@ def detect_best(
     one = as_contour(target, name="target")
     _check_tolerance(tolerance)
     _check_side(side, _RANK_SIDES)
-    _check_hidden_cost(hidden_cost)
+    _check_unit(hidden_cost, "hidden_cost")
     _check_nonnegative(recovery_weight, "recovery_weight")
     _check_nonnegative(recovery_margin, "recovery_margin")
     _check_unit(agreement, "agreement")
