@@ -50,7 +50,7 @@ use crate::contour::{dist, mean_point, signed_area, Contour, Point};
 use crate::error::{ContourError, Result};
 use crate::laii::laii_at_vertices;
 use crate::matching::{
-    match_at, match_candidates, match_signatures, rigid_candidates, Match, MatchOptions,
+    all_candidates, match_at, match_candidates, match_signatures, Match, MatchOptions,
 };
 use crate::morph::morph;
 use crate::nearest::{distances_to_polygon, SegmentIndex};
@@ -755,15 +755,21 @@ fn best_aligned(
     let opts = match_options(model, target, params)?;
     // The dynamic programs' correspondences follow an added pseudo-contour; the rigid ones
     // hold better across a cut. Ours screens both; the paper's method starts from the former.
-    let mut candidates: Vec<(Match, bool)> =
-        match_candidates(&model.laii, &target.laii, model.k(), &opts)?
+    let (a, b, k) = (&model.laii, &target.laii, model.k());
+    let candidates: Vec<(Match, bool)> = if params.method == Method::Ours {
+        let (dynamic, rigid) = all_candidates(a, b, k, &opts)?;
+        let rigid = rigid.into_iter().map(|mt| (mt, true));
+        dynamic
             .into_iter()
             .map(|mt| (mt, false))
-            .collect();
-    if params.method == Method::Ours {
-        let rigid = rigid_candidates(&model.laii, &target.laii, model.k(), &opts)?;
-        candidates.extend(rigid.into_iter().map(|mt| (mt, true)));
-    }
+            .chain(rigid)
+            .collect()
+    } else {
+        match_candidates(a, b, k, &opts)?
+            .into_iter()
+            .map(|mt| (mt, false))
+            .collect()
+    };
     let tp = &target.points;
     let n = model.points.len();
     // An alignment's support: the model points it explains (within INLIER_TOLERANCE of its

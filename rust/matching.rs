@@ -27,9 +27,12 @@
 //! Edge cases: `n` or `m` below 3, or signatures of different K, are errors; ties between start
 //! points resolve to the smallest shift, forward before mirrored.
 //!
-//! Complexity: O(n m K) for the start-point pass, O(c n m K) time and O(c n m) memory for `c`
-//! dynamic programs; n = m = 100, K = 6, c = 3 is about 0.3 M cell updates. A direction's
-//! programs run in lockstep, cell by cell (independent recurrences the processor overlaps).
+//! Complexity: O(n m K) for the start-point pass, which computes every point pair's L1 and
+//! squared L2 distances once (radius by radius, vectorised) and unrolls them into both
+//! directions' tables as it goes; O(c n m) time, one byte per cell and two rows of costs for
+//! `c` dynamic programs (the way back follows each cell's step); n = m = 100, K = 6, c = 3 is
+//! about 0.06 M distance terms and 0.03 M cell updates per direction. A direction's programs run in
+//! lockstep, cell by cell (independent recurrences the processor overlaps).
 
 use crate::error::{ContourError, Result};
 
@@ -88,44 +91,6 @@ pub fn directed_index(u: isize, m: usize, reverse: bool) -> usize {
     }
 }
 
-#[inline]
-fn l1(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum()
-}
-
-#[inline]
-fn l2sq(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
-}
-
-/// The target's signature read in matching direction from index 0, twice over (2m rows), so that
-/// any cyclic window of m rows is one contiguous slice.
-fn unrolled(b: &[f64], k: usize, reverse: bool) -> Vec<f64> {
-    let m = b.len() / k;
-    let mut out = Vec::with_capacity(2 * m * k);
-    for u in 0..2 * m {
-        let j = directed_index(u as isize, m, reverse);
-        out.extend_from_slice(&b[j * k..(j + 1) * k]);
-    }
-    out
-}
-
-/// Cost of each cyclic shift of the rigid alignment (stage 1); `bd` from [`unrolled`].
-fn shift_costs(a: &[f64], bd: &[f64], k: usize) -> Vec<f64> {
-    let n = a.len() / k;
-    let m = bd.len() / (2 * k);
-    let offsets: Vec<usize> = (0..n).map(|i| (i * m + n / 2) / n).collect();
-    (0..m)
-        .map(|s| {
-            offsets
-                .iter()
-                .zip(a.chunks_exact(k))
-                .map(|(&o, ai)| l2sq(ai, &bd[(s + o) * k..(s + o + 1) * k]))
-                .sum()
-        })
-        .collect()
-}
-
 /// The `c` best cyclic local minima of `costs` (smallest first).
 fn best_minima(costs: &[f64], c: usize) -> Vec<usize> {
     let m = costs.len();
@@ -144,11 +109,21 @@ fn best_minima(costs: &[f64], c: usize) -> Vec<usize> {
     minima
 }
 
-/// Reusable buffers of the dynamic program.
+/// Reusable buffers of the dynamic program: two rows of accumulated costs, and every cell's
+/// step (which predecessor it took) for the way back.
 #[derive(Default)]
 struct Dtw {
-    acc: Vec<f64>,
-    len: Vec<u32>,
+    above: Vec<f64>,
+    here: Vec<f64>,
+    steps: Vec<Step>,
+}
+
+/// The predecessor a cell of the dynamic program took.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Step {
+    Diagonal,
+    Up,
+    Left,
 }
 
 struct Path {
@@ -167,59 +142,56 @@ impl Dtw {
     /// The dynamic programs from each of `shifts` on `costs`, in lockstep: cell by cell, the
     /// `L` programs' independent recurrences interleave (the same arithmetic as one program at
     /// a time, so the same paths, but `L` dependency chains for the processor to overlap).
+    /// Only two rows of accumulated costs are kept; the way back follows each cell's step (one
+    /// byte), and the path's length, for the mean cost, is counted on it.
     fn run_lanes<const L: usize>(&mut self, costs: &CostTable, shifts: [usize; L]) -> [Path; L] {
         let (n, m) = (costs.n, costs.m);
-        // Cell (i, j) of lane l at [(i * m + j) * L + l].
-        self.acc.clear();
-        self.acc.resize(n * m * L, f64::INFINITY);
-        self.len.clear();
-        self.len.resize(n * m * L, 0);
-        let (acc, len) = (&mut self.acc, &mut self.len);
+        let w = m * L;
+        // Cell (i, j) of lane l: costs at [j * L + l] of its row, step at [(i * m + j) * L + l].
+        self.above.clear();
+        self.above.resize(w, 0.0);
+        self.here.clear();
+        self.here.resize(w, 0.0);
+        self.steps.clear();
+        self.steps.resize(n * w, Step::Left);
+        let (mut above, mut here) = (&mut self.above, &mut self.here);
         // Row 0: only steps along the target.
         let row0: [&[f64]; L] = std::array::from_fn(|l| costs.row(0, shifts[l]));
         for l in 0..L {
-            acc[l] = row0[l][0];
-            len[l] = 1;
+            above[l] = row0[l][0];
         }
         for j in 1..m {
             for l in 0..L {
                 let (c, p) = (j * L + l, (j - 1) * L + l);
-                acc[c] = acc[p] + row0[l][j];
-                len[c] = len[p] + 1;
+                above[c] = above[p] + row0[l][j];
             }
         }
-        let w = m * L;
-        for i in 1..n {
+        for (i, steps) in self.steps.chunks_exact_mut(w).enumerate().skip(1) {
             let row: [&[f64]; L] = std::array::from_fn(|l| &costs.row(i, shifts[l])[..m]);
-            let (above, here) = acc.split_at_mut(i * w);
-            let above = &above[(i - 1) * w..];
-            let here = &mut here[..w];
-            let (lab, lhere) = len.split_at_mut(i * w);
-            let lab = &lab[(i - 1) * w..];
-            let lhere = &mut lhere[..w];
             for l in 0..L {
                 here[l] = above[l] + row[l][0];
-                lhere[l] = lab[l] + 1;
+                steps[l] = Step::Up;
             }
             for j in 1..m {
                 for l in 0..L {
                     let (c, p) = (j * L + l, (j - 1) * L + l);
                     // Predecessors: diagonal first so ties prefer it.
-                    let (mut best, mut blen) = (above[p], lab[p]);
+                    let (mut best, mut step) = (above[p], Step::Diagonal);
                     if above[c] < best {
-                        (best, blen) = (above[c], lab[c]);
+                        (best, step) = (above[c], Step::Up);
                     }
                     if here[p] < best {
-                        (best, blen) = (here[p], lhere[p]);
+                        (best, step) = (here[p], Step::Left);
                     }
                     here[c] = best + row[l][j];
-                    lhere[c] = blen + 1;
+                    steps[c] = step;
                 }
             }
+            std::mem::swap(&mut above, &mut here);
         }
+        let steps = &self.steps;
         std::array::from_fn(|l| {
-            let at = |i: usize, j: usize| acc[(i * m + j) * L + l];
-            // Backtrack from the end cell.
+            // Back from the end cell.
             let mut rows = vec![(usize::MAX, 0usize); n];
             let (mut i, mut j) = (n - 1, m - 1);
             loop {
@@ -229,21 +201,16 @@ impl Dtw {
                 if i == 0 && j == 0 {
                     break;
                 }
-                let mut best = (f64::INFINITY, i, j);
-                if i > 0 && j > 0 {
-                    best = (at(i - 1, j - 1), i - 1, j - 1);
+                match steps[(i * m + j) * L + l] {
+                    Step::Diagonal => (i, j) = (i - 1, j - 1),
+                    Step::Up => i -= 1,
+                    Step::Left => j -= 1,
                 }
-                if i > 0 && at(i - 1, j) < best.0 {
-                    best = (at(i - 1, j), i - 1, j);
-                }
-                if j > 0 && at(i, j - 1) < best.0 {
-                    best = (at(i, j - 1), i, j - 1);
-                }
-                (i, j) = (best.1, best.2);
             }
-            let end = (n * m - 1) * L + l;
+            // A monotone path visits every column from its first to its last in each row.
+            let len: usize = rows.iter().map(|&(lo, hi)| hi - lo + 1).sum();
             Path {
-                mean_cost: acc[end] / f64::from(len[end].max(1)),
+                mean_cost: above[(m - 1) * L + l] / len as f64,
                 rows,
             }
         })
@@ -251,8 +218,8 @@ impl Dtw {
 }
 
 /// The L1 cell costs of every model point against the target unrolled in one direction
-/// (n x 2m), gathered from one n x m table shared by both directions, so that each dynamic
-/// program reads a contiguous window of m columns per row.
+/// (n x 2m, row by row [`unroll`]ed), so that each dynamic program reads a contiguous window
+/// of m columns per row.
 struct CostTable {
     n: usize,
     m: usize,
@@ -260,31 +227,60 @@ struct CostTable {
 }
 
 impl CostTable {
-    /// The n x m table `|a_i - b_j|_1` in the target's own order.
-    fn base(a: &[f64], b: &[f64], k: usize) -> Vec<f64> {
-        let mut out = Vec::with_capacity((a.len() / k) * (b.len() / k));
-        for ai in a.chunks_exact(k) {
-            out.extend(b.chunks_exact(k).map(|bj| l1(ai, bj)));
-        }
-        out
-    }
-
-    fn new(base: &[f64], n: usize, m: usize, reverse: bool) -> Self {
-        let cols: Vec<usize> = (0..2 * m)
-            .map(|u| directed_index(u as isize, m, reverse))
-            .collect();
-        let mut data = Vec::with_capacity(n * 2 * m);
-        for row in base.chunks_exact(m) {
-            data.extend(cols.iter().map(|&j| row[j]));
-        }
-        Self { n, m, data }
-    }
-
     #[inline]
     fn row(&self, i: usize, shift: usize) -> &[f64] {
         let start = i * 2 * self.m + shift;
         &self.data[start..start + self.m]
     }
+}
+
+/// Appends `row` (one value per target point, in the target's own order) read in one direction
+/// from index 0, twice over (2m values: unrolled position `u` holds
+/// `row[directed_index(u, m, reverse)]`), so that any cyclic window of m is one slice.
+fn unroll(row: &[f64], reverse: bool, out: &mut Vec<f64>) {
+    for _ in 0..2 {
+        if reverse {
+            out.push(row[0]);
+            out.extend(row[1..].iter().rev());
+        } else {
+            out.extend_from_slice(row);
+        }
+    }
+}
+
+/// One model point's L1 and squared L2 distances to every target point, radius by radius over
+/// `bt` (the target's signature transposed, K x m), which the compiler vectorises: the same
+/// sums, in the same order, as point pair by point pair.
+fn distances(ai: &[f64], bt: &[f64], l1: &mut [f64], l2: &mut [f64]) {
+    l1.fill(0.0);
+    l2.fill(0.0);
+    let m = l1.len();
+    for (&x, br) in ai.iter().zip(bt.chunks_exact(m)) {
+        for ((d1, d2), &y) in l1.iter_mut().zip(l2.iter_mut()).zip(br) {
+            let d = x - y;
+            *d1 += d.abs();
+            *d2 += d * d;
+        }
+    }
+}
+
+/// The target's signature (m x K, row-major) transposed to K x m.
+fn transposed(b: &[f64], k: usize) -> Vec<f64> {
+    let m = b.len() / k;
+    let mut bt = vec![0.0; k * m];
+    for (j, bj) in b.chunks_exact(k).enumerate() {
+        for (r, &x) in bj.iter().enumerate() {
+            bt[r * m + j] = x;
+        }
+    }
+    bt
+}
+
+/// Model point `i`'s position on the unrolled target axis in the rigid, uniformly stretched
+/// alignment from shift 0.
+#[inline]
+fn rigid_offset(i: usize, n: usize, m: usize) -> usize {
+    (i * m + n / 2) / n
 }
 
 /// Matches model signature `a` (n x K, row-major) against target signature `b` (m x K).
@@ -294,7 +290,7 @@ impl CostTable {
 /// has fewer than 3 points.
 pub fn match_signatures(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Result<Match> {
     dims(a, b, k)?;
-    let mut all = candidates_checked(a, b, k, opts);
+    let mut all = dynamic_candidates(&starts(a, b, k, opts), k);
     Ok(all.swap_remove(0))
 }
 
@@ -305,7 +301,23 @@ pub fn match_signatures(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> 
 /// As [`match_signatures`].
 pub fn match_candidates(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Result<Vec<Match>> {
     dims(a, b, k)?;
-    Ok(candidates_checked(a, b, k, opts))
+    Ok(dynamic_candidates(&starts(a, b, k, opts), k))
+}
+
+/// [`match_candidates`] and [`rigid_candidates`] together, from one stage 1: for callers that
+/// screen both (the detection), which then pay for the distance tables and start points once.
+///
+/// # Errors
+/// As [`match_signatures`].
+pub fn all_candidates(
+    a: &[f64],
+    b: &[f64],
+    k: usize,
+    opts: &MatchOptions,
+) -> Result<(Vec<Match>, Vec<Match>)> {
+    dims(a, b, k)?;
+    let dirs = starts(a, b, k, opts);
+    Ok((dynamic_candidates(&dirs, k), rigid_from(&dirs, k)))
 }
 
 /// Checks the two signatures' shapes; returns `(n, m)`.
@@ -330,10 +342,11 @@ fn dims(a: &[f64], b: &[f64], k: usize) -> Result<(usize, usize)> {
     Ok((n, m))
 }
 
-fn candidates_checked(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Vec<Match> {
+/// Stage 2: every kept start point's dynamic program, best first.
+fn dynamic_candidates(dirs: &[(Direction, Vec<usize>)], k: usize) -> Vec<Match> {
     let mut dtw = Dtw::default();
     let mut out: Vec<Match> = Vec::new();
-    for (dir, shifts) in starts(a, b, k, opts) {
+    for (dir, shifts) in dirs {
         // The default three start points per direction run in lockstep.
         for chunk in shifts.chunks(3) {
             let paths: Vec<Path> = match *chunk {
@@ -345,7 +358,7 @@ fn candidates_checked(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Ve
                 chunk
                     .iter()
                     .zip(paths)
-                    .map(|(&shift, path)| dynamic(&dir, k, shift, path)),
+                    .map(|(&shift, path)| dynamic(dir, k, shift, path)),
             );
         }
     }
@@ -354,38 +367,63 @@ fn candidates_checked(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Ve
     out
 }
 
-/// A direction's unrolled signature and cost table, shared by its start points.
+/// A direction's cost table, shared by its start points.
 struct Direction {
     mirrored: bool,
-    bd: Vec<f64>,
     costs: CostTable,
 }
 
-/// Stage 1 alone: each direction and its kept start points.
+/// Stage 1 alone: each direction (its cost table) with its kept start points.
 fn starts(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Vec<(Direction, Vec<usize>)> {
-    let (n, m) = (a.len() / k, b.len() / k);
     let directions: &[bool] = if opts.allow_mirror {
         &[false, true]
     } else {
         &[false]
     };
-    let base = CostTable::base(a, b, k);
     directions
         .iter()
-        .map(|&mirrored| {
-            let bd = unrolled(b, k, mirrored);
-            let shifts = best_minima(&shift_costs(a, &bd, k), opts.candidates.max(1));
-            let costs = CostTable::new(&base, n, m, mirrored);
-            (
-                Direction {
-                    mirrored,
-                    bd,
-                    costs,
-                },
-                shifts,
-            )
+        .zip(unrolled_tables(a, b, k, directions))
+        .map(|(&mirrored, (costs, shift_costs))| {
+            let shifts = best_minima(&shift_costs, opts.candidates.max(1));
+            (Direction { mirrored, costs }, shifts)
         })
         .collect()
+}
+
+/// For each direction (`true`: reversed), its cost table and the cost of each cyclic shift of
+/// the rigid alignment. One pass over the model points: each one's distances to every target
+/// point, unrolled into every direction's cost table (L1) and added into every direction's
+/// shift costs (squared L2, at the point's rigid offset).
+fn unrolled_tables(
+    a: &[f64],
+    b: &[f64],
+    k: usize,
+    directions: &[bool],
+) -> Vec<(CostTable, Vec<f64>)> {
+    let (n, m) = (a.len() / k, b.len() / k);
+    let bt = transposed(b, k);
+    let mut out: Vec<(CostTable, Vec<f64>)> = directions
+        .iter()
+        .map(|_| {
+            let data = Vec::with_capacity(n * 2 * m);
+            (CostTable { n, m, data }, vec![0.0; m])
+        })
+        .collect();
+    let (mut l1, mut l2) = (vec![0.0; m], vec![0.0; m]);
+    let mut l2u = Vec::with_capacity(2 * m);
+    for (i, ai) in a.chunks_exact(k).enumerate() {
+        distances(ai, &bt, &mut l1, &mut l2);
+        let o = rigid_offset(i, n, m);
+        for (&reverse, (table, costs)) in directions.iter().zip(&mut out) {
+            unroll(&l1, reverse, &mut table.data);
+            l2u.clear();
+            unroll(&l2, reverse, &mut l2u);
+            for (c, &x) in costs.iter_mut().zip(&l2u[o..o + m]) {
+                *c += x;
+            }
+        }
+    }
+    out
 }
 
 /// Stage 2 for one start: the match that its dynamic program's `path` gives.
@@ -419,23 +457,24 @@ fn dynamic(dir: &Direction, k: usize, shift: usize, path: Path) -> Match {
 /// # Errors
 /// As [`match_signatures`].
 pub fn rigid_candidates(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> Result<Vec<Match>> {
-    let (n, m) = dims(a, b, k)?;
-    let mut out: Vec<Match> = starts(a, b, k, opts)
+    dims(a, b, k)?;
+    Ok(rigid_from(&starts(a, b, k, opts), k))
+}
+
+/// The rigid candidates of the kept start points, their costs read from the L1 table.
+fn rigid_from(dirs: &[(Direction, Vec<usize>)], k: usize) -> Vec<Match> {
+    let mut out: Vec<Match> = dirs
         .iter()
-        .flat_map(|(dir, shifts)| {
-            shifts
-                .iter()
-                .map(move |&shift| (shift, dir.mirrored, &dir.bd))
-        })
-        .map(|(shift, mirrored, bd)| {
-            let position: Vec<f64> = (0..n)
-                .map(|i| (shift + (i * m + n / 2) / n) as f64)
-                .collect();
-            let cost: f64 = position
-                .iter()
-                .zip(a.chunks_exact(k))
-                .map(|(&u, ai)| l1(ai, &bd[u as usize * k..(u as usize + 1) * k]))
+        .flat_map(|(dir, shifts)| shifts.iter().map(move |&shift| (shift, dir)))
+        .map(|(shift, dir)| {
+            let (n, m, mirrored) = (dir.costs.n, dir.costs.m, dir.mirrored);
+            let offsets = (0..n).map(|i| rigid_offset(i, n, m));
+            let cost: f64 = offsets
+                .clone()
+                .enumerate()
+                .map(|(i, o)| dir.costs.row(i, shift)[o])
                 .sum();
+            let position: Vec<f64> = offsets.map(|o| (shift + o) as f64).collect();
             Match {
                 dissimilarity: cost / (n * k) as f64,
                 correspondence: position
@@ -450,7 +489,7 @@ pub fn rigid_candidates(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> 
         })
         .collect();
     out.sort_by(|x, y| x.dissimilarity.total_cmp(&y.dissimilarity));
-    Ok(out)
+    out
 }
 
 /// The full match (stage 2) from one given start point and direction.
@@ -458,12 +497,9 @@ pub fn rigid_candidates(a: &[f64], b: &[f64], k: usize, opts: &MatchOptions) -> 
 /// # Errors
 /// As [`match_signatures`]; `shift` is taken modulo m.
 pub fn match_at(a: &[f64], b: &[f64], k: usize, shift: usize, mirrored: bool) -> Result<Match> {
-    let (n, m) = dims(a, b, k)?;
-    let dir = Direction {
-        mirrored,
-        bd: Vec::new(),
-        costs: CostTable::new(&CostTable::base(a, b, k), n, m, mirrored),
-    };
+    let (_, m) = dims(a, b, k)?;
+    let (costs, _) = unrolled_tables(a, b, k, &[mirrored]).swap_remove(0);
+    let dir = Direction { mirrored, costs };
     let path = Dtw::default().run(&dir.costs, shift % m);
     Ok(dynamic(&dir, k, shift % m, path))
 }
@@ -494,7 +530,7 @@ mod tests {
         // Unequal lengths, so that rows and columns index differently.
         let (a, b, k) = (signature(37, 4, 0.3), signature(53, 4, 1.9), 4);
         for mirrored in [false, true] {
-            let costs = CostTable::new(&CostTable::base(&a, &b, k), 37, 53, mirrored);
+            let (costs, _) = unrolled_tables(&a, &b, k, &[mirrored]).swap_remove(0);
             let shifts = [0, 17, 52];
             let alone: Vec<(f64, Vec<(usize, usize)>)> = shifts
                 .iter()
@@ -513,6 +549,102 @@ mod tests {
             assert_eq!((two[1].mean_cost, &two[1].rows), (alone[0].0, &alone[0].1));
             // The shifts really differ, or the comparison above could not fail.
             assert_ne!(alone[0].1, alone[1].1);
+        }
+    }
+
+    /// Stage 1 the plain way: every pair's distances over K, every shift's rigid cost summed
+    /// model point by model point, read through `directed_index`.
+    fn naive_tables(a: &[f64], b: &[f64], k: usize, reverse: bool) -> (Vec<f64>, Vec<f64>) {
+        let (n, m) = (a.len() / k, b.len() / k);
+        let pair = |i: usize, u: usize, sq: bool| -> f64 {
+            let j = directed_index(u as isize, m, reverse);
+            let (ai, bj) = (&a[i * k..(i + 1) * k], &b[j * k..(j + 1) * k]);
+            ai.iter()
+                .zip(bj)
+                .map(|(x, y)| if sq { (x - y) * (x - y) } else { (x - y).abs() })
+                .sum()
+        };
+        let table = (0..n)
+            .flat_map(|i| (0..2 * m).map(move |u| (i, u)))
+            .map(|(i, u)| pair(i, u, false))
+            .collect();
+        let shifts = (0..m)
+            .map(|s| {
+                (0..n)
+                    .map(|i| pair(i, s + rigid_offset(i, n, m), true))
+                    .sum()
+            })
+            .collect();
+        (table, shifts)
+    }
+
+    /// The dynamic program the plain way: the full table of accumulated costs and path lengths.
+    fn naive_program(costs: &CostTable, shift: usize) -> (f64, Vec<(usize, usize)>) {
+        let (n, m) = (costs.n, costs.m);
+        let mut acc = vec![(f64::INFINITY, 0u32); n * m];
+        for i in 0..n {
+            let row = costs.row(i, shift);
+            for j in 0..m {
+                let best = match (i, j) {
+                    (0, 0) => (0.0, 0),
+                    (0, _) => acc[j - 1],
+                    (_, 0) => acc[(i - 1) * m],
+                    _ => {
+                        let mut best = acc[(i - 1) * m + j - 1];
+                        for c in [acc[(i - 1) * m + j], acc[i * m + j - 1]] {
+                            if c.0 < best.0 {
+                                best = c;
+                            }
+                        }
+                        best
+                    }
+                };
+                acc[i * m + j] = (best.0 + row[j], best.1 + 1);
+            }
+        }
+        let mut rows = vec![(usize::MAX, 0usize); n];
+        let (mut i, mut j) = (n - 1, m - 1);
+        loop {
+            rows[i] = (rows[i].0.min(j), rows[i].1.max(j));
+            if (i, j) == (0, 0) {
+                break;
+            }
+            let at = |i: usize, j: usize| acc[i * m + j].0;
+            (i, j) = if i == 0 {
+                (0, j - 1)
+            } else if j == 0 {
+                (i - 1, 0)
+            } else {
+                let mut best = (at(i - 1, j - 1), i - 1, j - 1);
+                if at(i - 1, j) < best.0 {
+                    best = (at(i - 1, j), i - 1, j);
+                }
+                if at(i, j - 1) < best.0 {
+                    best = (at(i, j - 1), i, j - 1);
+                }
+                (best.1, best.2)
+            };
+        }
+        let (total, len) = acc[n * m - 1];
+        (total / f64::from(len), rows)
+    }
+
+    #[test]
+    fn stage_one_and_the_programs_give_what_the_plain_way_gives() {
+        // Unequal lengths, both orders of size, both directions; exact equality: the fast
+        // paths add the same numbers in the same order.
+        for (n, m) in [(37, 53), (53, 37), (20, 20)] {
+            let (a, b, k) = (signature(n, 5, 0.3), signature(m, 5, 1.9), 5);
+            for reverse in [false, true] {
+                let (table, shifts) = unrolled_tables(&a, &b, k, &[reverse]).swap_remove(0);
+                let (want_table, want_shifts) = naive_tables(&a, &b, k, reverse);
+                assert_eq!(table.data, want_table);
+                assert_eq!(shifts, want_shifts);
+                for shift in [0, m / 3, m - 1] {
+                    let p = Dtw::default().run(&table, shift);
+                    assert_eq!((p.mean_cost, p.rows), naive_program(&table, shift));
+                }
+            }
         }
     }
 
