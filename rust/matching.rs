@@ -168,24 +168,33 @@ impl Dtw {
         }
         for (i, steps) in self.steps.chunks_exact_mut(w).enumerate().skip(1) {
             let row: [&[f64]; L] = std::array::from_fn(|l| &costs.row(i, shifts[l])[..m]);
-            for l in 0..L {
-                here[l] = above[l] + row[l][0];
-                steps[l] = Step::Up;
-            }
+            let (ab, _) = above.as_chunks::<L>();
+            let (hr, _) = here.as_chunks_mut::<L>();
+            let (st, _) = steps.as_chunks_mut::<L>();
+            // Always true (w = m L); it tells the compiler the lengths, and the loop's bounds
+            // checks go.
+            assert!(ab.len() == m && hr.len() == m && st.len() == m);
+            let mut left: [f64; L] = std::array::from_fn(|l| ab[0][l] + row[l][0]);
+            hr[0] = left;
+            st[0] = [Step::Up; L];
             for j in 1..m {
+                let (diag, up) = (ab[j - 1], ab[j]);
+                let mut s = [Step::Diagonal; L];
                 for l in 0..L {
-                    let (c, p) = (j * L + l, (j - 1) * L + l);
                     // Predecessors: diagonal first so ties prefer it.
-                    let (mut best, mut step) = (above[p], Step::Diagonal);
-                    if above[c] < best {
-                        (best, step) = (above[c], Step::Up);
+                    let mut best = diag[l];
+                    if up[l] < best {
+                        best = up[l];
+                        s[l] = Step::Up;
                     }
-                    if here[p] < best {
-                        (best, step) = (here[p], Step::Left);
+                    if left[l] < best {
+                        best = left[l];
+                        s[l] = Step::Left;
                     }
-                    here[c] = best + row[l][j];
-                    steps[c] = step;
+                    left[l] = best + row[l][j];
                 }
+                hr[j] = left;
+                st[j] = s;
             }
             std::mem::swap(&mut above, &mut here);
         }
