@@ -10,11 +10,19 @@
 //! [`SegmentIndex::contains`] answers point-in-polygon from the same grid: the even-odd ray cast
 //! of [`crate::contour::contains`], testing only the edges in the cells the ray crosses.
 //!
+//! [`distances_to_polygon`] (many points, distances only) scans at most [`NEAR_RINGS`] rings of
+//! the grid and, for a point farther off than they reach (the hidden part of a contour measured
+//! against an occluded one lies tens of cells away, where the rings are many and empty), goes on
+//! in an [`EdgeTree`]: boxes around runs of consecutive edges, searched nearest box first and
+//! pruned by the best distance so far, O(log m) boxes for any point. The same distances as the
+//! full scan: the least of the same squared distances.
+//!
 //! Edge cases: zero-length edges are points; an empty polygon is not allowed (callers hold
 //! validated contours of at least 3 points).
 //!
 //! Complexity: O(m) to build the index (each edge spans O(1) cells when edges are short, as on a
-//! resampled contour), O(1) expected per query near the polygon, O(sqrt m) per `contains`.
+//! resampled contour), O(1) expected per query near the polygon, O(sqrt m) per `contains`;
+//! O(m) to build an edge tree, O(log m) boxes and O(1) leaves per far query.
 
 use crate::contour::{dist, Point};
 
@@ -48,7 +56,115 @@ pub fn distances_to_polygon(points: &[Point], poly: &[Point]) -> Vec<f64> {
             .collect();
     }
     let index = SegmentIndex::new(poly);
-    points.iter().map(|&p| index.closest(p).1).collect()
+    let tree = EdgeTree::new(&index.segments);
+    points
+        .iter()
+        .map(
+            |&p| match index.rings(p, f64::INFINITY, |_| true, NEAR_RINGS) {
+                Some((_, d2)) => d2.sqrt(),
+                None => tree.distance2(p).sqrt(),
+            },
+        )
+        .collect()
+}
+
+/// Rings of grid cells [`distances_to_polygon`] scans before it goes on in an [`EdgeTree`].
+pub const NEAR_RINGS: usize = 4;
+
+/// Edges per leaf of an [`EdgeTree`].
+const LEAF_EDGES: usize = 8;
+
+/// A bounding-volume hierarchy over a closed polygon's edges: leaves are runs of
+/// [`LEAF_EDGES`] consecutive edges (consecutive edges lie close together, so their boxes are
+/// small), inner nodes the unions of two children, as a complete binary tree (node `k`'s
+/// children at `2k` and `2k + 1`, leaves from `size`).
+#[derive(Debug, Clone)]
+struct EdgeTree {
+    segments: Vec<Segment>,
+    /// Each node's box: `[min x, min y, max x, max y]` (empty: infinite min, -infinite max).
+    boxes: Vec<[f64; 4]>,
+    size: usize,
+}
+
+impl EdgeTree {
+    fn new(segments: &[Segment]) -> Self {
+        let leaves = segments.len().div_ceil(LEAF_EDGES).max(1);
+        let size = leaves.next_power_of_two();
+        let empty = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let mut boxes = vec![empty; 2 * size];
+        let union = |a: [f64; 4], b: [f64; 4]| {
+            [
+                a[0].min(b[0]),
+                a[1].min(b[1]),
+                a[2].max(b[2]),
+                a[3].max(b[3]),
+            ]
+        };
+        for (leaf, run) in segments.chunks(LEAF_EDGES).enumerate() {
+            boxes[size + leaf] = run.iter().fold(empty, |acc, s| {
+                let b = [s.a[0] + s.d[0], s.a[1] + s.d[1]];
+                let edge = [
+                    s.a[0].min(b[0]),
+                    s.a[1].min(b[1]),
+                    s.a[0].max(b[0]),
+                    s.a[1].max(b[1]),
+                ];
+                union(acc, edge)
+            });
+        }
+        for k in (1..size).rev() {
+            boxes[k] = union(boxes[2 * k], boxes[2 * k + 1]);
+        }
+        Self {
+            segments: segments.to_vec(),
+            boxes,
+            size,
+        }
+    }
+
+    /// The squared distance from `p` to the nearest point of box `k` (infinite when empty).
+    #[inline]
+    fn box_distance2(&self, k: usize, p: Point) -> f64 {
+        let b = self.boxes[k];
+        if b[0] > b[2] {
+            return f64::INFINITY;
+        }
+        let dx = (b[0] - p[0]).max(p[0] - b[2]).max(0.0);
+        let dy = (b[1] - p[1]).max(p[1] - b[3]).max(0.0);
+        dx * dx + dy * dy
+    }
+
+    /// The least squared distance from `p` to an edge: the nearer child first, and a box no
+    /// nearer than the best so far skipped.
+    fn distance2(&self, p: Point) -> f64 {
+        let mut best = f64::INFINITY;
+        let mut stack = vec![1usize];
+        while let Some(k) = stack.pop() {
+            if self.box_distance2(k, p) >= best {
+                continue;
+            }
+            if k >= self.size {
+                let first = (k - self.size) * LEAF_EDGES;
+                let last = (first + LEAF_EDGES).min(self.segments.len());
+                for s in &self.segments[first..last] {
+                    best = best.min(s.distance2(p).0);
+                }
+                continue;
+            }
+            let (l, r) = (2 * k, 2 * k + 1);
+            if self.box_distance2(l, p) <= self.box_distance2(r, p) {
+                stack.extend([r, l]);
+            } else {
+                stack.extend([l, r]);
+            }
+        }
+        best
+    }
 }
 
 /// A uniform-grid index of a closed polygon's edges for exact closest-point queries.
@@ -232,11 +348,30 @@ impl SegmentIndex {
         within: f64,
         keep: impl Fn(usize) -> bool,
     ) -> (Point, f64) {
+        let (q, d2) = self
+            .rings(p, within, keep, usize::MAX)
+            .unwrap_or((p, f64::INFINITY));
+        (q, d2.sqrt())
+    }
+
+    /// The ring search of [`SegmentIndex::closest_where`], giving the closest point and its
+    /// *squared* distance, scanning at most `max_rings + 1` rings (0, 1, ..., `max_rings`):
+    /// `None` when those could not settle it (a point farther off).
+    fn rings(
+        &self,
+        p: Point,
+        within: f64,
+        keep: impl Fn(usize) -> bool,
+        max_rings: usize,
+    ) -> Option<(Point, f64)> {
         let fx = (p[0] - self.origin[0]) / self.cell;
         let fy = (p[1] - self.origin[1]) / self.cell;
         let (cols, rows) = (self.cols as isize, self.rows as isize);
         // Far outside the grid the rings would be many and empty: scan instead.
         if fx < -4.0 || fy < -4.0 || fx > (cols + 4) as f64 || fy > (rows + 4) as f64 {
+            if max_rings != usize::MAX {
+                return None;
+            }
             let mut best = (p, f64::INFINITY);
             for (_, s) in self.segments.iter().enumerate().filter(|&(e, _)| keep(e)) {
                 let (d2, u) = s.distance2(p);
@@ -244,7 +379,7 @@ impl SegmentIndex {
                     best = (s.at(u), d2);
                 }
             }
-            return (best.0, best.1.sqrt());
+            return Some(best);
         }
         let (cx, cy) = (fx.floor() as isize, fy.floor() as isize);
         let border = (fx - fx.floor())
@@ -253,7 +388,7 @@ impl SegmentIndex {
             .min(fy.floor() + 1.0 - fy)
             .max(0.0);
         let mut best = (p, f64::INFINITY);
-        let max_ring = cols.max(rows) + 5;
+        let max_ring = (cols.max(rows) + 5).min(isize::try_from(max_rings).unwrap_or(isize::MAX));
         for r in 0..=max_ring {
             for y in (cy - r)..=(cy + r) {
                 if y < 0 || y >= rows {
@@ -285,10 +420,11 @@ impl SegmentIndex {
             // distance to the nearest side of its own cell away.
             let reach = (r as f64 + border) * self.cell;
             if (best.1.is_finite() && best.1 <= reach * reach) || reach > within {
-                break;
+                return Some(best);
             }
         }
-        (best.0, best.1.sqrt())
+        // Every ring of the grid scanned (none left beyond), or `max_rings` reached.
+        (max_rings == usize::MAX).then_some(best)
     }
 }
 
@@ -374,6 +510,37 @@ mod tests {
         for &v in &poly {
             assert!(index.closest(v).1 < 1e-12);
         }
+    }
+
+    #[test]
+    fn distances_beyond_the_near_rings_are_the_scan_s() {
+        // The star's points and points far inside, far outside and beyond its grid, in one
+        // batch: the edge tree takes the far ones; exact equality with the full scan (the
+        // least of the same squared distances), and some points must need the tree.
+        let poly = star();
+        let index = SegmentIndex::new(&poly);
+        let mut rnd = uniform(777);
+        let points: Vec<Point> = (0..4000)
+            .map(|k| {
+                let spread = [2.0, 60.0, 150.0, 3000.0][k % 4];
+                [(rnd() - 0.5) * 2.0 * spread, (rnd() - 0.5) * 2.0 * spread]
+            })
+            .chain(poly.iter().copied())
+            .collect();
+        let far = points
+            .iter()
+            .filter(|&&p| {
+                index
+                    .rings(p, f64::INFINITY, |_| true, NEAR_RINGS)
+                    .is_none()
+            })
+            .count();
+        assert!(far > 1000, "{far} points beyond the near rings");
+        let want: Vec<f64> = points
+            .iter()
+            .map(|&p| closest_on_polygon(&poly, p).1)
+            .collect();
+        assert_eq!(distances_to_polygon(&points, &poly), want);
     }
 
     #[test]
