@@ -590,9 +590,9 @@ def test_extra_templates_are_the_members_most_like_the_target_but_never_the_targ
     assert ev._templates(task, 9, target, {}) == ["c-1", "c-4", "c-5", "c-3", "c-6"]
     late = dataclasses.replace(task, member=4, path="c-4")
     assert ev._templates(late, 3, target, {}) == ["c-1", "c-2", "c-5"]
-    assert ev.METHODS["ours-10"] == {
+    assert ev.METHODS["ours-13"] == {
         "method": "ours",
-        "templates": 10,
+        "templates": 13,
         "cut_edges": True,
         "target_n": 150,
     }

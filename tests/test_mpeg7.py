@@ -308,7 +308,7 @@ def test_three_templates_are_ranked_on_the_side_the_occluder_leaves_clean(
 
 #: Unoccluded bells (member numbers) that member 1 and the two lowest-numbered others read as
 #: occluded, their own proportions taken for a hidden part, and that member 1 and the two others
-#: least LAII-dissimilar to them (``recontour.shortlist``, as the evaluation picks ours-10's
+#: least LAII-dissimilar to them (``recontour.shortlist``, as the evaluation picks ours-13's
 #: templates) read as unoccluded (issue 3).
 SHORTLISTED = [6, 13, 20]
 
@@ -372,8 +372,9 @@ def test_the_recovered_contour_decides_between_near_equal_misfits(
 
 
 #: Rectangles (the benchmark's generator, seed 0) that member 1 and nine shortlisted templates
-#: with ``cut_edges`` (the evaluation's ours-10) get wrong on a target resampled to the models'
-#: 100 points and right on one of 150 (issue 3): (class, member, mode, level in percent).
+#: with ``cut_edges`` (the evaluation's multi-template method when this was found) get wrong on a
+#: target resampled to the models' 100 points and right on one of 150 (issue 3): (class, member,
+#: mode, level in percent).
 FINER = [("cup", 2, "cut", 60), ("car", 4, "add", 50), ("bone", 3, "cut", 30)]
 
 
@@ -389,10 +390,10 @@ def test_ten_templates_rank_better_on_a_finer_target(
     only_first_passes(fine, coarse, target, true)
 
 
-#: Unoccluded members (class, member number) that member 1 and nine shortlisted templates, as the
-#: evaluation's ours-10 runs them, read as occluded through one template's difference from the
-#: target that none of the others sees there, and that an unoccluded reading nearly as good
-#: explains (``recontour.AGREEMENT``; issue 3).
+#: Unoccluded members (class, member number) that member 1 and nine shortlisted templates (the
+#: evaluation's multi-template method when this was found) read as occluded through one template's
+#: difference from the target that none of the others sees there, and that an unoccluded reading
+#: nearly as good explains (``recontour.AGREEMENT``; issue 3).
 DISAGREED = [("cup", 4), ("fork", 2), ("elephant", 6)]
 
 

@@ -149,7 +149,7 @@ class Params:
         the target and the edge meets the outline at corners at both ends. Off by default: one
         template cannot tell a member whose part is shorter from one whose part was cut (a
         shorter hammer handle reads as cut); with several templates (:func:`detect_best`, as
-        the evaluation's ``ours-10``) one in the member's own proportions explains it.
+        the evaluation's ``ours-13``) one in the member's own proportions explains it.
     """
 
     n: int = 100
@@ -1348,7 +1348,7 @@ def detect_best(
     where that template differs; a real occluder hides the same part from all of them.
 
     With ten templates, resampling the target finer than the models (``target_n=150`` with
-    the default ``n=100``, as the evaluation's ``ours-10`` does) lifted success on all four
+    the default ``n=100``, as the evaluation's ``ours-13`` does) lifted success on all four
     class sets of the benchmark's 5-member sweep, cut mode most, and judged as many or more
     unoccluded members so; with a single template (:func:`detect`) the same change misread
     more unoccluded members (the README has the numbers), so it is not the default.

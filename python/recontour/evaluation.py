@@ -112,9 +112,9 @@ ArrayLikeFloat = NDArray[np.floating] | Sequence[float]
 METHODS: dict[str, dict[str, Any]] = {
     "paper": {"method": "paper"},  # the paper's method as written
     "ours": {"method": "ours"},  # the improved method (recontour's default)
-    # ... with ten templates per class, the edges cuts leave across protrusions, and the target
-    # resampled to 150 points (the models to 100)
-    "ours-10": {"method": "ours", "templates": 10, "cut_edges": True, "target_n": 150},
+    # ... with thirteen templates per class, the edges cuts leave across protrusions, and the
+    # target resampled to 150 points (the models to 100)
+    "ours-13": {"method": "ours", "templates": 13, "cut_edges": True, "target_n": 150},
     "crude": {"method": "crude"},  # §3's crude method: match, threshold displacements
     "no-morph": {"method": "paper", "morph": False},  # ablation: only (aligned model, target)
     "uniform": {"method": "paper", "stiffness": "uniform"},  # ablation: every spring alpha
