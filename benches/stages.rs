@@ -24,6 +24,7 @@ use recontour::detect::{detect_prepared, Prepared};
 use recontour::laii::laii_at_vertices;
 use recontour::matching::{match_candidates, match_signatures};
 use recontour::morph::morph;
+use recontour::nearest::distances_to_polygon;
 use recontour::params::Method;
 use recontour::register::register;
 use recontour::resample::resample;
@@ -169,6 +170,24 @@ fn bench_matching(c: &mut Criterion, all: &[Inputs]) {
         g.bench_with_input(BenchmarkId::new("candidates", inp.n), inp, |b, inp| {
             b.iter(|| match_candidates(black_box(&inp.model.laii), &inp.target.laii, k, &opts))
         });
+    }
+    g.finish();
+}
+
+fn bench_nearest(c: &mut Criterion, all: &[Inputs]) {
+    let mut g = configure(c, "nearest");
+    for inp in all {
+        // Every point on the polygon: the grid's nearest rings settle each.
+        g.bench_with_input(BenchmarkId::new("on_the_polygon", inp.n), inp, |b, inp| {
+            b.iter(|| distances_to_polygon(black_box(&inp.target.points), &inp.target.points))
+        });
+        // The aligned model against the cut target: its points along the cut-off part lie far
+        // from the chord (the edge tree's case).
+        g.bench_with_input(
+            BenchmarkId::new("model_to_cut_target", inp.n),
+            inp,
+            |b, inp| b.iter(|| distances_to_polygon(black_box(&inp.aligned), &inp.target.points)),
+        );
     }
     g.finish();
 }
@@ -374,6 +393,7 @@ fn stages(c: &mut Criterion) {
     let all = all_inputs();
     bench_laii(c, &all);
     bench_matching(c, &all);
+    bench_nearest(c, &all);
     bench_align(c, &all);
     bench_arcs(c, &all);
     bench_stiffness(c, &all);

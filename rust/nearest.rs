@@ -143,8 +143,12 @@ impl EdgeTree {
     /// nearer than the best so far skipped.
     fn distance2(&self, p: Point) -> f64 {
         let mut best = f64::INFINITY;
-        let mut stack = vec![1usize];
-        while let Some(k) = stack.pop() {
+        // Depth first, at most one pending sibling per level: 64 levels hold any tree.
+        let (mut stack, mut len) = ([0usize; 64], 1);
+        stack[0] = 1;
+        while len > 0 {
+            len -= 1;
+            let k = stack[len];
             if self.box_distance2(k, p) >= best {
                 continue;
             }
@@ -157,11 +161,14 @@ impl EdgeTree {
                 continue;
             }
             let (l, r) = (2 * k, 2 * k + 1);
-            if self.box_distance2(l, p) <= self.box_distance2(r, p) {
-                stack.extend([r, l]);
+            let (near, far) = if self.box_distance2(l, p) <= self.box_distance2(r, p) {
+                (l, r)
             } else {
-                stack.extend([l, r]);
-            }
+                (r, l)
+            };
+            stack[len] = far;
+            stack[len + 1] = near;
+            len += 2;
         }
         best
     }
