@@ -60,7 +60,7 @@ pub fn distances_to_polygon(points: &[Point], poly: &[Point]) -> Vec<f64> {
     points
         .iter()
         .map(
-            |&p| match index.rings(p, f64::INFINITY, |_| true, NEAR_RINGS) {
+            |&p| match index.rings(p, f64::INFINITY, |_| true, Some(NEAR_RINGS)) {
                 Some((_, d2)) => d2.sqrt(),
                 None => tree.distance2(p).sqrt(),
             },
@@ -79,15 +79,16 @@ const LEAF_EDGES: usize = 8;
 /// small), inner nodes the unions of two children, as a complete binary tree (node `k`'s
 /// children at `2k` and `2k + 1`, leaves from `size`).
 #[derive(Debug, Clone)]
-struct EdgeTree {
-    segments: Vec<Segment>,
+struct EdgeTree<'a> {
+    /// The indexed polygon's edges ([`SegmentIndex`]'s).
+    segments: &'a [Segment],
     /// Each node's box: `[min x, min y, max x, max y]` (empty: infinite min, -infinite max).
     boxes: Vec<[f64; 4]>,
     size: usize,
 }
 
-impl EdgeTree {
-    fn new(segments: &[Segment]) -> Self {
+impl<'a> EdgeTree<'a> {
+    fn new(segments: &'a [Segment]) -> Self {
         let leaves = segments.len().div_ceil(LEAF_EDGES).max(1);
         let size = leaves.next_power_of_two();
         let empty = [
@@ -121,7 +122,7 @@ impl EdgeTree {
             boxes[k] = union(boxes[2 * k], boxes[2 * k + 1]);
         }
         Self {
-            segments: segments.to_vec(),
+            segments,
             boxes,
             size,
         }
@@ -356,27 +357,28 @@ impl SegmentIndex {
         keep: impl Fn(usize) -> bool,
     ) -> (Point, f64) {
         let (q, d2) = self
-            .rings(p, within, keep, usize::MAX)
+            .rings(p, within, keep, None)
             .unwrap_or((p, f64::INFINITY));
         (q, d2.sqrt())
     }
 
     /// The ring search of [`SegmentIndex::closest_where`], giving the closest point and its
-    /// *squared* distance, scanning at most `max_rings + 1` rings (0, 1, ..., `max_rings`):
-    /// `None` when those could not settle it (a point farther off).
+    /// *squared* distance. With `limit`, it scans at most rings 0, 1, ..., `limit` and gives
+    /// `None` when those could not settle it (a point farther off, or off the grid); without,
+    /// it always settles.
     fn rings(
         &self,
         p: Point,
         within: f64,
         keep: impl Fn(usize) -> bool,
-        max_rings: usize,
+        limit: Option<usize>,
     ) -> Option<(Point, f64)> {
         let fx = (p[0] - self.origin[0]) / self.cell;
         let fy = (p[1] - self.origin[1]) / self.cell;
         let (cols, rows) = (self.cols as isize, self.rows as isize);
         // Far outside the grid the rings would be many and empty: scan instead.
         if fx < -4.0 || fy < -4.0 || fx > (cols + 4) as f64 || fy > (rows + 4) as f64 {
-            if max_rings != usize::MAX {
+            if limit.is_some() {
                 return None;
             }
             let mut best = (p, f64::INFINITY);
@@ -395,7 +397,10 @@ impl SegmentIndex {
             .min(fy.floor() + 1.0 - fy)
             .max(0.0);
         let mut best = (p, f64::INFINITY);
-        let max_ring = (cols.max(rows) + 5).min(isize::try_from(max_rings).unwrap_or(isize::MAX));
+        let mut max_ring = cols.max(rows) + 5;
+        if let Some(limit) = limit {
+            max_ring = max_ring.min(isize::try_from(limit).unwrap_or(isize::MAX));
+        }
         for r in 0..=max_ring {
             for y in (cy - r)..=(cy + r) {
                 if y < 0 || y >= rows {
@@ -430,8 +435,8 @@ impl SegmentIndex {
                 return Some(best);
             }
         }
-        // Every ring of the grid scanned (none left beyond), or `max_rings` reached.
-        (max_rings == usize::MAX).then_some(best)
+        // Every ring of the grid scanned (none left beyond), or the limit reached.
+        limit.is_none().then_some(best)
     }
 }
 
@@ -538,7 +543,7 @@ mod tests {
             .iter()
             .filter(|&&p| {
                 index
-                    .rings(p, f64::INFINITY, |_| true, NEAR_RINGS)
+                    .rings(p, f64::INFINITY, |_| true, Some(NEAR_RINGS))
                     .is_none()
             })
             .count();
