@@ -756,20 +756,16 @@ fn best_aligned(
     // The dynamic programs' correspondences follow an added pseudo-contour; the rigid ones
     // hold better across a cut. Ours screens both; the paper's method starts from the former.
     let (a, b, k) = (&model.laii, &target.laii, model.k());
-    let candidates: Vec<(Match, bool)> = if params.method == Method::Ours {
-        let (dynamic, rigid) = all_candidates(a, b, k, &opts)?;
-        let rigid = rigid.into_iter().map(|mt| (mt, true));
-        dynamic
-            .into_iter()
-            .map(|mt| (mt, false))
-            .chain(rigid)
-            .collect()
+    let (dynamic, rigid) = if params.method == Method::Ours {
+        all_candidates(a, b, k, &opts)?
     } else {
-        match_candidates(a, b, k, &opts)?
-            .into_iter()
-            .map(|mt| (mt, false))
-            .collect()
+        (match_candidates(a, b, k, &opts)?, Vec::new())
     };
+    let candidates: Vec<(Match, bool)> = dynamic
+        .into_iter()
+        .map(|mt| (mt, false))
+        .chain(rigid.into_iter().map(|mt| (mt, true)))
+        .collect();
     let tp = &target.points;
     let n = model.points.len();
     // An alignment's support: the model points it explains (within INLIER_TOLERANCE of its
