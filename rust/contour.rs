@@ -191,6 +191,23 @@ pub fn dist(a: Point, b: Point) -> f64 {
     (dx * dx + dy * dy).sqrt()
 }
 
+/// The unit direction of each edge `i -> i + 1` of the closed polygon `poly` (zero for a
+/// repeated point).
+pub fn unit_edges(poly: &[Point]) -> Vec<Point> {
+    let m = poly.len();
+    (0..m)
+        .map(|e| {
+            let (a, b) = (poly[e], poly[(e + 1) % m]);
+            let l = dist(a, b);
+            if l > 0.0 {
+                [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
+            } else {
+                [0.0, 0.0]
+            }
+        })
+        .collect()
+}
+
 /// Mean of the points.
 pub fn mean_point(points: &[Point]) -> Point {
     let n = points.len().max(1) as f64;

@@ -11,7 +11,8 @@
 //!    mirror image). [`Method::Ours`] adds alignments hypothesised from single arcs of the
 //!    outline ([`crate::arcs`]), ends every ICP with a gated one
 //!    ([`crate::register::refine_similarity_gated`]) and ranks by the model points the alignment
-//!    explains less the model points that contradict any one occlusion.
+//!    explains (near target edges that run their way) less the model points that contradict any
+//!    one occlusion.
 //! 3. The correspondence is refined (§3.2): a thin plate spline on it warps the aligned model, and
 //!    each point's target becomes the target point nearest its warped position.
 //! 4. [`Method::Paper`]: the aligned model morphs into those targets ([`crate::stiffness`],
@@ -46,7 +47,7 @@
 use crate::align::{fit_similarity_robust, Similarity};
 use crate::arcs::{arc_hypotheses, ArcOptions};
 use crate::changes::{above_threshold, accumulate, in_run, occluded_runs};
-use crate::contour::{dist, mean_point, signed_area, Contour, Point};
+use crate::contour::{dist, mean_point, signed_area, unit_edges, Contour, Point};
 use crate::error::{ContourError, Result};
 use crate::laii::laii_at_vertices;
 use crate::matching::{
@@ -301,6 +302,108 @@ fn with_secondary_runs(
         }
     }
     all
+}
+
+/// `Ours`: how well a similarity places a model on the target, for [`best_aligned`]: the model
+/// points the placed model explains less the points that contradict an occlusion.
+///
+/// A model point is explained when a target edge that runs its way (within the registration's
+/// pairing angle, [`Params::pairing_angle`]) lies within [`INLIER_TOLERANCE`] of the placed
+/// model's sqrt(area), and is far when no such edge lies within [`CONTRADICTION_FAR`] of
+/// those. An added occluder leaves the hidden part of the model inside the target, a cut leaves
+/// it outside, so far model points on both sides contradict any one occlusion: the smaller
+/// count is subtracted (a model scaled up onto the union of object and occluder, say, runs
+/// outside the target too). The target's far points could be counted the same way (an
+/// occluder's outline lies outside the model, a cut edge inside), but on articulated shapes a
+/// limb in another pose puts target points on both sides of the right alignment: all 70
+/// classes, unoccluded members judged unoccluded 0.77 without them, 0.71 with.
+///
+/// The direction: a model placed across the object and its occluder passes near their
+/// outlines in many places where it runs across them, not along them; the right placement
+/// runs along the visible outline. Measured against the nearest edge of any direction on the
+/// 5-member sweep (thirteen templates, members 2-6, levels 20-60 %), cut mode: six paper
+/// classes .62 .75 .76 .72 .54 -> .63 .73 .80 .74 .55; three more sets of six classes .42 .47
+/// .53 .58 .52 -> .44 .50 .55 .58 .54, .34 .42 .47 .37 .27 -> .33 .44 .48 .39 .34 and .49 .55
+/// .60 .55 .57 -> .51 .56 .64 .55 .61 (+0.37 over the 20 cells); add mode .79 .77 .72 .56 .27
+/// -> .78 .77 .71 .54 .26, .47 .51 .51 .45 .27 -> .49 .51 .49 .47 .25, .42 .45 .41 .42 .19 ->
+/// .43 .45 .41 .42 .21 and .57 .67 .66 .69 .42 -> .55 .67 .65 .68 .42 (-0.06); unoccluded
+/// members unchanged on all four. The same direction test for explained points only (far ones
+/// by the nearest edge of any direction) gained less (cut +0.11, add -0.05 on the first two
+/// sets); a truncated quadratic instead of a count (rewarding a close fit) +0.17 and -0.06.
+///
+/// O(n q) for n model points and q a closest-point query; counting stops as soon as `bar` can
+/// no longer be reached (the result is then below it), so most hypotheses of a search cost a
+/// few queries.
+struct Support<'a> {
+    model: &'a Prepared,
+    target: &'a Prepared,
+    /// The target's edge directions.
+    directions: Vec<Point>,
+    /// Each model point's tangent: the chord between its neighbours, walked the model's way.
+    chords: Vec<Point>,
+    /// cos(pairing angle); -1: any direction.
+    pairing_cos: f64,
+}
+
+impl<'a> Support<'a> {
+    fn new(model: &'a Prepared, target: &'a Prepared, pairing_angle: f64) -> Self {
+        let p = &model.points;
+        let n = p.len();
+        let chords = (0..n)
+            .map(|i| {
+                let (a, b) = (p[(i + n - 1) % n], p[(i + 1) % n]);
+                [b[0] - a[0], b[1] - a[1]]
+            })
+            .collect();
+        Support {
+            model,
+            target,
+            directions: unit_edges(&target.points),
+            chords,
+            pairing_cos: pairing_angle.cos(),
+        }
+    }
+
+    /// The support of `sim`, or some count below `bar` once `bar` cannot be reached.
+    fn count(&self, sim: &Similarity, bar: usize) -> usize {
+        let (model, index) = (self.model, &self.target.index);
+        let n = model.points.len();
+        let tol = INLIER_TOLERANCE * sim.scale * model.scale;
+        let far = CONTRADICTION_FAR * tol;
+        // Tangents walked the target's way round (a reflection reverses the model's).
+        let (r, sign) = (sim.matrix, if sim.reflects() { -1.0 } else { 1.0 });
+        let (mut explained, mut inside, mut outside) = (0usize, 0usize, 0usize);
+        for (i, &p) in model.points.iter().enumerate() {
+            if explained + (n - i) < bar {
+                return explained;
+            }
+            let p = sim.apply(p);
+            // Only whether d < tol or d >= far matters: the search may stop at far.
+            let d = if self.pairing_cos > -1.0 {
+                let w = self.chords[i];
+                let u = [
+                    sign * (r[0][0] * w[0] + r[0][1] * w[1]),
+                    sign * (r[1][0] * w[0] + r[1][1] * w[1]),
+                ];
+                let min_dot = self.pairing_cos * u[0].hypot(u[1]);
+                let dirs = &self.directions;
+                let runs_along = |e: usize| u[0] * dirs[e][0] + u[1] * dirs[e][1] >= min_dot;
+                index.closest_where(p, far, runs_along).1
+            } else {
+                index.closest_where(p, far, |_| true).1
+            };
+            if d < tol {
+                explained += 1;
+            } else if d >= far {
+                if index.contains(p) {
+                    inside += 1;
+                } else {
+                    outside += 1;
+                }
+            }
+        }
+        explained.saturating_sub(inside.min(outside))
+    }
 }
 
 /// Robust re-weightings of the similarity alignment.
@@ -768,40 +871,8 @@ fn best_aligned(
         .collect();
     let tp = &target.points;
     let n = model.points.len();
-    // An alignment's support: the model points it explains (within INLIER_TOLERANCE of its
-    // sqrt(area) of the target) less the points that contradict an occlusion (farther than
-    // CONTRADICTION_FAR of those from the target). An added occluder leaves the hidden part of
-    // the model inside the target, a cut leaves it outside, so far model points on both sides
-    // contradict any one occlusion: the smaller count is subtracted (a model scaled up onto the
-    // union of object and occluder, say, runs outside the target too). The target's far points
-    // could be counted the same way (an occluder's outline lies outside the model, a cut edge
-    // inside), but on articulated shapes a limb in another pose puts target points on both
-    // sides of the right alignment: all 70 classes, unoccluded members judged unoccluded 0.77
-    // without them, 0.71 with. Counting stops as soon as `bar` can no longer be reached (the
-    // result is then below it), so most hypotheses of a search cost a few closest-point queries.
-    let support = |sim: &Similarity, bar: usize| {
-        let tol = INLIER_TOLERANCE * sim.scale * model.scale;
-        let far = CONTRADICTION_FAR * tol;
-        let (mut explained, mut inside, mut outside) = (0usize, 0usize, 0usize);
-        for (i, &p) in model.points.iter().enumerate() {
-            if explained + (n - i) < bar {
-                return explained;
-            }
-            let p = sim.apply(p);
-            // Only whether d < tol or d >= far matters: the search may stop at far.
-            let d = target.index.closest_where(p, far, |_| true).1;
-            if d < tol {
-                explained += 1;
-            } else if d >= far {
-                if target.index.contains(p) {
-                    inside += 1;
-                } else {
-                    outside += 1;
-                }
-            }
-        }
-        explained.saturating_sub(inside.min(outside))
-    };
+    let support = Support::new(model, target, params.pairing_angle);
+    let support = |sim: &Similarity, bar: usize| support.count(sim, bar);
     let fit_of = |sim: &Similarity, aligned: &[Point]| {
         if params.method == Method::Ours {
             // The fraction of the model left unexplained or contradicted: under heavy occlusion
@@ -1021,6 +1092,51 @@ mod tests {
                 [r * a.cos(), r * a.sin()]
             })
             .collect()
+    }
+
+    /// The support of a model placed by `sim` on a 100 x 100 square, the pairing angle `angle`.
+    fn square_support(model: &[Point], sim: Similarity, angle: f64) -> usize {
+        let square = [[0.0, 0.0], [100.0, 0.0], [100.0, 100.0], [0.0, 100.0]];
+        let radii = Params::default().radii;
+        let target = Prepared::new(&square, 200, &radii).unwrap();
+        let model = Prepared::new(model, 100, &radii).unwrap();
+        Support::new(&model, &target, angle).count(&sim, 0)
+    }
+
+    #[test]
+    fn support_counts_model_points_near_target_edges_running_their_way() {
+        use std::f64::consts::{FRAC_PI_3, FRAC_PI_4, FRAC_PI_8, PI};
+        let square = [[0.0, 0.0], [100.0, 0.0], [100.0, 100.0], [0.0, 100.0]];
+        // The square on itself explains every point by edges within 60 degrees, placed as it is
+        // or mirrored (which walks the placed model the other way round); within 45 degrees
+        // not quite every one (its corners' chords run at 45 degrees to both edges).
+        assert_eq!(
+            square_support(&square, Similarity::IDENTITY, FRAC_PI_3),
+            100
+        );
+        let at_45 = square_support(&square, Similarity::IDENTITY, FRAC_PI_4);
+        assert!((92..100).contains(&at_45), "{at_45}");
+        let mirror = Similarity {
+            scale: 1.0,
+            matrix: [[-1.0, 0.0], [0.0, 1.0]],
+            translation: [100.0, 0.0],
+        };
+        assert!(mirror.reflects());
+        assert_eq!(square_support(&square, mirror, FRAC_PI_3), 100);
+        // The inscribed diamond touches the square's edges with its corners, whose chords run
+        // along them, and leaves them at 45 degrees: the points beside its corners are
+        // explained by edges of any direction, not by those within 22.5 degrees; the rest lie
+        // far inside (no contradiction: nothing lies far outside).
+        let diamond = [[50.0, 0.0], [100.0, 50.0], [50.0, 100.0], [0.0, 50.0]];
+        let any = square_support(&diamond, Similarity::IDENTITY, PI);
+        assert!((8..=20).contains(&any), "{any}");
+        assert_eq!(square_support(&diamond, Similarity::IDENTITY, FRAC_PI_8), 4);
+        // Shifted down by a quarter, half the diamond lies far outside and a quarter far inside.
+        let down = Similarity {
+            translation: [0.0, -25.0],
+            ..Similarity::IDENTITY
+        };
+        assert_eq!(square_support(&diamond, down, PI), 0);
     }
 
     #[test]

@@ -130,7 +130,9 @@ pub struct Params {
     /// bends the model onto it and the occluded run starts late. Measured at pi/4 on the
     /// 5-member sweep (levels 20-60 %): cut 0.38 0.38 0.36 0.34 0.25 -> 0.39 0.46 0.36 0.45
     /// 0.27 (six paper classes), 0.20 0.23 0.19 0.28 0.26 -> 0.23 0.22 0.21 0.34 0.33 (six
-    /// others); add within -0.01 .. +0.06; unoccluded unchanged.
+    /// others); add within -0.01 .. +0.06; unoccluded unchanged. The alignment's support
+    /// counts a model point as explained by target edges within this angle too (see
+    /// `detect::Support`).
     pub pairing_angle: f64,
     /// `Ours`: when the occlusion found is an added one, its target runs grow through
     /// neighbouring points outside the similarity-aligned model by more than this (relative to

@@ -27,7 +27,7 @@
 //! ([`crate::nearest`]), O(m) at worst.
 
 use crate::align::{fit_similarity_robust, median, Similarity};
-use crate::contour::{dist, Point};
+use crate::contour::{dist, unit_edges, Point};
 use crate::error::Result;
 use crate::nearest::SegmentIndex;
 use crate::tps::Tps;
@@ -218,23 +218,6 @@ pub fn register(
         }
     }
     Ok(Registration { warped, inliers })
-}
-
-/// The unit direction of each edge `i -> i + 1` of the closed polygon `poly` (zero for a
-/// repeated point).
-fn unit_edges(poly: &[Point]) -> Vec<Point> {
-    let m = poly.len();
-    (0..m)
-        .map(|e| {
-            let (a, b) = (poly[e], poly[(e + 1) % m]);
-            let l = dist(a, b);
-            if l > 0.0 {
-                [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
-            } else {
-                [0.0, 0.0]
-            }
-        })
-        .collect()
 }
 
 #[cfg(test)]

@@ -604,7 +604,7 @@ def test_the_multi_template_choice_is_detect_best_s_whatever_the_detector_s_own_
 
     assert DATA is not None
     files = ev.find_members(DATA)["bell"]
-    occ = ev.occlusion_case(str(files[4]), "bell", 4, "rectangle", 40, "add", 0)
+    occ = ev.occlusion_case(str(files[4]), "bell", 4, "rectangle", 30, "add", 0)
     assert occ is not None
     target = occ.truth.target
     paths = [str(files[k]) for k in (1, 2, 3, 5, 6)]

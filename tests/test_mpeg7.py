@@ -221,7 +221,9 @@ def test_added_runs_grow_to_the_junctions_the_registration_bent_away(
 #: cut allows (``cut_inlier_factor``), each passes (issue 3): (class, member, level in
 #: percent). The same sweep found four cases that pass only with one registration (apple-4 and
 #: bell-9 at 30 %, bell-2 and car-7 at 40 %) against eleven that pass only with two.
-REREGISTERED = [("cup", 6, 40), ("bone", 4, 50), ("car", 4, 20), ("device0", 6, 20)]
+#: Re-picked when the alignment's support began to weigh edge directions (cup-6-40 and
+#: device0-6-20 no longer show it).
+REREGISTERED = [("cup", 6, 20), ("bone", 4, 50), ("car", 4, 20), ("cup", 3, 30)]
 
 
 @pytest.mark.parametrize(("cls", "i", "level"), REREGISTERED, ids=lambda v: str(v))
@@ -290,7 +292,9 @@ def test_a_long_added_occlusion_is_found_again_on_a_tighter_registration(
 #: occluder's outline explains the target best on the target's side, and the right one on the
 #: model's side, which ``recontour.misfits`` takes when most detections read the occlusion as
 #: added (issue 3): (class, member, level in percent).
-RANKED = [("bottle", 6, 40), ("apple", 3, 40)]
+#: Re-picked when the alignment's support began to weigh edge directions (bottle-6-40 and
+#: apple-3-40 no longer show it).
+RANKED = [("bottle", 4, 40), ("apple", 2, 30)]
 
 
 @pytest.mark.parametrize(("cls", "i", "level"), RANKED, ids=lambda v: str(v))
@@ -334,7 +338,9 @@ def test_shortlisted_templates_take_a_bell_in_its_own_proportions_for_unoccluded
 #: templates mostly find the occlusion, and the template that fits the visible part and hides the
 #: rest inside the target wins only once such hidden points cost ``recontour.HIDDEN_COST``
 #: instead of as much as unexplained ones (issue 3): (class, member, level in percent).
-HIDDEN = [("car", 2, 40), ("car", 2, 50), ("bottle", 5, 50)]
+#: Re-picked when the alignment's support began to weigh edge directions (car-2-50 no longer
+#: shows it).
+HIDDEN = [("car", 2, 40), ("cup", 6, 30), ("bottle", 5, 50)]
 
 
 @pytest.mark.parametrize(("cls", "i", "level"), HIDDEN, ids=lambda v: str(v))
@@ -355,7 +361,9 @@ def test_hidden_model_points_inside_the_target_cost_less_than_unexplained_ones(
 #: explain the target about equally (misfits within ``recontour.RECOVERY_MARGIN``), and the one
 #: whose recovered contour looks like the other templates passes the paper's rule while the one
 #: of least misfit alone fails (issue 3): (class, member, mode, level in percent).
-RECOVERED = [("hammer", 2, "add", 40), ("bell", 2, "cut", 40), ("cup", 4, "cut", 30)]
+#: Re-picked when the alignment's support began to weigh edge directions (bell-2 cut 40 and
+#: cup-4 cut 30 no longer show it).
+RECOVERED = [("hammer", 2, "add", 40), ("hammer", 8, "cut", 50), ("bell", 6, "add", 20)]
 
 
 @pytest.mark.parametrize(("cls", "i", "mode", "level"), RECOVERED, ids=lambda v: str(v))
@@ -375,7 +383,9 @@ def test_the_recovered_contour_decides_between_near_equal_misfits(
 #: with ``cut_edges`` (the evaluation's multi-template method when this was found) get wrong on a
 #: target resampled to the models' 100 points and right on one of 150 (issue 3): (class, member,
 #: mode, level in percent).
-FINER = [("cup", 2, "cut", 60), ("car", 4, "add", 50), ("bone", 3, "cut", 30)]
+#: Re-picked when the alignment's support began to weigh edge directions (cup-2 cut 60 no
+#: longer shows it).
+FINER = [("cup", 2, "cut", 40), ("car", 4, "add", 50), ("bone", 3, "cut", 30)]
 
 
 @pytest.mark.parametrize(("cls", "i", "mode", "level"), FINER, ids=lambda v: str(v))

@@ -126,7 +126,8 @@ class Params:
     pairing_angle : float
         ``"ours"``: the registration pairs a model point only with target edges within this
         many radians of its own direction (an occluder's edge near a junction runs across the
-        model's hidden part, not along it; pi: any edge).
+        model's hidden part, not along it; pi: any edge); so does the count of the model points
+        a candidate alignment explains.
     grow_residual : float
         ``"ours"``: when the occlusion found is an added one, its target runs grow through
         neighbouring points outside the similarity-aligned model by more than this (relative to
