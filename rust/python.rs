@@ -537,12 +537,7 @@ impl ModelSet {
         target: PyReadonlyArray2<'py, f64>,
         indices: Vec<usize>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        if let Some(&bad) = indices.iter().find(|&&i| i >= self.models.len()) {
-            return Err(PyValueError::new_err(format!(
-                "model index {bad} is out of range for a set of {} models",
-                self.models.len()
-            )));
-        }
+        self.check_indices(&indices)?;
         let t = points("target", &target)?;
         let p = &self.params;
         let d = py.detach(|| {
@@ -553,6 +548,33 @@ impl ModelSet {
                 .collect::<PyResult<Vec<f64>>>()
         })?;
         Ok(PyArray1::from_vec(py, d))
+    }
+
+    /// `detect` of `target` against each model of `indices` with the set's parameters (the
+    /// target described once, the models not again), as dicts like `detect`'s, in that order.
+    fn detect<'py>(
+        &self,
+        py: Python<'py>,
+        target: PyReadonlyArray2<'py, f64>,
+        indices: Vec<usize>,
+    ) -> PyResult<Bound<'py, PyList>> {
+        self.check_indices(&indices)?;
+        let t = points("target", &target)?;
+        let p = &self.params;
+        let found = py.detach(|| {
+            let target = described_target(&t, p)?;
+            indices
+                .iter()
+                .map(|&i| {
+                    detect_prepared(&self.models[i], &target, p).map_err(|e| model_error(i, e))
+                })
+                .collect::<PyResult<Vec<Detection>>>()
+        })?;
+        let out = PyList::empty(py);
+        for det in &found {
+            out.append(detection_dict(py, det)?)?;
+        }
+        Ok(out)
     }
 
     /// The LAII match of `target` against every model (the target described once), as dicts
@@ -580,6 +602,18 @@ impl ModelSet {
             out.append(match_dict(py, m, model, &pt)?)?;
         }
         Ok(out)
+    }
+}
+
+impl ModelSet {
+    fn check_indices(&self, indices: &[usize]) -> PyResult<()> {
+        match indices.iter().find(|&&i| i >= self.models.len()) {
+            Some(&bad) => Err(PyValueError::new_err(format!(
+                "model index {bad} is out of range for a set of {} models",
+                self.models.len()
+            ))),
+            None => Ok(()),
+        }
     }
 }
 

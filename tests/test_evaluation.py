@@ -567,6 +567,52 @@ def test_a_class_pool_compares_as_the_plain_matching_does_and_is_built_once(
 
 
 @needs_core
+def test_a_class_pool_detects_as_detect_does_and_the_evaluation_detects_through_it(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import recontour
+    from recontour import ContourError
+
+    t = np.linspace(0, 2 * np.pi, 90, endpoint=False)
+    shapes = {
+        f"p-{k}": np.c_[(1 + 0.2 * k) * np.cos(t), np.sin(t) + 0.1 * k * np.sin(3 * t)] * 30
+        for k in range(1, 6)
+    }
+    monkeypatch.setattr(ev, "_template", shapes.__getitem__)
+    ev._POOLS.clear()
+    members = tuple(shapes)
+    options = {"method": "ours", "target_n": 120}
+    pool, _ = ev._pool(members, options)
+    target = np.c_[1.5 * np.cos(t), np.sin(t)] * 44 + 3
+    target[:20] *= 1.3  # something for the detections to find
+    found = pool.detect(target, [3, 1])
+    assert len(found) == 2
+    for d, name in zip(found, ("p-4", "p-2"), strict=True):
+        one = recontour.detect(shapes[name], target, **options)
+        for key, value in d.items():
+            np.testing.assert_array_equal(np.asarray(value), np.asarray(getattr(one, key)), key)
+    with pytest.raises(ValueError, match="model index 5 is out of range for a set of 5"):
+        pool.detect(target, [0, 5])
+    with pytest.raises(ContourError, match=r"^target"):
+        pool.detect(np.zeros((5, 2)), [0])
+    # The evaluation takes that way for recontour.detect and only for it.
+    templates = ["p-4", "p-2"]
+    pooled = ev._pooled_detections(recontour.detect, templates, target, options, members)
+    assert pooled is not None and pooled[1] > 0
+    np.testing.assert_array_equal(pooled[0][1].target_occluded, found[1]["target_occluded"])
+    assert (
+        ev._pooled_detections(lambda m, t, **o: None, templates, target, options, members) is None
+    )
+    assert ev._pooled_detections(recontour.detect, templates, target, options, ("p-4",)) is None
+    custom = {**options, "gain": 2.0}  # an option of some other detector's
+    assert ev._pooled_detections(recontour.detect, templates, target, custom, members) is None
+    assert (
+        ev._pooled_detections(recontour.detect, templates, np.zeros((5, 2)), options, members)
+        is None
+    )
+
+
+@needs_core
 def test_extra_templates_are_the_members_most_like_the_target_but_never_the_target(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

@@ -592,14 +592,19 @@ def _evaluate_best(
     dets: list[DetectionLike] = []
     own: list[int] = []
     seconds, error = 0.0, ""
-    for i, model in enumerate(models):
-        det, s, why = _evaluate_one(detector, model, target, overrides)
-        seconds += s
-        if det is None:
-            error = error or why
-        else:
-            dets.append(det)
-            own.append(i)
+    pooled = _pooled_detections(detector, templates, target, overrides, members)
+    if pooled is not None:
+        dets, seconds = pooled
+        own = list(range(len(dets)))
+    else:
+        for i, model in enumerate(models):
+            det, s, why = _evaluate_one(detector, model, target, overrides)
+            seconds += s
+            if det is None:
+                error = error or why
+            else:
+                dets.append(det)
+                own.append(i)
     if not dets:
         return None, seconds, error
     params = _params(None, _matching(overrides))
@@ -617,6 +622,35 @@ def _evaluate_best(
     except Exception:  # detection-likes without what the ranking reads: keep the first
         return dets[0], seconds, ""
     return dets[at], seconds + time.perf_counter() - t0, ""
+
+
+def _pooled_detections(
+    detector: Detector,
+    templates: Sequence[str],
+    target: FloatArray,
+    overrides: Mapping[str, Any],
+    members: Sequence[str],
+) -> tuple[list[DetectionLike], float] | None:
+    """Every template's detection of ``target`` and their time, through the class's
+    :func:`_pool` (the target described once, the templates not again; the same detections as
+    ``recontour.detect`` gives one by one), when the detector is ``recontour.detect``, every
+    option is a parameter and ``members`` holds every template; None otherwise, and when a
+    detection fails (the caller then detects one by one, which reports the failure)."""
+    from recontour._api import PARAM_NAMES, _detection, detect
+
+    if detector is not detect or not templates or not set(templates) <= set(members):
+        return None
+    if not set(overrides) <= set(PARAM_NAMES):
+        return None
+    pool, index = _pool(members, overrides)
+    t0 = time.perf_counter()
+    try:
+        found = pool.detect(
+            np.ascontiguousarray(target, dtype=np.float64), [index[p] for p in templates]
+        )
+    except Exception:  # a malformed target or a failed detection: one by one, reported
+        return None
+    return [_detection(d) for d in found], time.perf_counter() - t0
 
 
 def _evaluate_one(
