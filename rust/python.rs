@@ -440,6 +440,45 @@ fn detect_many<'py>(
     Ok(out)
 }
 
+/// `detect` of one target against each of several models, in parallel, the target described
+/// once (as `detect_many` with the target repeated would describe it once per model).
+#[pyfunction]
+#[pyo3(signature = (models, target, params, *, threads = None))]
+fn detect_each<'py>(
+    py: Python<'py>,
+    models: Vec<PyReadonlyArray2<'py, f64>>,
+    target: PyReadonlyArray2<'py, f64>,
+    params: &Bound<'py, PyDict>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyList>> {
+    let p = params_from(params)?;
+    let models: Vec<Vec<Point>> = models
+        .iter()
+        .enumerate()
+        .map(|(i, m)| points(&format!("models[{i}]"), m))
+        .collect::<PyResult<_>>()?;
+    let t = points("target", &target)?;
+    let pool = pool(threads)?;
+    let found = py.detach(|| {
+        let target = described_target(&t, &p)?;
+        pool.install(|| {
+            models
+                .par_iter()
+                .enumerate()
+                .map(|(i, m)| {
+                    let model = Prepared::new(m, p.n, &p.radii).map_err(|e| model_error(i, e))?;
+                    detect_prepared(&model, &target, &p).map_err(|e| model_error(i, e))
+                })
+                .collect::<PyResult<Vec<Detection>>>()
+        })
+    })?;
+    let out = PyList::empty(py);
+    for det in &found {
+        out.append(detection_dict(py, det)?)?;
+    }
+    Ok(out)
+}
+
 /// A target described for matching; its error is prefixed "target: " (which
 /// `recovered_dissimilarity` tells from a model's).
 fn described_target(t: &[Point], p: &Params) -> PyResult<Prepared> {
@@ -629,6 +668,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(match_py, m)?)?;
     m.add_function(wrap_pyfunction!(detect, m)?)?;
     m.add_function(wrap_pyfunction!(detect_many, m)?)?;
+    m.add_function(wrap_pyfunction!(detect_each, m)?)?;
     m.add_function(wrap_pyfunction!(dissimilarities, m)?)?;
     m.add_class::<ModelSet>()?;
     Ok(())

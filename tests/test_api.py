@@ -150,6 +150,26 @@ def test_detect_many_matches_detect_in_order() -> None:
     assert recontour.detect_many(pair.model, []) == []
 
 
+def test_detect_each_describes_the_target_once_with_the_same_detections() -> None:
+    from recontour import _core
+    from recontour._api import _params
+
+    pair, cut = demo_pair(), demo_pair(mode="cut")
+    models = [pair.model, cut.model, pair.target]
+    each = _core.detect_each(models, pair.target, _params(None, {}), threads=2)
+    alone = [recontour.detect(m, pair.target) for m in models]
+    assert len(each) == 3 and alone[0].occluded
+    for d, one in zip(each, alone, strict=True):
+        for key, value in d.items():
+            np.testing.assert_array_equal(np.asarray(value), np.asarray(getattr(one, key)), key)
+    with pytest.raises(recontour.ContourError, match=r"^target: "):
+        _core.detect_each(models, np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]), {})
+    with pytest.raises(recontour.ContourError, match=r"^models\[1\]: "):
+        _core.detect_each([pair.model, np.zeros((3, 2))], pair.target, {})
+    with pytest.raises(recontour.ContourError, match="threads must be a positive int"):
+        recontour.detect_best(models, pair.target, threads=0)
+
+
 def _circle(n: int = 200, r: float = 50.0, c: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
     t = np.linspace(0, 2 * np.pi, n, endpoint=False)
     return np.c_[c[0] + r * np.cos(t), c[1] + r * np.sin(t)]
@@ -621,7 +641,7 @@ def test_detect_best_bad_inputs() -> None:
         recontour.detect_best(circle, circle)
     with pytest.raises(recontour.ContourError, match="tolerance"):
         recontour.detect_best([circle], circle, tolerance=0.0)
-    with pytest.raises(recontour.ContourError, match=r"pair 1: .*at least 3"):
+    with pytest.raises(recontour.ContourError, match=r"models\[1\]: .*at least 3"):
         recontour.detect_best([circle, [[0, 0], [1, 1]]], circle)
     with pytest.raises(recontour.ContourError, match="tolerance"):
         recontour.misfit(recontour.detect(circle, circle), tolerance=float("nan"))

@@ -513,10 +513,7 @@ def detect_many(
     list of Detection
         In the order of ``targets``.
     """
-    if threads is not None and (
-        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
-    ):
-        raise ContourError(f"threads must be a positive int or None, got {threads!r}")
+    _check_threads(threads)
     if hasattr(models, "points") or _is_single_contour(models):
         model_list = [as_contour(cast(ArrayLike, models), name="model")]
     else:
@@ -527,6 +524,13 @@ def detect_many(
         return []
     out = _core.detect_many(model_list, target_list, _params(params, overrides), threads=threads)
     return [_detection(d) for d in out]
+
+
+def _check_threads(threads: object) -> None:
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
+    ):
+        raise ContourError(f"threads must be a positive int or None, got {threads!r}")
 
 
 def shortlist(
@@ -1409,13 +1413,15 @@ def detect_best(
     _check_nonnegative(recovery_margin, "recovery_margin")
     _check_unit(agreement, "agreement")
     _check_nonnegative(agreement_margin, "agreement_margin")
+    _check_threads(threads)
     options = _params(params, overrides)
     if shortlist is None:
         chosen = np.arange(len(model_list))
     else:
         chosen = _shortlist(model_list, one, shortlist, options)
     ranked = [model_list[i] for i in chosen]
-    dets = detect_many(ranked, [one] * len(chosen), params=params, threads=threads, **overrides)
+    # The target described once for every model (detect_many would describe it once a model).
+    dets = [_detection(d) for d in _core.detect_each(ranked, one, options, threads=threads)]
     at, scores, recovered = _best(
         dets,
         ranked,

@@ -11,6 +11,7 @@ __all__ = [
     "__version__",
     "default_params",
     "detect",
+    "detect_each",
     "detect_many",
     "dissimilarities",
     "distances_to_polygon",
@@ -41,6 +42,13 @@ def detect(
 def detect_many(
     models: list[NDArray[np.float64]],
     targets: list[NDArray[np.float64]],
+    params: dict[str, Any],
+    *,
+    threads: int | None = None,
+) -> list[dict[str, Any]]: ...
+def detect_each(
+    models: list[NDArray[np.float64]],
+    target: NDArray[np.float64],
     params: dict[str, Any],
     *,
     threads: int | None = None,
