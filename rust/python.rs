@@ -356,6 +356,24 @@ fn detection_dict<'py>(py: Python<'py>, det: &Detection) -> PyResult<Bound<'py, 
     Ok(d)
 }
 
+/// Each array of `arrays` as points, named `name[i]` in an error.
+fn point_lists(name: &str, arrays: &[PyReadonlyArray2<'_, f64>]) -> PyResult<Vec<Vec<Point>>> {
+    arrays
+        .iter()
+        .enumerate()
+        .map(|(i, a)| points(&format!("{name}[{i}]"), a))
+        .collect()
+}
+
+/// Detections as a list of dicts like `detect`'s.
+fn detection_list<'py>(py: Python<'py>, found: &[Detection]) -> PyResult<Bound<'py, PyList>> {
+    let out = PyList::empty(py);
+    for det in found {
+        out.append(detection_dict(py, det)?)?;
+    }
+    Ok(out)
+}
+
 /// Occlusion detection and recovery of one target against one model.
 #[pyfunction]
 fn detect<'py>(
@@ -400,16 +418,8 @@ fn detect_many<'py>(
             targets.len()
         )));
     }
-    let models: Vec<Vec<Point>> = models
-        .iter()
-        .enumerate()
-        .map(|(i, m)| points(&format!("models[{i}]"), m))
-        .collect::<PyResult<_>>()?;
-    let targets: Vec<Vec<Point>> = targets
-        .iter()
-        .enumerate()
-        .map(|(i, t)| points(&format!("targets[{i}]"), t))
-        .collect::<PyResult<_>>()?;
+    let models = point_lists("models", &models)?;
+    let targets = point_lists("targets", &targets)?;
     let pool = pool(threads)?;
     let results: Vec<crate::Result<Detection>> = py.detach(|| {
         let prepared: Vec<crate::Result<Prepared>> = pool.install(|| {
@@ -432,12 +442,12 @@ fn detect_many<'py>(
                 .collect()
         })
     });
-    let out = PyList::empty(py);
-    for (i, r) in results.into_iter().enumerate() {
-        let det = r.map_err(|e| ContourError::new_err(format!("pair {i}: {e}")))?;
-        out.append(detection_dict(py, &det)?)?;
-    }
-    Ok(out)
+    let found = results
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| r.map_err(|e| ContourError::new_err(format!("pair {i}: {e}"))))
+        .collect::<PyResult<Vec<Detection>>>()?;
+    detection_list(py, &found)
 }
 
 /// `detect` of one target against each of several models, in parallel, the target described
@@ -452,11 +462,7 @@ fn detect_each<'py>(
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyList>> {
     let p = params_from(params)?;
-    let models: Vec<Vec<Point>> = models
-        .iter()
-        .enumerate()
-        .map(|(i, m)| points(&format!("models[{i}]"), m))
-        .collect::<PyResult<_>>()?;
+    let models = point_lists("models", &models)?;
     let t = points("target", &target)?;
     let pool = pool(threads)?;
     let found = py.detach(|| {
@@ -472,11 +478,7 @@ fn detect_each<'py>(
                 .collect::<PyResult<Vec<Detection>>>()
         })
     })?;
-    let out = PyList::empty(py);
-    for det in &found {
-        out.append(detection_dict(py, det)?)?;
-    }
-    Ok(out)
+    detection_list(py, &found)
 }
 
 /// A target described for matching; its error is prefixed "target: " (which
@@ -506,11 +508,7 @@ fn dissimilarities<'py>(
     params: &Bound<'py, PyDict>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let p = params_from(params)?;
-    let models: Vec<Vec<Point>> = models
-        .iter()
-        .enumerate()
-        .map(|(i, m)| points(&format!("models[{i}]"), m))
-        .collect::<PyResult<_>>()?;
+    let models = point_lists("models", &models)?;
     let t = points("target", &target)?;
     let d = py.detach(|| {
         let target = described_target(&t, &p)?;
@@ -543,11 +541,7 @@ impl ModelSet {
         params: &Bound<'_, PyDict>,
     ) -> PyResult<Self> {
         let params = params_from(params)?;
-        let pts: Vec<Vec<Point>> = models
-            .iter()
-            .enumerate()
-            .map(|(i, m)| points(&format!("models[{i}]"), m))
-            .collect::<PyResult<_>>()?;
+        let pts = point_lists("models", &models)?;
         if pts.is_empty() {
             return Err(PyValueError::new_err(
                 "a model set needs at least one model",
@@ -609,11 +603,7 @@ impl ModelSet {
                 })
                 .collect::<PyResult<Vec<Detection>>>()
         })?;
-        let out = PyList::empty(py);
-        for det in &found {
-            out.append(detection_dict(py, det)?)?;
-        }
-        Ok(out)
+        detection_list(py, &found)
     }
 
     /// The LAII match of `target` against every model (the target described once), as dicts

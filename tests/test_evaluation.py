@@ -532,13 +532,9 @@ def test_cli_real_detector_small_run(tmp_path: Path, capsys: pytest.CaptureFixtu
         assert float(r["recovery_error"]) >= 0.0
 
 
-@needs_core
-def test_a_class_pool_compares_as_the_plain_matching_does_and_is_built_once(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    from recontour import ContourError, _core
-    from recontour._api import _params
-
+def _five_members(monkeypatch: pytest.MonkeyPatch) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Five made-up class members "p-1" ... "p-5" standing in for the data's (``_template``
+    patched, the pools cleared), and their parameter ``t``."""
     t = np.linspace(0, 2 * np.pi, 90, endpoint=False)
     shapes = {
         f"p-{k}": np.c_[(1 + 0.2 * k) * np.cos(t), np.sin(t) + 0.1 * k * np.sin(3 * t)] * 30
@@ -546,6 +542,17 @@ def test_a_class_pool_compares_as_the_plain_matching_does_and_is_built_once(
     }
     monkeypatch.setattr(ev, "_template", shapes.__getitem__)
     ev._POOLS.clear()
+    return shapes, t
+
+
+@needs_core
+def test_a_class_pool_compares_as_the_plain_matching_does_and_is_built_once(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from recontour import ContourError, _core
+    from recontour._api import _params
+
+    shapes, t = _five_members(monkeypatch)
     members = tuple(shapes)
     pool, at = ev._pool(members, {"method": "ours", "gain": 2.0})
     assert at == {p: i for i, p in enumerate(members)}
@@ -573,13 +580,7 @@ def test_a_class_pool_detects_as_detect_does_and_the_evaluation_detects_through_
     import recontour
     from recontour import ContourError
 
-    t = np.linspace(0, 2 * np.pi, 90, endpoint=False)
-    shapes = {
-        f"p-{k}": np.c_[(1 + 0.2 * k) * np.cos(t), np.sin(t) + 0.1 * k * np.sin(3 * t)] * 30
-        for k in range(1, 6)
-    }
-    monkeypatch.setattr(ev, "_template", shapes.__getitem__)
-    ev._POOLS.clear()
+    shapes, t = _five_members(monkeypatch)
     members = tuple(shapes)
     options = {"method": "ours", "target_n": 120}
     pool, _ = ev._pool(members, options)
