@@ -329,7 +329,7 @@ fn with_secondary_runs(
 /// .43 .45 .41 .42 .21 and .57 .67 .66 .69 .42 -> .55 .67 .65 .68 .42 (-0.06); unoccluded
 /// members unchanged on all four. The same direction test for explained points only (far ones
 /// by the nearest edge of any direction) gained less (cut +0.11, add -0.05 on the first two
-/// sets); a truncated quadratic instead of a count (rewarding a close fit) +0.17 and -0.06.
+/// sets); a truncated quadratic instead of a count (rewarding a close fit) +0.17 and -0.06 there.
 ///
 /// O(n q) for n model points and q a closest-point query; counting stops as soon as `bar` can
 /// no longer be reached (the result is then below it), so most hypotheses of a search cost a
