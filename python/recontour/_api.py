@@ -1337,7 +1337,8 @@ def detect_best(
     contour looks most like the other models.
 
     Several templates cover a class's variation that one cannot: with one, a member's own
-    proportions read as occlusion. The detections run in parallel (:func:`detect_many`). Among
+    proportions read as occlusion. The detections run in parallel (as :func:`detect_many`'s,
+    the target described once for all of them). Among
     those whose misfit is within ``recovery_margin`` of the least, the winner is the one of
     least misfit plus ``recovery_weight`` times its :func:`recovered_dissimilarity` to the
     models other than its own: of two readings that explain the target about equally, the one
