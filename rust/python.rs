@@ -570,15 +570,8 @@ impl ModelSet {
         target: PyReadonlyArray2<'py, f64>,
         indices: Vec<usize>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.check_indices(&indices)?;
-        let t = points("target", &target)?;
-        let p = &self.params;
-        let d = py.detach(|| {
-            let target = described_target(&t, p)?;
-            indices
-                .iter()
-                .map(|&i| dissimilarity(i, &self.models[i], &target, p))
-                .collect::<PyResult<Vec<f64>>>()
+        let d = self.each(py, &target, &indices, |i, model, target, p| {
+            dissimilarity(i, model, target, p)
         })?;
         Ok(PyArray1::from_vec(py, d))
     }
@@ -591,17 +584,8 @@ impl ModelSet {
         target: PyReadonlyArray2<'py, f64>,
         indices: Vec<usize>,
     ) -> PyResult<Bound<'py, PyList>> {
-        self.check_indices(&indices)?;
-        let t = points("target", &target)?;
-        let p = &self.params;
-        let found = py.detach(|| {
-            let target = described_target(&t, p)?;
-            indices
-                .iter()
-                .map(|&i| {
-                    detect_prepared(&self.models[i], &target, p).map_err(|e| model_error(i, e))
-                })
-                .collect::<PyResult<Vec<Detection>>>()
+        let found = self.each(py, &target, &indices, |i, model, target, p| {
+            detect_prepared(model, target, p).map_err(|e| model_error(i, e))
         })?;
         detection_list(py, &found)
     }
@@ -635,14 +619,30 @@ impl ModelSet {
 }
 
 impl ModelSet {
-    fn check_indices(&self, indices: &[usize]) -> PyResult<()> {
-        match indices.iter().find(|&&i| i >= self.models.len()) {
-            Some(&bad) => Err(PyValueError::new_err(format!(
+    /// `f(i, model i, target, params)` for each model of `indices`, in that order, the target
+    /// validated under the GIL and described once without it (its error prefixed "target: ").
+    fn each<T: Send>(
+        &self,
+        py: Python<'_>,
+        target: &PyReadonlyArray2<'_, f64>,
+        indices: &[usize],
+        f: impl Fn(usize, &Prepared, &Prepared, &Params) -> PyResult<T> + Sync,
+    ) -> PyResult<Vec<T>> {
+        if let Some(&bad) = indices.iter().find(|&&i| i >= self.models.len()) {
+            return Err(PyValueError::new_err(format!(
                 "model index {bad} is out of range for a set of {} models",
                 self.models.len()
-            ))),
-            None => Ok(()),
+            )));
         }
+        let t = points("target", target)?;
+        let p = &self.params;
+        py.detach(|| {
+            let target = described_target(&t, p)?;
+            indices
+                .iter()
+                .map(|&i| f(i, &self.models[i], &target, p))
+                .collect()
+        })
     }
 }
 
