@@ -534,7 +534,7 @@ def test_cli_real_detector_small_run(tmp_path: Path, capsys: pytest.CaptureFixtu
 
 def _five_members(monkeypatch: pytest.MonkeyPatch) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """Five made-up class members "p-1" ... "p-5" standing in for the data's (``_template``
-    patched, the pools cleared), and their parameter ``t``."""
+    patched, the pools cleared), and a target like none of them exactly."""
     t = np.linspace(0, 2 * np.pi, 90, endpoint=False)
     shapes = {
         f"p-{k}": np.c_[(1 + 0.2 * k) * np.cos(t), np.sin(t) + 0.1 * k * np.sin(3 * t)] * 30
@@ -542,7 +542,7 @@ def _five_members(monkeypatch: pytest.MonkeyPatch) -> tuple[dict[str, np.ndarray
     }
     monkeypatch.setattr(ev, "_template", shapes.__getitem__)
     ev._POOLS.clear()
-    return shapes, t
+    return shapes, np.c_[1.5 * np.cos(t), np.sin(t)] * 44 + 3
 
 
 @needs_core
@@ -552,12 +552,11 @@ def test_a_class_pool_compares_as_the_plain_matching_does_and_is_built_once(
     from recontour import ContourError, _core
     from recontour._api import _params
 
-    shapes, t = _five_members(monkeypatch)
+    shapes, target = _five_members(monkeypatch)
     members = tuple(shapes)
     pool, at = ev._pool(members, {"method": "ours", "gain": 2.0})
     assert at == {p: i for i, p in enumerate(members)}
     assert ev._pool(members, {"method": "ours"})[0] is pool  # no Params field changed
-    target = np.c_[1.5 * np.cos(t), np.sin(t)] * 44 + 3
     want = _core.dissimilarities([shapes[p] for p in ("p-4", "p-2")], target, _params(None, {}))
     np.testing.assert_array_equal(pool.dissimilarities(target, [3, 1]), want)
     assert len(set(want.tolist())) == 2
@@ -580,11 +579,10 @@ def test_a_class_pool_detects_as_detect_does_and_the_evaluation_detects_through_
     import recontour
     from recontour import ContourError
 
-    shapes, t = _five_members(monkeypatch)
+    shapes, target = _five_members(monkeypatch)
     members = tuple(shapes)
     options = {"method": "ours", "target_n": 120}
     pool, _ = ev._pool(members, options)
-    target = np.c_[1.5 * np.cos(t), np.sin(t)] * 44 + 3
     target[:20] *= 1.3  # something for the detections to find
     found = pool.detect(target, [3, 1])
     assert len(found) == 2
