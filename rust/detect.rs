@@ -872,12 +872,11 @@ fn best_aligned(
     let tp = &target.points;
     let n = model.points.len();
     let support = Support::new(model, target, params.pairing_angle);
-    let support = |sim: &Similarity, bar: usize| support.count(sim, bar);
     let fit_of = |sim: &Similarity, aligned: &[Point]| {
         if params.method == Method::Ours {
             // The fraction of the model left unexplained or contradicted: under heavy occlusion
             // the trimmed mean below rewards fitting the occluder as much as the object.
-            return 1.0 - support(sim, 0) as f64 / n as f64;
+            return 1.0 - support.count(sim, 0) as f64 / n as f64;
         }
         let mut d: Vec<f64> = aligned.iter().map(|&p| target.index.closest(p).1).collect();
         let size = sim.scale * model.scale;
@@ -940,7 +939,7 @@ fn best_aligned(
             } else {
                 kept[keep - 1].0 + 1
             };
-            let inliers = support(&sim, bar);
+            let inliers = support.count(&sim, bar);
             if inliers >= bar {
                 let at = kept.partition_point(|k| k.0 >= inliers);
                 kept.insert(at, (inliers, sim));
