@@ -111,6 +111,64 @@ def test_outcome_names_the_half_of_the_rule_a_case_failed() -> None:
         ev.outcome(_row(mode="none", kind="none", level=0))
 
 
+def test_a_case_short_only_by_what_barely_shows_is_shallow() -> None:
+    # 85 % of T = 0.3 found (0.255); the missed points within SHALLOW_PX of the original
+    # contour make up 0.02: with them 0.275 >= 0.27 found and 0.28 <= 0.33 detected.
+    assert ev.outcome(_row(recall=0.85, detected_fraction=0.26, shallow_missed=0.02)) == "shallow"
+    # 0.265 < 0.27: short even counting them; none measured (NaN) or none missed: short.
+    assert ev.outcome(_row(recall=0.85, detected_fraction=0.26, shallow_missed=0.01)) == "short"
+    assert ev.outcome(_row(recall=0.85, detected_fraction=0.26)) == "short"
+    assert ev.outcome(_row(recall=0.85, detected_fraction=0.26, shallow_missed=0.0)) == "short"
+    # Enough with them, but then over 110 % detected: short.
+    assert ev.outcome(_row(recall=0.85, detected_fraction=0.32, shallow_missed=0.02)) == "short"
+    # Long and misplaced cases stay what they are.
+    assert ev.outcome(_row(recall=1.0, detected_fraction=0.36, shallow_missed=0.02)) == "long"
+
+
+def _sliver_case() -> tuple[Any, np.ndarray]:
+    """A 60 px square with a rectangle added over its left part: 10 px out on the left, 3 px
+    (a sliver) above and below."""
+    from recontour.occlusion import ground_truth
+
+    mask = np.zeros((120, 120), np.uint8)
+    mask[30:90, 30:90] = 1
+    occluded = mask.copy()
+    occluded[27:93, 20:60] = 1
+    truth = ground_truth(mask, occluded)
+    assert truth is not None
+    t = truth.target
+    # Distance of each target point to the original square's outline (x, y in 30..89).
+    dx = np.maximum(np.maximum(30 - t[:, 0], t[:, 0] - 89), 0)
+    dy = np.maximum(np.maximum(30 - t[:, 1], t[:, 1] - 89), 0)
+    return truth, np.hypot(dx, dy)
+
+
+@pytest.mark.parametrize("finds", ["deep", "all"])
+def test_score_case_measures_the_undetected_true_points_that_barely_show(finds: str) -> None:
+    truth, off = _sliver_case()
+    t, occluded = truth.target, truth.target_occluded
+    deep = occluded & (off > ev.SHALLOW_PX)
+    assert 0 < deep.sum() < occluded.sum()  # the sliver is part of the truth
+    flags = deep if finds == "deep" else occluded
+    det = _Det(np.zeros((3, 2)), t, flags, truth.original)
+    task = ev._Task("square", 2, "square-2", "square-1", "add", (), (), (), 0, None)
+    grid = (120, 120)
+    row = ev._score_case(
+        task=task, kind="rectangle", level=30, achieved=truth.hidden_fraction, method="m",
+        det=det, seconds=0.0, error="", target=t, truth=occluded,
+        target_field=ev._Field(t.astype(np.intp), grid),
+        original_field=ev._Field(truth.original.astype(np.intp), grid),
+        original=truth.original, area=3600.0, occluded_error=0.1, refine_ends=False,
+    )  # fmt: skip
+    w = arc_weights(t)
+    if finds == "deep":
+        sliver = float(w[occluded & ~deep].sum() / w.sum())
+        assert row.shallow_missed == pytest.approx(sliver)
+        assert row.recall < 0.9 and ev.outcome(row) == "shallow"
+    else:
+        assert row.shallow_missed == 0.0 and ev.outcome(row) == "success"
+
+
 def test_outcome_shares_cover_every_case_once() -> None:
     rows = [
         _row(success=True),
@@ -395,7 +453,7 @@ def test_outputs(tmp_path: Path) -> None:
     assert list(rows[0]) == [
         "class", "member", "kind", "mode", "level", "achieved", "method", "success", "precision",
         "recall", "true_fraction", "detected_fraction", "occluded", "recovery_error",
-        "occluded_error", "seconds", "error",
+        "occluded_error", "seconds", "error", "shallow_missed",
     ]  # fmt: skip
     for r in rows:
         if r["mode"] != "none":
@@ -409,7 +467,7 @@ def test_outputs(tmp_path: Path) -> None:
     assert set(shares) == set(ev.OUTCOMES)
     assert sum(shares.values()) == pytest.approx(1.0)
     assert shares["success"] == pytest.approx(s.success("paper", "add"))
-    assert "| method | mode | success | missed |" in (tmp_path / "summary.md").read_text()
+    assert "| method | mode | success | missed | shallow |" in (tmp_path / "summary.md").read_text()
 
 
 @needs_data

@@ -79,6 +79,7 @@ __all__ = [
     "GOALS",
     "METHODS",
     "OUTCOMES",
+    "SHALLOW_PX",
     "CaseResult",
     "DetectionLike",
     "Score",
@@ -375,6 +376,9 @@ class CaseResult:
 
     Unoccluded cases have ``kind == mode == "none"`` and ``level == 0``; their ``success`` is
     "judged unoccluded". Fractions are of contour length; errors are over sqrt(original area).
+    ``shallow_missed`` is the fraction of the target contour that is truly occluded, lies
+    within :data:`SHALLOW_PX` of the original contour and is not detected (NaN when the case
+    failed).
     """
 
     class_name: str
@@ -394,20 +398,42 @@ class CaseResult:
     occluded_error: float
     seconds: float
     error: str = ""
+    shallow_missed: float = math.nan
 
 
 _CSV_NAMES: Final[dict[str, str]] = {"class_name": "class"}
 
 #: What became of an occluded case, by the paper's rule (see :func:`outcome`).
-OUTCOMES: Final[tuple[str, ...]] = ("success", "missed", "short", "long", "misplaced", "failed")
+OUTCOMES: Final[tuple[str, ...]] = (
+    "success",
+    "missed",
+    "shallow",
+    "short",
+    "long",
+    "misplaced",
+    "failed",
+)
+
+#: :func:`outcome`'s "shallow" cases: the true part's points at most this many pixels off the
+#: original contour. The ground truth counts a point occluded from 1.5 px off
+#: (:data:`recontour.occlusion.TOLERANCE_PX`); an occluder's outline that runs 1.5-4 px off
+#: the object (one that crosses the whole object and barely shows past its far side, or one
+#: that leaves it at a shallow angle) lies no farther from it than another member of the
+#: class, aligned on the visible part, lies from the visible part itself in many places: on
+#: the six paper classes (5 members, 30-40 % occluded) a tenth of each case's visible points
+#: lie over 1.9 px from the chosen template's aligned model (the median case).
+SHALLOW_PX: Final[float] = 4.0
 
 
 def outcome(row: CaseResult) -> str:
     """What became of an occluded case: which half of the paper's rule it failed, if any.
 
-    ``"success"``; ``"missed"``: nothing detected; ``"short"``: less than 90 % of the true part
-    found, the detected part within 110 % of it; ``"long"``: at least 90 % found, but more than
-    110 % detected; ``"misplaced"``: both at once (detected mostly elsewhere); ``"failed"``: no
+    ``"success"``; ``"missed"``: nothing detected; ``"shallow"``: less than 90 % of the true part
+    found, but enough counting its undetected points within :data:`SHALLOW_PX` of the original
+    contour as found (``row.shallow_missed``), and the detected part within 110 % of it with
+    them too: short only by what barely shows; ``"short"``: less than 90 % found otherwise, the
+    detected part within 110 % of it; ``"long"``: at least 90 % found, but more than 110 %
+    detected; ``"misplaced"``: both at once (detected mostly elsewhere); ``"failed"``: no
     usable detection (an error; see ``row.error``). Unoccluded rows (``mode == "none"``) raise.
 
     Parameters
@@ -434,7 +460,18 @@ def outcome(row: CaseResult) -> str:
     short, long = not found, not bounded  # a NaN recall compares False: short
     if short and long:
         return "misplaced"
-    return "long" if long else "short"
+    if long:
+        return "long"
+    shallow = row.shallow_missed
+    if shallow > 0.0 and all(
+        _rule_halves(
+            row.recall * row.true_fraction + shallow,
+            row.detected_fraction + shallow,
+            row.true_fraction,
+        )
+    ):
+        return "shallow"
+    return "short"
 
 
 def _outcome_shares(rows: Sequence[CaseResult]) -> dict[str, float]:
@@ -745,6 +782,9 @@ def _score_case(
         nearest = _nearest_via(target_field)
         detected = _detected_on(target, det, nearest, refine_ends=refine_ends)
         score = score_flags(truth, detected, weights)
+        near_original = original_field.distance(np.asarray(target, np.float64)) <= SHALLOW_PX
+        missed = float(weights[truth & near_original & ~detected].sum())
+        shallow = missed / total if total > 0 else math.nan
         recovered = _recovered_on(target, det, detected, nearest)
         rec = _distance_via_field(recovered, original_field, original) / math.sqrt(area)
     except Exception as exc:  # a malformed detection is a failed case too
@@ -768,6 +808,7 @@ def _score_case(
         occluded_error=occluded_error,
         seconds=seconds,
         error=error,
+        shallow_missed=shallow,
     )
 
 
@@ -1730,8 +1771,9 @@ def _markdown(summary: Summary) -> str:
         summary.table(),
         "",
         "Where the occluded cases end up (share of each method's cases in a mode, all levels): "
-        "missed: nothing detected; short: under 90 % of the true part found; long: over 110 % "
-        "detected; misplaced: both; failed: an error.",
+        "missed: nothing detected; shallow: under 90 % of the true part found, but enough "
+        f"counting its points within {SHALLOW_PX:g} px of the original contour; short: under "
+        "90 % found otherwise; long: over 110 % detected; misplaced: both; failed: an error.",
         "",
         summary.outcome_table(),
         "",
