@@ -153,14 +153,18 @@ def test_score_case_measures_the_undetected_true_points_that_barely_show(finds: 
     det = _Det(np.zeros((3, 2)), t, flags, truth.original)
     task = ev._Task("square", 2, "square-2", "square-1", "add", (), (), (), 0, None)
     grid = (120, 120)
+    # Three templates: this one, one that finds all of T, and one whose detection failed.
+    found_all = _Det(np.zeros((3, 2)), t, occluded, truth.original)
     row = ev._score_case(
         task=task, kind="rectangle", level=30, achieved=truth.hidden_fraction, method="m",
         det=det, seconds=0.0, error="", target=t, truth=occluded,
         target_field=ev._Field(t.astype(np.intp), grid),
         original_field=ev._Field(truth.original.astype(np.intp), grid),
         original=truth.original, area=3600.0, occluded_error=0.1, refine_ends=False,
+        alternatives=[det, found_all, None],
     )  # fmt: skip
     w = arc_weights(t)
+    assert row.templates_succeeding == pytest.approx((1 + (finds == "all")) / 3)
     if finds == "deep":
         sliver = float(w[occluded & ~deep].sum() / w.sum())
         assert row.shallow_missed == pytest.approx(sliver)
@@ -453,7 +457,7 @@ def test_outputs(tmp_path: Path) -> None:
     assert list(rows[0]) == [
         "class", "member", "kind", "mode", "level", "achieved", "method", "success", "precision",
         "recall", "true_fraction", "detected_fraction", "occluded", "recovery_error",
-        "occluded_error", "seconds", "error", "shallow_missed",
+        "occluded_error", "seconds", "error", "shallow_missed", "templates_succeeding",
     ]  # fmt: skip
     for r in rows:
         if r["mode"] != "none":
@@ -468,6 +472,48 @@ def test_outputs(tmp_path: Path) -> None:
     assert sum(shares.values()) == pytest.approx(1.0)
     assert shares["success"] == pytest.approx(s.success("paper", "add"))
     assert "| method | mode | success | missed | shallow |" in (tmp_path / "summary.md").read_text()
+    # One template each: no choice to measure.
+    assert all(r["templates_succeeding"] == "" for r in rows)
+    assert report["methods"]["paper"]["choice_ceiling"] is None
+    assert "perfect choice" not in (tmp_path / "summary.md").read_text()
+
+
+class _SecondOnly(_Oracle):
+    """Knows the truth only when given a case's second template: a method choosing its
+    first one fails every occluded case that a perfect choice among the templates passes."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.seen: Occlusion | None = None
+        self.calls = 0
+
+    def __call__(self, model: Any, target: Any, **kw: Any) -> _Det:
+        if self.current is not self.seen:
+            self.seen, self.calls = self.current, 0
+        self.calls += 1
+        return super().__call__(model, target, **kw) if self.calls == 2 else never(model, target)
+
+
+@needs_data
+@needs_core
+def test_the_choice_ceiling_is_what_the_best_template_of_each_case_passes(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    oracle = _SecondOnly()
+    monkeypatch.setattr(ev, "occlusion_case", oracle.record(ev.occlusion_case))
+    monkeypatch.setitem(ev.METHODS, "three", {"method": "paper", "templates": 3})
+    s = _run(tmp_path, oracle, classes="bell", levels=[40], kinds=["rectangle"], methods=["three"])
+    occluded = [r for r in s.rows if r.mode != "none"]
+    assert occluded and all(r.templates_succeeding == pytest.approx(1 / 3) for r in occluded)
+    assert all(r.templates_succeeding == 1.0 for r in s.rows if r.mode == "none")
+    ceiling = s.report["methods"]["three"]["choice_ceiling"]
+    for mode in ("add", "cut"):
+        assert s.success("three", mode) == 0.0  # the stubs cannot be ranked: the first is kept
+        assert ceiling["success"][mode]["overall"] == 1.0
+        assert ceiling["success"][mode]["by_level"]["40"] == 1.0
+    assert ceiling["unoccluded_correct"] == 1.0
+    md = (tmp_path / "summary.md").read_text()
+    assert "perfect choice" in md and "| three | add | 1.00 | 1.00 | 1.00 |" in md
 
 
 @needs_data
@@ -716,17 +762,18 @@ def test_the_multi_template_choice_is_detect_best_s_whatever_the_detector_s_own_
         assert gain == 2.0  # the detector's own option reaches it, and only it
         return recontour.detect(model, target, **options)
 
-    det, seconds, error = ev._evaluate_best(
+    det, seconds, error, every = ev._evaluate_best(
         detector, paths, target, {"method": "ours", "gain": 2.0}
     )
     best = recontour.detect_best([ev._template(p) for p in paths], target, threads=1)
     assert best.index != 0  # not the first template, which a failed ranking would fall back to
     assert error == "" and seconds > 0 and det is not None
     np.testing.assert_array_equal(det.model_points, best.detection.model_points)
+    assert len(every) == len(paths) and every[best.index] is det  # every template's, in order
     assert det.regions == best.detection.regions
     # Compared through the class's pool (as the evaluation does), the same choice.
     members = tuple(str(files[k]) for k in range(1, 8))
-    pooled, _, _ = ev._evaluate_best(
+    pooled, _, _, _ = ev._evaluate_best(
         detector, paths, target, {"method": "ours", "gain": 2.0}, members=members
     )
     assert pooled is not None

@@ -378,7 +378,10 @@ class CaseResult:
     "judged unoccluded". Fractions are of contour length; errors are over sqrt(original area).
     ``shallow_missed`` is the fraction of the target contour that is truly occluded, lies
     within :data:`SHALLOW_PX` of the original contour and is not detected (NaN when the case
-    failed).
+    failed). ``templates_succeeding``, for a method with several templates, is the share of
+    its templates whose own detection passes (succeeds by the paper's rule, or judges an
+    unoccluded member unoccluded): above 0, a perfect choice among them would have passed
+    (NaN with one template).
     """
 
     class_name: str
@@ -399,6 +402,7 @@ class CaseResult:
     seconds: float
     error: str = ""
     shallow_missed: float = math.nan
+    templates_succeeding: float = math.nan
 
 
 _CSV_NAMES: Final[dict[str, str]] = {"class_name": "class"}
@@ -618,11 +622,12 @@ def _evaluate_best(
     overrides: Mapping[str, Any],
     *,
     members: Sequence[str] = (),
-) -> tuple[DetectionLike | None, float, str]:
+) -> tuple[DetectionLike | None, float, str, list[DetectionLike | None]]:
     """The detection ``recontour.detect_best`` would keep over several templates (least
     misfit, the recovered contour deciding between near-equals); a failed detection never
     wins. The ranking's time counts in the case's seconds. When ``members`` (the class's)
-    holds every template, the ranking compares with their :func:`_pool`, the same numbers."""
+    holds every template, the ranking compares with their :func:`_pool`, the same numbers.
+    Also every template's detection, in order (None where it failed)."""
     from recontour._api import Compare, _best, _params
 
     models = [_template(path) for path in templates]
@@ -642,8 +647,11 @@ def _evaluate_best(
             else:
                 dets.append(det)
                 own.append(i)
+    every: list[DetectionLike | None] = [None] * len(templates)
+    for i, det in zip(own, dets, strict=True):
+        every[i] = det
     if not dets:
-        return None, seconds, error
+        return None, seconds, error, every
     params = _params(None, _matching(overrides))
     t0 = time.perf_counter()
     compare: Compare | None = None
@@ -657,8 +665,8 @@ def _evaluate_best(
     try:
         at, _, _ = _best(dets, models, own, params, compare=compare)  # type: ignore[arg-type]
     except Exception:  # detection-likes without what the ranking reads: keep the first
-        return dets[0], seconds, ""
-    return dets[at], seconds + time.perf_counter() - t0, ""
+        return dets[0], seconds, "", every
+    return dets[at], seconds + time.perf_counter() - t0, "", every
 
 
 def _pooled_detections(
@@ -763,10 +771,24 @@ def _score_case(
     area: float,
     occluded_error: float,
     refine_ends: bool,
+    alternatives: Sequence[DetectionLike | None] = (),
 ) -> CaseResult:
+    """One row of ``cases.csv``; ``alternatives`` are every template's detection (None where
+    one failed) of a multi-template method, for ``templates_succeeding``."""
     weights = arc_weights(target)
     total = float(weights.sum())
     tf = float(weights[truth].sum() / total) if total > 0 else math.nan
+
+    def passes(d: DetectionLike | None) -> bool:
+        if d is None:
+            return False
+        if task.mode == "none":
+            return not bool(d.occluded)
+        try:
+            flags = _detected_on(target, d, _nearest_via(target_field), refine_ends=refine_ends)
+        except Exception:  # a malformed detection passes nothing
+            return False
+        return score_flags(truth, flags, weights).success
 
     def failed(why: str) -> CaseResult:
         # no usable detection: a failure with no scores
@@ -790,6 +812,7 @@ def _score_case(
     except Exception as exc:  # a malformed detection is a failed case too
         return failed(f"{type(exc).__name__}: {exc}")
     success = (not bool(det.occluded)) if task.mode == "none" else score.success
+    passing = [passes(d) for d in alternatives]
     return CaseResult(
         class_name=task.class_name,
         member=task.member,
@@ -809,6 +832,7 @@ def _score_case(
         seconds=seconds,
         error=error,
         shallow_missed=shallow,
+        templates_succeeding=float(np.mean(passing)) if passing else math.nan,
     )
 
 
@@ -848,9 +872,10 @@ def _run_task(task: _Task) -> _TaskResult:
         for name, overrides in task.methods:
             options = dict(overrides)
             count = int(options.pop("templates", 1))
+            alternatives: list[DetectionLike | None] = []
             if count > 1:
                 templates = _templates(task, count, target, options)
-                det, seconds, error = _evaluate_best(
+                det, seconds, error, alternatives = _evaluate_best(
                     detector, templates, target, options, members=task.members
                 )
             else:
@@ -873,6 +898,7 @@ def _run_task(task: _Task) -> _TaskResult:
                     area=shape.area,
                     occluded_error=occ_err,
                     refine_ends=_refines_ends(options),
+                    alternatives=alternatives,
                 )
             )
     return _TaskResult(rows, skipped, gen)
@@ -1092,6 +1118,7 @@ def _summarize(
             "success": success,
             "quality": quality,
             "outcomes": outcomes,
+            "choice_ceiling": _choice_ceiling(occluded, clear, modes, levels),
             "unoccluded_correct": {"overall": _rate(clear), "by_class": unocc},
             "recovery": recovery,
             "seconds_per_case": _mean(r.seconds for r in mine),
@@ -1099,6 +1126,38 @@ def _summarize(
             "goals": _goals(success, unocc, recovery, modes, levels),
         }
     return by
+
+
+def _choice_ceiling(
+    occluded: Sequence[CaseResult],
+    clear: Sequence[CaseResult],
+    modes: Sequence[str],
+    levels: Sequence[int],
+) -> dict[str, Any] | None:
+    """What a perfect choice among a multi-template method's templates would pass
+    (``templates_succeeding`` above 0): success per mode and level, unoccluded members judged
+    unoccluded; None for a method with one template."""
+    rows = [r for r in (*occluded, *clear) if not math.isnan(r.templates_succeeding)]
+    if not rows:
+        return None
+
+    def rate(rs: Sequence[CaseResult]) -> float:
+        ok = [r.templates_succeeding > 0 for r in rs if not math.isnan(r.templates_succeeding)]
+        return float(np.mean(ok)) if ok else math.nan
+
+    return {
+        "success": {
+            mode: {
+                "overall": rate([r for r in occluded if r.mode == mode]),
+                "by_level": {
+                    lv: rate([r for r in occluded if r.mode == mode and r.level == lv])
+                    for lv in levels
+                },
+            }
+            for mode in modes
+        },
+        "unoccluded_correct": rate(clear),
+    }
 
 
 def _goals(
@@ -1209,6 +1268,28 @@ class Summary:
                 ]
                 lines.append("| " + " | ".join(cells) + " |")
         return "\n".join(lines)
+
+    def choice_table(self) -> str:
+        """The multi-template methods' success if each case's best template had been chosen
+        (``CaseResult.templates_succeeding``), in Markdown; empty when no method has several
+        templates."""
+        rep = self.report
+        levels = [int(x) for x in rep["config"]["levels"]]
+        head = ["method", "mode", *[f"{lv}%" for lv in levels], "all", "unocc."]
+        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+
+        def f(x: Any) -> str:
+            return "-" if x is None else f"{x:.2f}"
+
+        for name, m in rep["methods"].items():
+            ceiling = m.get("choice_ceiling")
+            if not ceiling:
+                continue
+            for mode, s in ceiling["success"].items():
+                cells = [f(s["by_level"][str(lv)]) for lv in levels]
+                unocc = f(ceiling["unoccluded_correct"])
+                lines.append("| " + " | ".join([name, mode, *cells, f(s["overall"]), unocc]) + " |")
+        return "\n".join(lines) if len(lines) > 2 else ""
 
     def outcome_table(self) -> str:
         """Where the occluded cases end up (:func:`outcome`), per method and mode, all levels, in
@@ -1777,6 +1858,17 @@ def _markdown(summary: Summary) -> str:
         "",
         summary.outcome_table(),
         "",
+        *(
+            [
+                "With a perfect choice among its templates (each case's best template's own "
+                "detection), a multi-template method would reach:",
+                "",
+                choice,
+                "",
+            ]
+            if (choice := summary.choice_table())
+            else []
+        ),
         "Goals (issue 3): "
         + "; ".join(
             f"{name}: "
