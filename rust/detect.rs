@@ -378,7 +378,8 @@ impl<'a> Support<'a> {
                 return explained;
             }
             let p = sim.apply(p);
-            // Only whether d < tol or d >= far matters: the search may stop at far.
+            // Only whether d < tol or d >= far matters: the search may stop at far, or at the
+            // first edge nearer than tol.
             let d = if self.pairing_cos > -1.0 {
                 let w = self.chords[i];
                 let u = [
@@ -388,9 +389,9 @@ impl<'a> Support<'a> {
                 let min_dot = self.pairing_cos * u[0].hypot(u[1]);
                 let dirs = &self.directions;
                 let runs_along = |e: usize| u[0] * dirs[e][0] + u[1] * dirs[e][1] >= min_dot;
-                index.closest_where(p, far, runs_along).1
+                index.distance_unless_near(p, tol, far, runs_along)
             } else {
-                index.closest_where(p, far, |_| true).1
+                index.distance_unless_near(p, tol, far, |_| true)
             };
             if d < tol {
                 explained += 1;

@@ -5,7 +5,11 @@
 //! uniform grid whose cell is about twice the mean edge length, and answers a query by scanning
 //! rings of cells outwards from the query's cell until no unscanned cell can hold a closer edge:
 //! O(1) expected per query for points near the polygon (the ICP's case), never worse than a scan
-//! for points far outside it, and always the same answer as the scan up to ties.
+//! for points far outside it, and always the same answer as the scan up to ties. Its queries
+//! may be limited to some of the edges ([`SegmentIndex::closest_where`]), stop at a distance
+//! beyond which nothing matters, or stop at the first edge nearer than a tolerance
+//! ([`SegmentIndex::distance_unless_near`]: whether a point is explained, for the detector's
+//! alignment support).
 //!
 //! [`SegmentIndex::contains`] answers point-in-polygon from the same grid: the even-odd ray cast
 //! of [`crate::contour::contains`], testing only the edges in the cells the ray crosses.
@@ -60,7 +64,7 @@ pub fn distances_to_polygon(points: &[Point], poly: &[Point]) -> Vec<f64> {
     points
         .iter()
         .map(
-            |&p| match index.rings(p, f64::INFINITY, |_| true, Some(NEAR_RINGS)) {
+            |&p| match index.rings(p, f64::INFINITY, 0.0, |_| true, Some(NEAR_RINGS)) {
                 Some((_, d2)) => d2.sqrt(),
                 None => tree.distance2(p).sqrt(),
             },
@@ -357,19 +361,36 @@ impl SegmentIndex {
         keep: impl Fn(usize) -> bool,
     ) -> (Point, f64) {
         let (q, d2) = self
-            .rings(p, within, keep, None)
+            .rings(p, within, 0.0, keep, None)
             .unwrap_or((p, f64::INFINITY));
         (q, d2.sqrt())
+    }
+
+    /// [`SegmentIndex::closest_where`]'s distance, or the distance of the first kept edge found
+    /// nearer than `near`: the same answer to "is a kept edge nearer than `near`, and otherwise
+    /// is one within `within`, how near?", without looking for the closest once a near one is
+    /// found (a point on the outline is settled in its own cell, not its ring of neighbours).
+    pub fn distance_unless_near(
+        &self,
+        p: Point,
+        near: f64,
+        within: f64,
+        keep: impl Fn(usize) -> bool,
+    ) -> f64 {
+        self.rings(p, within, near, keep, None)
+            .map_or(f64::INFINITY, |(_, d2)| d2.sqrt())
     }
 
     /// The ring search of [`SegmentIndex::closest_where`], giving the closest point and its
     /// *squared* distance. With `limit`, it scans at most rings 0, 1, ..., `limit` and gives
     /// `None` when those could not settle it (a point farther off, or off the grid); without,
-    /// it always settles.
+    /// it always settles. It stops at the first point found whose distance (the square root of
+    /// its squared one, as callers compute it) is below `stop_below` (0: never).
     fn rings(
         &self,
         p: Point,
         within: f64,
+        stop_below: f64,
         keep: impl Fn(usize) -> bool,
         limit: Option<usize>,
     ) -> Option<(Point, f64)> {
@@ -386,6 +407,9 @@ impl SegmentIndex {
                 let (d2, u) = s.distance2(p);
                 if d2 < best.1 {
                     best = (s.at(u), d2);
+                    if d2.sqrt() < stop_below {
+                        break;
+                    }
                 }
             }
             return Some(best);
@@ -421,6 +445,9 @@ impl SegmentIndex {
                             let (d2, u) = s.distance2(p);
                             if d2 < best.1 {
                                 best = (s.at(u), d2);
+                                if d2.sqrt() < stop_below {
+                                    return Some(best);
+                                }
                             }
                         }
                     }
@@ -507,6 +534,36 @@ mod tests {
     }
 
     #[test]
+    fn distance_unless_near_answers_as_the_closest_edge_does() {
+        // On, near, inside and far outside a wiggly star, over half its edges (so a found edge
+        // need not be the closest): a kept edge nearer than `near` exactly when the closest is,
+        // and otherwise exactly the closest's distance (infinite beyond `within`, or not).
+        let poly = star();
+        let index = SegmentIndex::new(&poly);
+        let mut rnd = uniform(2468);
+        let mut early = 0;
+        for k in 0..4000 {
+            let spread = [3.0, 20.0, 80.0, 5000.0][k % 4];
+            let p = [(rnd() - 0.5) * 2.0 * spread, (rnd() - 0.5) * 2.0 * spread];
+            let (near, within) = (0.5 + 8.0 * rnd(), [10.0, 40.0, f64::INFINITY][k % 3]);
+            let keep = |e: usize| e % 3 != 1;
+            let closest = index.closest_where(p, within, keep).1;
+            let d = index.distance_unless_near(p, near, within, keep);
+            assert_eq!(d < near, closest < near, "{p:?}");
+            if closest < near {
+                assert!(d >= closest, "{p:?}: {d} < {closest}");
+                early += usize::from(d > closest);
+            } else {
+                assert_eq!(d, closest, "{p:?}");
+            }
+        }
+        assert!(
+            early > 0,
+            "no query stopped at an edge other than the closest"
+        );
+    }
+
+    #[test]
     fn index_agrees_with_the_scan() {
         // A wiggly star, and queries on, near, inside and far outside it.
         let poly = star();
@@ -543,7 +600,7 @@ mod tests {
             .iter()
             .filter(|&&p| {
                 index
-                    .rings(p, f64::INFINITY, |_| true, Some(NEAR_RINGS))
+                    .rings(p, f64::INFINITY, 0.0, |_| true, Some(NEAR_RINGS))
                     .is_none()
             })
             .count();
