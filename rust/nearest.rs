@@ -535,7 +535,7 @@ mod tests {
 
     #[test]
     fn distance_unless_near_answers_as_the_closest_edge_does() {
-        // On, near, inside and far outside a wiggly star, over half its edges (so a found edge
+        // On, near, inside and far outside a wiggly star, over two thirds of its edges (a found edge
         // need not be the closest): a kept edge nearer than `near` exactly when the closest is,
         // and otherwise exactly the closest's distance (infinite beyond `within`, or not).
         let poly = star();
