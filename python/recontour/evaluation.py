@@ -24,9 +24,11 @@ occlusion's run ends are then decided on the pixels themselves; the paper's and 
 keep the plain carrying.
 
 Outputs in the ``out`` folder: ``cases.csv`` (one row per case and method), ``summary.json``,
-``summary.md`` (the headline table), and PNG plots: ``figure10_<mode>.png`` (success vs level per
-class, one panel per method), ``success_vs_level.png`` (methods compared), ``figure11.png``
-(unoccluded judged unoccluded), ``recovery_error.png`` and ``gallery_<method>.png``.
+``summary.md`` (the headline table; where the occluded cases end up, :func:`outcome`; for a
+multi-template method, what a perfect choice among its templates would reach), and PNG plots:
+``figure10_<mode>.png`` (success vs level per class, one panel per method),
+``success_vs_level.png`` (methods compared), ``figure11.png`` (unoccluded judged unoccluded),
+``recovery_error.png`` and ``gallery_<method>.png``.
 
 Examples
 --------
