@@ -17,9 +17,9 @@
 //! [`distances_to_polygon`] (many points, distances only) scans at most [`NEAR_RINGS`] rings of
 //! the grid and, for a point farther off than they reach (the hidden part of a contour measured
 //! against an occluded one lies tens of cells away, where the rings are many and empty), goes on
-//! in an [`EdgeTree`]: boxes around runs of consecutive edges, searched nearest box first and
-//! pruned by the best distance so far, O(log m) boxes for any point. The same distances as the
-//! full scan: the least of the same squared distances.
+//! in an edge tree (the private `EdgeTree`): boxes around runs of consecutive edges, searched
+//! nearest box first and pruned by the best distance so far, O(log m) boxes for any point. The
+//! same distances as the full scan: the least of the same squared distances.
 //!
 //! Edge cases: zero-length edges are points; an empty polygon is not allowed (callers hold
 //! validated contours of at least 3 points).
@@ -72,7 +72,7 @@ pub fn distances_to_polygon(points: &[Point], poly: &[Point]) -> Vec<f64> {
         .collect()
 }
 
-/// Rings of grid cells [`distances_to_polygon`] scans before it goes on in an [`EdgeTree`].
+/// Rings of grid cells [`distances_to_polygon`] scans before it goes on in an edge tree.
 pub const NEAR_RINGS: usize = 4;
 
 /// Edges per leaf of an [`EdgeTree`].
