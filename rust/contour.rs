@@ -208,6 +208,22 @@ pub fn unit_edges(poly: &[Point]) -> Vec<Point> {
         .collect()
 }
 
+/// The chord between the neighbours of point `i` of the closed polygon `poly`: its tangent there,
+/// walked the polygon's way round, not normalised.
+pub fn chord(poly: &[Point], i: usize) -> Point {
+    let n = poly.len();
+    let (a, b) = (poly[(i + n - 1) % n], poly[(i + 1) % n]);
+    [b[0] - a[0], b[1] - a[1]]
+}
+
+/// Which edges of a polygon, given its unit edge directions ([`unit_edges`]), run within the
+/// angle whose cosine is `cos` of the direction `u` (of any length): the pairing test of the
+/// registration and of the detector's alignment support (`Params::pairing_angle`).
+pub fn runs_within(directions: &[Point], u: Point, cos: f64) -> impl Fn(usize) -> bool + '_ {
+    let min_dot = cos * u[0].hypot(u[1]);
+    move |e| u[0] * directions[e][0] + u[1] * directions[e][1] >= min_dot
+}
+
 /// Mean of the points.
 pub fn mean_point(points: &[Point]) -> Point {
     let n = points.len().max(1) as f64;

@@ -47,7 +47,9 @@
 use crate::align::{fit_similarity_robust, Similarity};
 use crate::arcs::{arc_hypotheses, ArcOptions};
 use crate::changes::{above_threshold, accumulate, in_run, occluded_runs};
-use crate::contour::{dist, mean_point, signed_area, unit_edges, Contour, Point};
+use crate::contour::{
+    chord, dist, mean_point, runs_within, signed_area, unit_edges, Contour, Point,
+};
 use crate::error::{ContourError, Result};
 use crate::laii::laii_at_vertices;
 use crate::matching::{
@@ -348,13 +350,7 @@ struct Support<'a> {
 impl<'a> Support<'a> {
     fn new(model: &'a Prepared, target: &'a Prepared, pairing_angle: f64) -> Self {
         let p = &model.points;
-        let n = p.len();
-        let chords = (0..n)
-            .map(|i| {
-                let (a, b) = (p[(i + n - 1) % n], p[(i + 1) % n]);
-                [b[0] - a[0], b[1] - a[1]]
-            })
-            .collect();
+        let chords = (0..p.len()).map(|i| chord(p, i)).collect();
         Support {
             model,
             target,
@@ -386,9 +382,7 @@ impl<'a> Support<'a> {
                     sign * (r[0][0] * w[0] + r[0][1] * w[1]),
                     sign * (r[1][0] * w[0] + r[1][1] * w[1]),
                 ];
-                let min_dot = self.pairing_cos * u[0].hypot(u[1]);
-                let dirs = &self.directions;
-                let runs_along = |e: usize| u[0] * dirs[e][0] + u[1] * dirs[e][1] >= min_dot;
+                let runs_along = runs_within(&self.directions, u, self.pairing_cos);
                 index.distance_unless_near(p, tol, far, runs_along)
             } else {
                 index.distance_unless_near(p, tol, far, |_| true)

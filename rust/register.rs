@@ -27,7 +27,7 @@
 //! ([`crate::nearest`]), O(m) at worst.
 
 use crate::align::{fit_similarity_robust, median, Similarity};
-use crate::contour::{dist, unit_edges, Point};
+use crate::contour::{chord, dist, runs_within, unit_edges, Point};
 use crate::error::Result;
 use crate::nearest::SegmentIndex;
 use crate::tps::Tps;
@@ -183,12 +183,13 @@ pub fn register(
         let sign = crate::contour::signed_area(&warped).signum() * target_sign;
         for i in 0..n {
             let (c, d) = if opts.normal_cos > -1.0 {
-                let (a, b) = (warped[(i + n - 1) % n], warped[(i + 1) % n]);
-                let u = [sign * (b[0] - a[0]), sign * (b[1] - a[1])];
-                let min_dot = opts.normal_cos * u[0].hypot(u[1]);
-                target.closest_where(warped[i], within, |e| {
-                    u[0] * directions[e][0] + u[1] * directions[e][1] >= min_dot
-                })
+                let w = chord(&warped, i);
+                let u = [sign * w[0], sign * w[1]];
+                target.closest_where(
+                    warped[i],
+                    within,
+                    runs_within(&directions, u, opts.normal_cos),
+                )
             } else {
                 target.closest(warped[i])
             };
