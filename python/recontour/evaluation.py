@@ -814,7 +814,7 @@ def _score_case(
     except Exception as exc:  # a malformed detection is a failed case too
         return failed(f"{type(exc).__name__}: {exc}")
     success = (not bool(det.occluded)) if task.mode == "none" else score.success
-    passing = [passes(d) for d in alternatives]
+    passing = [success if d is det else passes(d) for d in alternatives]  # det: scored above
     return CaseResult(
         class_name=task.class_name,
         member=task.member,
