@@ -649,11 +649,22 @@ def _five_members(monkeypatch: pytest.MonkeyPatch) -> tuple[dict[str, np.ndarray
     return shapes, np.c_[1.5 * np.cos(t), np.sin(t)] * 44 + 3
 
 
+def _rejects_bad_indices_and_targets(call: Any, target: np.ndarray) -> None:
+    """A model set's per-model call (``ModelSet.dissimilarities``, ``ModelSet.detect``, the
+    same loop) on a set of five: an index past its models, a degenerate target."""
+    from recontour import ContourError
+
+    with pytest.raises(ValueError, match="model index 5 is out of range for a set of 5"):
+        call(target, [0, 5])
+    with pytest.raises(ContourError, match=r"^target"):
+        call(np.zeros((5, 2)), [0])
+
+
 @needs_core
 def test_a_class_pool_compares_as_the_plain_matching_does_and_is_built_once(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    from recontour import ContourError, _core
+    from recontour import _core
     from recontour._api import _params
 
     shapes, target = _five_members(monkeypatch)
@@ -668,10 +679,7 @@ def test_a_class_pool_compares_as_the_plain_matching_does_and_is_built_once(
     assert ev._pool(members, {"radii": [0.1, 0.2]})[0] is not pool
     monkeypatch.setitem(shapes, "p-2", shapes["p-2"] * 2)
     assert ev._pool(members, {})[0] is not pool
-    with pytest.raises(ValueError, match="model index 5 is out of range for a set of 5"):
-        pool.dissimilarities(target, [0, 5])
-    with pytest.raises(ContourError, match=r"^target"):
-        pool.dissimilarities(np.zeros((5, 2)), [0])
+    _rejects_bad_indices_and_targets(pool.dissimilarities, target)
     with pytest.raises(TypeError, match="shape"):
         pool.dissimilarities(np.zeros((5, 3)), [0])
 
@@ -681,7 +689,6 @@ def test_a_class_pool_detects_as_detect_does_and_the_evaluation_detects_through_
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     import recontour
-    from recontour import ContourError
 
     shapes, target = _five_members(monkeypatch)
     members = tuple(shapes)
@@ -694,10 +701,7 @@ def test_a_class_pool_detects_as_detect_does_and_the_evaluation_detects_through_
         one = recontour.detect(shapes[name], target, **options)
         for key, value in d.items():
             np.testing.assert_array_equal(np.asarray(value), np.asarray(getattr(one, key)), key)
-    with pytest.raises(ValueError, match="model index 5 is out of range for a set of 5"):
-        pool.detect(target, [0, 5])
-    with pytest.raises(ContourError, match=r"^target"):
-        pool.detect(np.zeros((5, 2)), [0])
+    _rejects_bad_indices_and_targets(pool.detect, target)
     # The evaluation takes that way for recontour.detect and only for it.
     templates = ["p-4", "p-2"]
     pooled = ev._pooled_detections(recontour.detect, templates, target, options, members)
