@@ -20,6 +20,7 @@ _COMMAND_MODULES = (
     "recontour.demo",
     "recontour.evaluation",
     "recontour.pipeline",
+    "recontour.recover",
     "recontour.models",
 )
 

@@ -1,0 +1,329 @@
+"""One shape's occlusion found and its contour recovered: :func:`recover_shape` and the
+``recontour recover`` command.
+
+This is the library's detector applied to a single binary image, the way a user checks one
+silhouette: the outline of the image's largest foreground component
+(:func:`recontour.io.read_shape`) is compared with
+
+- one template: :func:`recontour.detect` against it;
+- several templates (e.g. other members of the shape's class): :func:`recontour.detect_best`
+  over the :data:`SHORTLIST` least dissimilar of them, with the settings of the occluded MPEG-7
+  benchmark's ``ours-13`` (``cut_edges`` on, the target resampled to 150 points);
+- no template: the pedestrian models, the one ``recontour track`` would choose for the blob
+  (:func:`recontour.models.select_model`).
+
+The occluded points are decided on the traced contour's own points
+(:func:`recontour.occluded_points`) and the recovered contour keeps every visible point as
+traced (:func:`recontour.recovered_contour`). The command writes ``result.json`` (the traced
+contour, its occluded runs, the recovered contour, the chosen model), ``overlay.png`` (the image
+with the occluded part in red and the recovered contour in blue) and ``detection.png`` (model,
+target and evidence, like the paper's Figure 7).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from recontour._api import (
+    END_TOLERANCE,
+    ContourError,
+    Detection,
+    as_contour,
+    detect,
+    detect_best,
+    occluded_points,
+    recovered_contour,
+)
+from recontour._geometry import arc_weights, cyclic_runs
+from recontour.cli import UserError
+
+__all__ = ["SHORTLIST", "Recovery", "recover_shape", "register"]
+
+FloatArray = NDArray[np.float64]
+
+#: With more templates than this, :func:`recover_shape` keeps this many, the least dissimilar
+#: to the target by LAII (:func:`recontour.shortlist`): the benchmark's ``ours-13`` takes
+#: thirteen.
+SHORTLIST = 13
+
+#: The detector options :func:`recover_shape` uses with several templates (the benchmark's
+#: ``ours-13``; one template, or the pedestrian models, take the defaults).
+MULTI_TEMPLATE: dict[str, Any] = {"cut_edges": True, "target_n": 150}
+
+Method = Literal["ours", "paper", "crude"]
+_METHODS = ("ours", "paper", "crude")
+
+
+@dataclass(frozen=True, slots=True)
+class Recovery:
+    """What :func:`recover_shape` finds.
+
+    Attributes
+    ----------
+    contour : ndarray of shape (N, 2)
+        The target's contour as traced (x, y), the points ``occluded`` refers to.
+    occluded : ndarray of shape (N,), bool
+        The contour points on the occluded part (an occluder's outline, or the edge a cut
+        leaves).
+    recovered : ndarray of shape (K, 2)
+        The recovered closed contour: the visible points as traced, the model spliced in for
+        each occluded run.
+    model : str
+        The chosen template (its file name, or ``"template i"`` for an array) or pedestrian
+        model (its name).
+    dissimilarity : float
+        LAII dissimilarity of the chosen model and the target, in [0, 1].
+    detection : Detection
+        The detection against the chosen model.
+    """
+
+    contour: FloatArray
+    occluded: NDArray[np.bool_]
+    recovered: FloatArray
+    model: str
+    dissimilarity: float
+    detection: Detection
+
+    @property
+    def is_occluded(self) -> bool:
+        """Whether any part of the contour was found occluded."""
+        return bool(self.occluded.any())
+
+    @property
+    def share(self) -> float:
+        """The occluded part's share of the contour's length, in [0, 1]."""
+        w = arc_weights(self.contour)
+        total = float(w.sum())
+        return float(w[self.occluded].sum() / total) if total > 0 else 0.0
+
+    @property
+    def runs(self) -> list[tuple[int, int]]:
+        """The occluded runs on ``contour``, half-open and cyclic: ``(95, 5)`` wraps past the
+        end, ``(0, N)`` is the whole contour."""
+        return [(int(a), int(b)) for a, b in cyclic_runs(self.occluded)]
+
+    def to_json(self) -> dict[str, Any]:
+        """The result as plain JSON types (what ``recontour recover`` writes)."""
+        return {
+            "model": self.model,
+            "dissimilarity": self.dissimilarity,
+            "occluded": self.is_occluded,
+            "occluded_share": self.share,
+            "runs": [list(r) for r in self.runs],
+            "contour": self.contour.tolist(),
+            "occluded_points": np.flatnonzero(self.occluded).tolist(),
+            "recovered": self.recovered.tolist(),
+        }
+
+
+def _shape(source: str | Path | ArrayLike, name: str) -> tuple[FloatArray, str]:
+    """A contour and its label from an image path (its largest shape) or an array-like."""
+    if isinstance(source, str | Path):
+        from recontour.io import read_shape
+
+        return read_shape(source), Path(source).name
+    return as_contour(source, name=name), name
+
+
+def recover_shape(
+    target: str | Path | ArrayLike,
+    *,
+    templates: Sequence[str | Path | ArrayLike] = (),
+    models: Sequence[Any] | None = None,
+    method: Method = "ours",
+) -> Recovery:
+    """Find where a shape is occluded and recover its contour.
+
+    Parameters
+    ----------
+    target : str, Path or array-like of shape (N, 2)
+        An image file (the outline of its largest foreground component is used) or a closed
+        contour (x, y).
+    templates : sequence of str, Path or array-like, keyword-only
+        Unoccluded shapes to compare with, as images or contours. One: :func:`recontour.detect`
+        against it; several: :func:`recontour.detect_best` over the :data:`SHORTLIST` least
+        dissimilar, with :data:`MULTI_TEMPLATE`. None: the pedestrian models.
+    models : sequence of recontour.models.PedestrianModel, keyword-only
+        The pedestrian models used without templates (default: the shipped ones).
+    method : {"ours", "paper", "crude"}, keyword-only
+        The detector (see :class:`recontour.Params`); the paper's and the crude method's flags
+        are carried over to the traced contour as they are.
+
+    Returns
+    -------
+    Recovery
+
+    Raises
+    ------
+    FileNotFoundError
+        If an image cannot be read.
+    ValueError
+        If an image holds no shape, a contour is malformed, or ``method`` is unknown
+        (:class:`recontour.ContourError`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from recontour.recover import recover_shape
+    >>> square = np.array([[0, 0], [100, 0], [100, 100], [0, 100]], float)
+    >>> t = np.linspace(0, 1, 50, endpoint=False)
+    >>> outline = np.concatenate([square[i] + (square[(i + 1) % 4] - square[i]) * t[:, None]
+    ...                           for i in range(4)])
+    >>> recover_shape(outline, templates=[square]).is_occluded
+    False
+    """
+    if method not in _METHODS:
+        raise ContourError(f"method must be one of {', '.join(_METHODS)}; got {method!r}")
+    contour, _ = _shape(target, "target")
+    shapes = [_shape(t, f"template {i}") for i, t in enumerate(templates)]
+    if len(shapes) > 1:
+        best = detect_best(
+            [s for s, _ in shapes],
+            contour,
+            shortlist=min(SHORTLIST, len(shapes)),
+            method=method,
+            **MULTI_TEMPLATE,
+        )
+        det, label = best.detection, shapes[best.index][1]
+    elif shapes:
+        det, label = detect(shapes[0][0], contour, method=method), shapes[0][1]
+    else:
+        from recontour.models import select_model
+
+        chosen, _ = select_model(contour, models)
+        det, label = detect(chosen.points, contour, method=method), chosen.name
+    tolerance = END_TOLERANCE if method == "ours" else None
+    flags = occluded_points(det, contour, end_tolerance=tolerance)
+    recovered = recovered_contour(det, contour, end_tolerance=tolerance)
+    return Recovery(contour, flags, recovered, label, float(det.dissimilarity), det)
+
+
+def _overlay(image_path: Path, result: Recovery) -> Any:
+    """The image in grey with the traced contour (white), its occluded part (red) and the
+    recovered contour (blue), BGR, enlarged (:data:`_OVERLAY_SIDE`)."""
+    import cv2
+
+    from recontour.io import read_mask
+
+    mask = read_mask(image_path)
+    pad = 20  # a recovered contour may leave the image
+    grey = cv2.copyMakeBorder(mask // 3, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=0)
+    scale: int = max(1, math.ceil(_OVERLAY_SIDE / (max(mask.shape[:2]) + 2 * pad)))
+    grey = cv2.resize(grey, None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
+    image = cv2.cvtColor(grey, cv2.COLOR_GRAY2BGR)
+
+    def poly(points: FloatArray) -> NDArray[np.int32]:
+        pixels = np.round((points + pad + 0.5) * scale - 0.5).astype(np.int32)
+        return pixels.reshape(-1, 1, 2)
+
+    cv2.polylines(image, [poly(result.contour)], True, (255, 255, 255), 1, cv2.LINE_AA)
+    n = len(result.contour)
+    for a, b in result.runs:
+        idx = np.arange(a, b if b > a else b + n) % n
+        cv2.polylines(image, [poly(result.contour[idx])], False, (0, 0, 255), 3, cv2.LINE_AA)
+    cv2.polylines(image, [poly(result.recovered)], True, (255, 128, 0), 2, cv2.LINE_AA)
+    return image
+
+
+#: The overlay is enlarged by a whole factor until its longer side has at least this many pixels
+#: (MPEG-7 shapes are small).
+_OVERLAY_SIDE = 480
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``recover`` subcommand."""
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        "recover",
+        help="find where one image's shape is occluded and recover its contour",
+        description=(
+            "Trace the largest shape in a binary image, detect where it is occluded against "
+            "one template, several (the best kept), or by default the pedestrian models, and "
+            "write result.json, overlay.png and detection.png to OUTDIR."
+        ),
+    )
+    p.add_argument("image", type=Path, help="the target: a binary image (white on black)")
+    p.add_argument(
+        "-t",
+        "--template",
+        type=Path,
+        action="append",
+        default=[],
+        metavar="IMAGE",
+        help="an unoccluded shape to compare with (repeat for several; default: the "
+        "pedestrian models)",
+    )
+    p.add_argument(
+        "--models", type=Path, help="pedestrian models file (default: the shipped models)"
+    )
+    p.add_argument(
+        "--method", choices=_METHODS, default="ours", help="the detector (default: ours)"
+    )
+    p.add_argument(
+        "-o",
+        "--out",
+        type=Path,
+        required=True,
+        metavar="OUTDIR",
+        help="output folder (created if needed)",
+    )
+    p.add_argument("--no-plots", action="store_true", help="write result.json only")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    if args.models is not None and args.template:
+        raise UserError("give --template or --models, not both")
+    models = None
+    if args.models is not None:
+        from recontour.models import load_models
+
+        try:
+            models = load_models(args.models)
+        except (FileNotFoundError, ValueError) as exc:
+            raise UserError(str(exc)) from None
+    for path in (args.image, *args.template):
+        if not path.is_file():
+            raise UserError(f"no such file: {path}")
+    try:
+        result = recover_shape(
+            args.image, templates=args.template, models=models, method=args.method
+        )
+    except (FileNotFoundError, ValueError) as exc:  # unreadable image, no shape in it
+        raise UserError(str(exc)) from None
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    record = {"image": str(args.image), "method": args.method, **result.to_json()}
+    (out / "result.json").write_text(json.dumps(record) + "\n", encoding="utf-8")
+    written = [out / "result.json"]
+    if not args.no_plots:
+        import cv2
+
+        from recontour.plotting import save_detection
+
+        overlay = out / "overlay.png"
+        cv2.imwrite(str(overlay), _overlay(args.image, result))
+        title = f"{args.image.name} against {result.model}"
+        written += [overlay, save_detection(result.detection, out / "detection.png", title=title)]
+    if result.is_occluded:
+        what = (
+            f"occluded: {100 * result.share:.0f} % of the contour in {len(result.runs)} "
+            f"run{'s' if len(result.runs) != 1 else ''}"
+        )
+    else:
+        what = "not occluded"
+    print(
+        f"{args.image.name}: {what} (model {result.model}, dissimilarity "
+        f"{result.dissimilarity:.3f})"
+    )
+    for path in written:
+        print(f"  {path}")
+    return 0

@@ -1,0 +1,177 @@
+"""``recontour recover`` and :func:`recontour.recover.recover_shape`: one image's occlusion found
+and its contour recovered, against a template, several, or the pedestrian models."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from _data import MPEG7, needs_mpeg7
+from recontour import ContourError
+from recontour._geometry import distances_to_polygon
+from recontour.cli import main
+from recontour.evaluation import occlusion_case, score_flags
+from recontour.io import contour_from_mask
+from recontour.models import pedestrian_models
+from recontour.occlusion import arc_weights
+from recontour.recover import recover_shape
+
+BAG = (55, 110, 110, 140)  # x0, y0, x1, y1: a box carried at the hip, sticking out in front
+
+
+def _person() -> np.ndarray:
+    """The shipped right-standing model drawn 200 px tall."""
+    m = np.asarray(pedestrian_models()[4].points)
+    points = (m - m.min(0)) / np.ptp(m, axis=0).max() * 200 + 20
+    mask = np.zeros((260, 180), np.uint8)
+    cv2.fillPoly(mask, [np.round(points).astype(np.int32)], 255)
+    return mask
+
+
+@pytest.fixture(scope="module")
+def images(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    folder = tmp_path_factory.mktemp("recover")
+    person = _person()
+    bag = person.copy()
+    cv2.rectangle(bag, BAG[:2], BAG[2:], 255, -1)
+    cut = person.copy()
+    cut[100:140, :45] = 0  # something in front of the back, at the person's colour
+    paths = {}
+    for name, mask in (("person", person), ("bag", bag), ("cut", cut)):
+        paths[name] = folder / f"{name}.png"
+        cv2.imwrite(str(paths[name]), mask)
+    paths["empty"] = folder / "empty.png"
+    cv2.imwrite(str(paths["empty"]), np.zeros((50, 50), np.uint8))
+    return paths
+
+
+def _on_box(points: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:
+    """Distance of each point to the outline of an axis-aligned box."""
+    x0, y0, x1, y1 = box
+    outline = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float)
+    return distances_to_polygon(points, outline)
+
+
+def test_pedestrian_models_find_the_bag_and_recover_the_person(images: dict[str, Path]) -> None:
+    clear = recover_shape(images["person"])
+    assert not clear.is_occluded and clear.share == 0.0 and clear.runs == []
+    assert np.array_equal(clear.recovered, clear.contour[:: 1 if _ccw(clear.contour) else -1])
+
+    r = recover_shape(images["bag"])
+    assert r.is_occluded and r.model in {m.name for m in pedestrian_models()}
+    flagged = r.contour[r.occluded]
+    # the flagged points are the bag's outline ...
+    assert np.mean(_on_box(flagged, BAG) <= 2.0) >= 0.9
+    # ... nearly all of the part of it outside the person
+    person = contour_from_mask(_person())
+    assert person is not None
+    outside = (_on_box(r.contour, BAG) <= 1.0) & (distances_to_polygon(r.contour, person) > 2.0)
+    assert np.mean(r.occluded[outside]) >= 0.9
+    # the recovered contour is the person's, much nearer than the bagged outline is
+    before = distances_to_polygon(r.contour, person).mean()
+    after = distances_to_polygon(r.recovered, person).mean()
+    assert after < 0.3 * before
+
+
+def _ccw(points: np.ndarray) -> bool:
+    x, y = points.T
+    return float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y)) > 0
+
+
+def test_one_template_finds_a_cut(images: dict[str, Path]) -> None:
+    r = recover_shape(images["cut"], templates=[images["person"]])
+    assert r.model == "person.png" and len(r.runs) == 1
+    flagged = r.contour[r.occluded]
+    # the cut's edge: the vertical at x = 45 and the two horizontals at y = 100 and 139 inside
+    edge = (np.abs(flagged[:, 0] - 45) <= 2) | (np.abs(flagged[:, 1] - 99.5) <= 2.5)
+    edge |= np.abs(flagged[:, 1] - 140) <= 2
+    assert np.mean(edge) >= 0.9
+    assert 0.05 < r.share < 0.3
+    record = r.to_json()
+    assert record["runs"] == [list(run) for run in r.runs] and record["occluded"] is True
+    assert len(record["occluded_points"]) == int(r.occluded.sum())
+
+
+@needs_mpeg7
+@pytest.mark.parametrize(
+    ("member", "kind", "mode"), [(4, "rectangle", "cut"), (14, "ellipse", "add")]
+)
+def test_several_templates_on_an_occluded_bell(
+    member: int, kind: str, mode: str, tmp_path: Path
+) -> None:
+    assert MPEG7 is not None
+    path = MPEG7 / f"bell-{member}.gif"
+    occ = occlusion_case(str(path), "bell", member, kind, 30, mode, 0)
+    assert occ is not None
+    image = tmp_path / "target.png"
+    cv2.imwrite(str(image), occ.mask.astype(np.uint8) * (255 // max(int(occ.mask.max()), 1)))
+    templates = [MPEG7 / f"bell-{i}.gif" for i in range(1, 9) if i != member]
+    r = recover_shape(image, templates=templates)
+    assert np.array_equal(r.contour, occ.truth.target)  # the same traced contour
+    score = score_flags(occ.truth.target_occluded, r.occluded, arc_weights(r.contour))
+    assert score.success, (score.precision, score.recall)
+    assert r.model in {p.name for p in templates}
+
+
+def test_bad_inputs(images: dict[str, Path], tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="no foreground shape"):
+        recover_shape(images["empty"])
+    with pytest.raises(FileNotFoundError):
+        recover_shape(tmp_path / "nope.png")
+    with pytest.raises(ContourError, match="method must be one of"):
+        recover_shape(images["person"], method="best")  # type: ignore[arg-type]
+    with pytest.raises(ContourError, match="at least 3 distinct points"):
+        recover_shape(images["person"], templates=[[[0.0, 0.0], [1.0, 1.0]]])
+
+
+def _error(capsys: pytest.CaptureFixture[str]) -> str:
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert err.startswith("recontour recover: error:") and err.count("\n") == 1
+    return err
+
+
+def test_cli_writes_the_result_and_pictures(
+    images: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    assert main(["recover", str(images["bag"]), "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert printed.startswith("bag.png: occluded: ") and "model right-" in printed
+    record = json.loads((out / "result.json").read_text())
+    assert record["occluded"] is True and record["image"] == str(images["bag"])
+    assert record["method"] == "ours" and 0 < record["occluded_share"] < 0.5
+    assert len(record["contour"]) == len(contour_from_mask(cv2.imread(str(images["bag"]), 0)))
+    for name in ("overlay.png", "detection.png"):
+        picture = cv2.imread(str(out / name))
+        assert picture is not None and picture.shape[0] >= 300
+    overlay = cv2.imread(str(out / "overlay.png"))
+    assert np.any(np.all(overlay == (0, 0, 255), axis=-1))  # the occluded part, in red
+
+    quiet = tmp_path / "quiet"
+    argv = ["recover", str(images["person"]), "-t", str(images["person"]), "-o", str(quiet)]
+    assert main([*argv, "--no-plots"]) == 0
+    assert "not occluded (model person.png" in capsys.readouterr().out
+    assert sorted(p.name for p in quiet.iterdir()) == ["result.json"]
+
+
+def test_cli_errors(
+    images: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "o"
+    assert main(["recover", str(tmp_path / "nope.png"), "-o", str(out)]) == 2
+    assert "no such file" in _error(capsys)
+    assert main(["recover", str(images["empty"]), "-o", str(out)]) == 2
+    assert "no foreground shape" in _error(capsys)
+    argv = ["recover", str(images["bag"]), "-t", str(images["person"]), "--models", "m.json"]
+    assert main([*argv, "-o", str(out)]) == 2
+    assert "not both" in _error(capsys)
+    assert (
+        main(["recover", str(images["bag"]), "--models", str(images["empty"]), "-o", str(out)]) == 2
+    )
+    _error(capsys)
+    assert not out.exists()  # nothing written for a bad input
