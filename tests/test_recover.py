@@ -142,21 +142,30 @@ def test_cli_writes_the_result_and_pictures(
     assert main(["recover", str(images["bag"]), "-o", str(out)]) == 0
     printed = capsys.readouterr().out
     assert printed.startswith("bag.png: occluded: ") and "model right-" in printed
-    record = json.loads((out / "result.json").read_text())
+    record = json.loads((out / "bag.json").read_text())
     assert record["occluded"] is True and record["image"] == str(images["bag"])
     assert record["method"] == "ours" and 0 < record["occluded_share"] < 0.5
     assert len(record["contour"]) == len(contour_from_mask(cv2.imread(str(images["bag"]), 0)))
-    for name in ("overlay.png", "detection.png"):
+    for name in ("bag.overlay.png", "bag.detection.png"):
         picture = cv2.imread(str(out / name))
         assert picture is not None and picture.shape[0] >= 300
-    overlay = cv2.imread(str(out / "overlay.png"))
+    overlay = cv2.imread(str(out / "bag.overlay.png"))
     assert np.any(np.all(overlay == (0, 0, 255), axis=-1))  # the occluded part, in red
 
-    quiet = tmp_path / "quiet"
-    argv = ["recover", str(images["person"]), "-t", str(images["person"]), "-o", str(quiet)]
-    assert main([*argv, "--no-plots"]) == 0
-    assert "not occluded (model person.png" in capsys.readouterr().out
-    assert sorted(p.name for p in quiet.iterdir()) == ["result.json"]
+
+def test_cli_several_images_leave_themselves_out(
+    images: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    both = [str(images["person"]), str(images["cut"])]
+    argv = ["recover", *both, "-t", both[0], "-t", both[1], "-o", str(out), "--no-plots"]
+    assert main(argv) == 0
+    lines = capsys.readouterr().out.splitlines()
+    # each image against the other: the person is clear of the cut's notch, which a template
+    # of the whole person finds
+    assert lines[0].startswith("person.png: not occluded (model cut.png")
+    assert lines[2].startswith("cut.png: occluded: ") and "(model person.png" in lines[2]
+    assert sorted(p.name for p in out.iterdir()) == ["cut.json", "person.json"]
 
 
 def test_cli_errors(

@@ -14,10 +14,12 @@ silhouette: the outline of the image's largest foreground component
 
 The occluded points are decided on the traced contour's own points
 (:func:`recontour.occluded_points`) and the recovered contour keeps every visible point as
-traced (:func:`recontour.recovered_contour`). The command writes ``result.json`` (the traced
-contour, its occluded runs, the recovered contour, the chosen model), ``overlay.png`` (the image
-with the occluded part in red and the recovered contour in blue) and ``detection.png`` (model,
-target and evidence, like the paper's Figure 7).
+traced (:func:`recontour.recovered_contour`). For each image ``NAME.png`` the command writes
+``NAME.json`` (the traced contour, its occluded runs, the recovered contour, the chosen model),
+``NAME.overlay.png`` (the image with the occluded part in red and the recovered contour in blue)
+and ``NAME.detection.png`` (model, target and evidence, like the paper's Figure 7); a template
+that is the image itself is left out for it, so a class's members can be checked against each
+other with one command.
 """
 
 from __future__ import annotations
@@ -243,23 +245,27 @@ def register(subparsers: Any) -> None:
     """Add the ``recover`` subcommand."""
     p: argparse.ArgumentParser = subparsers.add_parser(
         "recover",
-        help="find where one image's shape is occluded and recover its contour",
+        help="find where the shape in each of some images is occluded and recover its contour",
         description=(
-            "Trace the largest shape in a binary image, detect where it is occluded against "
+            "Trace the largest shape in each binary image, detect where it is occluded against "
             "one template, several (the best kept), or by default the pedestrian models, and "
-            "write result.json, overlay.png and detection.png to OUTDIR."
+            "write NAME.json, NAME.overlay.png and NAME.detection.png to OUTDIR per image. A "
+            "template that is the image itself is left out for that image."
         ),
     )
-    p.add_argument("image", type=Path, help="the target: a binary image (white on black)")
+    p.add_argument(
+        "images", type=Path, nargs="+", metavar="IMAGE", help="binary images (white on black)"
+    )
     p.add_argument(
         "-t",
         "--template",
         type=Path,
-        action="append",
+        action="extend",
+        nargs="+",
         default=[],
         metavar="IMAGE",
-        help="an unoccluded shape to compare with (repeat for several; default: the "
-        "pedestrian models)",
+        help="unoccluded shapes to compare with (one or more, the option may repeat; default: "
+        "the pedestrian models)",
     )
     p.add_argument(
         "--models", type=Path, help="pedestrian models file (default: the shipped models)"
@@ -275,7 +281,7 @@ def register(subparsers: Any) -> None:
         metavar="OUTDIR",
         help="output folder (created if needed)",
     )
-    p.add_argument("--no-plots", action="store_true", help="write result.json only")
+    p.add_argument("--no-plots", action="store_true", help="write NAME.json only")
     p.set_defaults(func=_run)
 
 
@@ -290,40 +296,51 @@ def _run(args: argparse.Namespace) -> int:
             models = load_models(args.models)
         except (FileNotFoundError, ValueError) as exc:
             raise UserError(str(exc)) from None
-    for path in (args.image, *args.template):
+    for path in (*args.images, *args.template):
         if not path.is_file():
             raise UserError(f"no such file: {path}")
-    try:
-        result = recover_shape(
-            args.image, templates=args.template, models=models, method=args.method
-        )
-    except (FileNotFoundError, ValueError) as exc:  # unreadable image, no shape in it
-        raise UserError(str(exc)) from None
+    stems = [p.stem for p in args.images]
+    if len(set(stems)) < len(stems):
+        raise UserError("two images share a name; their outputs would overwrite each other")
+    results = []
+    for image in args.images:  # every image read and detected before anything is written
+        own = image.resolve()
+        templates = [t for t in args.template if t.resolve() != own]
+        if args.template and not templates:
+            raise UserError(f"{image}: its only template is itself")
+        try:
+            result = recover_shape(image, templates=templates, models=models, method=args.method)
+        except (FileNotFoundError, ValueError) as exc:  # unreadable image, no shape in it
+            raise UserError(f"{image}: {exc}") from None
+        results.append(result)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
-    record = {"image": str(args.image), "method": args.method, **result.to_json()}
-    (out / "result.json").write_text(json.dumps(record) + "\n", encoding="utf-8")
-    written = [out / "result.json"]
-    if not args.no_plots:
+    for image, result in zip(args.images, results, strict=True):
+        _write(image, result, out, args.method, plots=not args.no_plots)
+    return 0
+
+
+def _write(image: Path, result: Recovery, out: Path, method: str, *, plots: bool) -> None:
+    """One image's outputs, and its lines on stdout."""
+    record = {"image": str(image), "method": method, **result.to_json()}
+    written = [out / f"{image.stem}.json"]
+    written[0].write_text(json.dumps(record) + "\n", encoding="utf-8")
+    if plots:
         import cv2
 
         from recontour.plotting import save_detection
 
-        overlay = out / "overlay.png"
-        cv2.imwrite(str(overlay), _overlay(args.image, result))
-        title = f"{args.image.name} against {result.model}"
-        written += [overlay, save_detection(result.detection, out / "detection.png", title=title)]
+        overlay = out / f"{image.stem}.overlay.png"
+        cv2.imwrite(str(overlay), _overlay(image, result))
+        title = f"{image.name} against {result.model}"
+        detection = out / f"{image.stem}.detection.png"
+        written += [overlay, save_detection(result.detection, detection, title=title)]
     if result.is_occluded:
-        what = (
-            f"occluded: {100 * result.share:.0f} % of the contour in {len(result.runs)} "
-            f"run{'s' if len(result.runs) != 1 else ''}"
-        )
+        runs = len(result.runs)
+        what = f"occluded: {100 * result.share:.0f} % of the contour in {runs} run"
+        what += "s" if runs != 1 else ""
     else:
         what = "not occluded"
-    print(
-        f"{args.image.name}: {what} (model {result.model}, dissimilarity "
-        f"{result.dissimilarity:.3f})"
-    )
+    print(f"{image.name}: {what} (model {result.model}, dissimilarity {result.dissimilarity:.3f})")
     for path in written:
         print(f"  {path}")
-    return 0
