@@ -124,6 +124,13 @@ def test_bad_inputs(images: dict[str, Path], tmp_path: Path) -> None:
         recover_shape(tmp_path / "nope.png")
     with pytest.raises(ContourError, match="method must be one of"):
         recover_shape(images["person"], method="best")  # type: ignore[arg-type]
+    square = np.array([[0, 0], [9, 0], [9, 9], [0, 9]], float)
+    with pytest.raises(ContourError, match="sequence of images or contours"):
+        recover_shape(images["person"], templates=square)  # type: ignore[arg-type]
+    with pytest.raises(ContourError, match="sequence of images or contours"):
+        recover_shape(images["person"], templates=images["person"])  # type: ignore[arg-type]
+    with pytest.raises(ContourError, match="not both"):
+        recover_shape(images["person"], templates=[square], models=pedestrian_models())
     with pytest.raises(ContourError, match="at least 3 distinct points"):
         recover_shape(images["person"], templates=[[[0.0, 0.0], [1.0, 1.0]]])
 

@@ -39,6 +39,7 @@ from recontour._api import (
     END_TOLERANCE,
     ContourError,
     Detection,
+    _is_single_contour,
     as_contour,
     detect,
     detect_best,
@@ -169,8 +170,8 @@ def recover_shape(
     FileNotFoundError
         If an image cannot be read.
     ValueError
-        If an image holds no shape, a contour is malformed, or ``method`` is unknown
-        (:class:`recontour.ContourError`).
+        If an image holds no shape, a contour is malformed, ``method`` is unknown, or both
+        ``templates`` and ``models`` are given (:class:`recontour.ContourError`).
 
     Examples
     --------
@@ -185,6 +186,12 @@ def recover_shape(
     """
     if method not in _METHODS:
         raise ContourError(f"method must be one of {', '.join(_METHODS)}; got {method!r}")
+    if isinstance(templates, str | Path) or _is_single_contour(templates):
+        raise ContourError(
+            "templates must be a sequence of images or contours; for one, [template]"
+        )
+    if models is not None and len(templates):
+        raise ContourError("give templates or models, not both (models are used without templates)")
     contour, _ = _shape(target, "target")
     shapes = [_shape(t, f"template {i}") for i, t in enumerate(templates)]
     if len(shapes) > 1:
