@@ -271,8 +271,8 @@ def register(subparsers: Any) -> None:
         nargs="+",
         default=[],
         metavar="IMAGE",
-        help="unoccluded shapes to compare with (one or more, the option may repeat; default: "
-        "the pedestrian models)",
+        help="unoccluded shapes to compare with (one or more, after the images; the option may "
+        "repeat; default: the pedestrian models)",
     )
     p.add_argument(
         "--models", type=Path, help="pedestrian models file (default: the shipped models)"
