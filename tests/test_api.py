@@ -536,6 +536,24 @@ def test_recovered_dissimilarity_is_the_least_match_dissimilarity_of_the_recover
     assert recontour.recovered_dissimilarity(unoccluded, [square(80.0)]) > 0.01
 
 
+def test_detections_that_recover_the_same_contour_are_compared_once_each_without_its_own() -> None:
+    ellipse = _circle() * [1.0, 0.6]
+    target = ellipse * 1.7 + [300.0, 40.0]
+    models = [ellipse, ellipse * [1.0, 1.1], ellipse * [1.1, 1.0], square(80.0)]
+    dets = [recontour.detect(m, target) for m in models]
+    clear = [j for j, d in enumerate(dets) if not d.occluded]
+    assert clear[:3] == [0, 1, 2]  # the ellipses see nothing, and give the same contour back
+    assert all(np.array_equal(dets[j].recovered, dets[0].recovered) for j in clear)
+    best = recontour.detect_best(models, target, recovery_margin=1.0)
+    expected = [
+        recontour.recovered_dissimilarity(d, models[:j] + models[j + 1 :])
+        for j, d in enumerate(dets)
+    ]
+    np.testing.assert_array_equal(best.recovered_dissimilarities, expected)
+    # each without its own model: the ellipse itself would match its own contour exactly
+    assert recontour.recovered_dissimilarity(dets[0], [ellipse]) < 0.01 * expected[0]
+
+
 def test_detect_best_ranks_near_equal_misfits_by_the_recovered_contour() -> None:
     pair = demo_pair()
     # The target itself as a model explains it perfectly (misfit 0) and recovers nothing; the

@@ -1207,14 +1207,47 @@ def _comparer(models: list[FloatArray], params: dict[str, Any]) -> Compare:
     return compare
 
 
-def _recovered_dissimilarity(detection: Detection, compare: Compare, indices: list[int]) -> float:
+def _recovered_dissimilarities(
+    detection: Detection, compare: Compare, indices: list[int]
+) -> FloatArray:
+    """The dissimilarity of the detection's recovered contour to each model of ``indices``
+    (all 1 when that contour is degenerate: as unlike as can be)."""
     recovered = np.ascontiguousarray(np.asarray(detection.recovered, np.float64).reshape(-1, 2))
     try:
-        return float(np.min(compare(recovered, indices)))
+        return np.asarray(compare(recovered, indices), np.float64)
     except ContourError as exc:
-        if str(exc).startswith("target"):  # a degenerate recovered contour: as unlike as can be
-            return 1.0
+        if str(exc).startswith("target"):
+            return np.ones(len(indices))
         raise
+
+
+def _recovered_dissimilarity(detection: Detection, compare: Compare, indices: list[int]) -> float:
+    return float(np.min(_recovered_dissimilarities(detection, compare, indices)))
+
+
+def _least_to_others(
+    dets: Sequence[Detection], at: list[int], own: Sequence[int], count: int, compare: Compare
+) -> dict[int, float]:
+    """:func:`_recovered_dissimilarity` of each ``dets[j]``, ``j`` in ``at``, to the ``count``
+    models other than its own (``own[j]``). Detections that recover the same contour (every
+    unoccluded one gives back the resampled target) share one comparison with all the models,
+    each taking the least over the others: the same numbers, fewer matchings."""
+    groups: dict[bytes, list[int]] = {}
+    for j in at:
+        key = np.ascontiguousarray(np.asarray(dets[j].recovered, np.float64)).tobytes()
+        groups.setdefault(key, []).append(j)
+    out: dict[int, float] = {}
+    for group in groups.values():
+        if len(group) == 1:
+            j = group[0]
+            out[j] = _recovered_dissimilarity(
+                dets[j], compare, [i for i in range(count) if i != own[j]]
+            )
+            continue
+        every = _recovered_dissimilarities(dets[group[0]], compare, list(range(count)))
+        for j in group:
+            out[j] = float(np.min(np.delete(every, own[j])))
+    return out
 
 
 #: :func:`detect_best`'s agreement check: an occluded winner whose flagged target points overlap
@@ -1285,9 +1318,8 @@ def _best(
         at = int(np.argmin(scores))
     else:
         compare = compare or _comparer(models, params)
-        for j in near.tolist():
-            others = [i for i in range(len(models)) if i != own[j]]
-            recovered[j] = _recovered_dissimilarity(dets[j], compare, others)
+        for j, value in _least_to_others(dets, near.tolist(), own, len(models), compare).items():
+            recovered[j] = value
         ranked = scores[near] + weight * recovered[near]
         at = int(near[np.argmin(ranked)])
     return _agreed(dets, scores, at, agreement, agreement_margin), scores, recovered
