@@ -12,8 +12,10 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
-__all__ = ["UserError", "main"]
+__all__ = ["UserError", "main", "models_option"]
 
 #: Modules that contribute subcommands, in the order they appear in ``--help``.
 _COMMAND_MODULES = (
@@ -27,6 +29,19 @@ _COMMAND_MODULES = (
 
 class UserError(Exception):
     """A mistake in how the command was called: printed as one line, exit code 2."""
+
+
+def models_option(path: Path | None) -> tuple[Any, ...] | None:
+    """The pedestrian models of a ``--models FILE`` option (None when it was not given), a file
+    that cannot be read or holds no models reported as a :class:`UserError`."""
+    if path is None:
+        return None
+    from recontour.models import load_models
+
+    try:
+        return load_models(path)
+    except (FileNotFoundError, ValueError) as exc:
+        raise UserError(str(exc)) from None
 
 
 def build_parser() -> argparse.ArgumentParser:

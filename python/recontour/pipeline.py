@@ -50,7 +50,7 @@ from numpy.typing import NDArray
 
 from recontour._api import recovered_contour
 from recontour._geometry import cyclic_runs
-from recontour.cli import UserError
+from recontour.cli import UserError, models_option
 
 __all__ = [
     "FrameResult",
@@ -1350,14 +1350,7 @@ def _run_cli(args: argparse.Namespace) -> int:
         raise UserError("--confirm K N needs 1 <= K <= N")
     if not (math.isfinite(args.join_gap) and args.join_gap >= 0):
         raise UserError("--join-gap must be finite and at least 0")
-    models = None
-    if args.models is not None:
-        from recontour.models import load_models
-
-        try:
-            models = load_models(args.models)
-        except (FileNotFoundError, ValueError) as exc:
-            raise UserError(str(exc)) from None
+    models = models_option(args.models)
     source = args.masks if args.masks is not None else args.video
     # fail on a bad source before creating any output
     try:

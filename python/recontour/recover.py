@@ -47,7 +47,7 @@ from recontour._api import (
     recovered_contour,
 )
 from recontour._geometry import arc_weights, cyclic_runs
-from recontour.cli import UserError
+from recontour.cli import UserError, models_option
 
 __all__ = ["SHORTLIST", "Recovery", "recover_shape", "register"]
 
@@ -295,14 +295,7 @@ def register(subparsers: Any) -> None:
 def _run(args: argparse.Namespace) -> int:
     if args.models is not None and args.template:
         raise UserError("give --template or --models, not both")
-    models = None
-    if args.models is not None:
-        from recontour.models import load_models
-
-        try:
-            models = load_models(args.models)
-        except (FileNotFoundError, ValueError) as exc:
-            raise UserError(str(exc)) from None
+    models = models_option(args.models)
     for path in (*args.images, *args.template):
         if not path.is_file():
             raise UserError(f"no such file: {path}")
