@@ -12,7 +12,7 @@ import pytest
 
 from _data import MPEG7, needs_mpeg7
 from recontour import ContourError
-from recontour._geometry import distances_to_polygon
+from recontour._geometry import distances_to_polygon, signed_area
 from recontour.cli import main
 from recontour.evaluation import occlusion_case, score_flags
 from recontour.io import contour_from_mask
@@ -59,7 +59,8 @@ def _on_box(points: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:
 def test_pedestrian_models_find_the_bag_and_recover_the_person(images: dict[str, Path]) -> None:
     clear = recover_shape(images["person"])
     assert not clear.is_occluded and clear.share == 0.0 and clear.runs == []
-    assert np.array_equal(clear.recovered, clear.contour[:: 1 if _ccw(clear.contour) else -1])
+    ccw = signed_area(clear.contour) > 0
+    assert np.array_equal(clear.recovered, clear.contour[:: 1 if ccw else -1])
 
     r = recover_shape(images["bag"])
     assert r.is_occluded and r.model in {m.name for m in pedestrian_models()}
@@ -75,11 +76,6 @@ def test_pedestrian_models_find_the_bag_and_recover_the_person(images: dict[str,
     before = distances_to_polygon(r.contour, person).mean()
     after = distances_to_polygon(r.recovered, person).mean()
     assert after < 0.3 * before
-
-
-def _ccw(points: np.ndarray) -> bool:
-    x, y = points.T
-    return float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y)) > 0
 
 
 def test_one_template_finds_a_cut(images: dict[str, Path]) -> None:

@@ -194,6 +194,16 @@ def recover_shape(
         raise ContourError("give templates or models, not both (models are used without templates)")
     contour, _ = _shape(target, "target")
     shapes = [_shape(t, f"template {i}") for i, t in enumerate(templates)]
+    return _recover(contour, shapes, models, method)
+
+
+def _recover(
+    contour: FloatArray,
+    shapes: Sequence[tuple[FloatArray, str]],
+    models: Sequence[Any] | None,
+    method: Method,
+) -> Recovery:
+    """:func:`recover_shape` on a traced contour and its templates as (contour, label) pairs."""
     if len(shapes) > 1:
         best = detect_best(
             [s for s, _ in shapes],
@@ -302,17 +312,27 @@ def _run(args: argparse.Namespace) -> int:
     stems = [p.stem for p in args.images]
     if len(set(stems)) < len(stems):
         raise UserError("two images share a name; their outputs would overwrite each other")
+    read: dict[Path, tuple[FloatArray, str]] = {}  # each template read once, for every image
+    shapes: list[tuple[Path, tuple[FloatArray, str]]] = []
+    for path in args.template:
+        at = path.resolve()
+        if at not in read:
+            try:
+                read[at] = _shape(path, path.name)
+            except (FileNotFoundError, ValueError) as exc:  # unreadable, or no shape in it
+                raise UserError(str(exc)) from None
+        shapes.append((at, read[at]))
     results = []
     for image in args.images:  # every image read and detected before anything is written
         own = image.resolve()
-        templates = [t for t in args.template if t.resolve() != own]
-        if args.template and not templates:
+        templates = [shape for at, shape in shapes if at != own]
+        if shapes and not templates:
             raise UserError(f"{image}: its only template is itself")
         try:
-            result = recover_shape(image, templates=templates, models=models, method=args.method)
+            contour = read[own][0] if own in read else _shape(image, image.name)[0]
+            results.append(_recover(contour, templates, models, args.method))
         except (FileNotFoundError, ValueError) as exc:  # unreadable image, no shape in it
             raise UserError(f"{image}: {exc}") from None
-        results.append(result)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     for image, result in zip(args.images, results, strict=True):
