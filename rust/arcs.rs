@@ -31,6 +31,9 @@ pub const SAMPLES: usize = 12;
 /// Model start points tried: every `ceil(n / MODEL_STARTS)`-th point.
 pub const MODEL_STARTS: usize = 100;
 
+/// Model arcs scored together in the inner loop of [`arc_hypotheses`].
+const BLOCK: usize = 8;
+
 /// A target arc whose smaller principal variance is below this fraction of its total is straight.
 pub const STRAIGHT: f64 = 0.004;
 
@@ -61,10 +64,10 @@ pub struct ArcOptions {
 }
 
 fn lerp_closed(p: &[Point], x: f64) -> Point {
-    let n = p.len() as f64;
-    let x = x.rem_euclid(n);
-    let i = x.floor() as usize % p.len();
-    let u = x - x.floor();
+    let x = crate::num::rem_euclid(x, p.len() as f64);
+    // x >= 0: truncation is the floor (and x may round up to n itself).
+    let whole = x as usize;
+    let (i, u) = (whole % p.len(), x - whole as f64);
     let (a, b) = (p[i], p[(i + 1) % p.len()]);
     [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]
 }
@@ -160,17 +163,31 @@ pub fn arc_hypotheses(model: &[Point], target: &[Point], opts: &ArcOptions) -> V
             (tx[k], ty[k]) = (q[0], q[1]);
         }
         best.clear();
-        // For every model arc at once, sample by sample (the same sums in the same order as
-        // arc by arc, so the same numbers, but a loop the compiler vectorises).
-        sa.fill(0.0);
-        sb.fill(0.0);
-        for k in 0..samples {
-            let (px, py) = (&xs[k * arcs..][..arcs], &ys[k * arcs..][..arcs]);
-            let (qx, qy) = (tx[k], ty[k]);
-            for (((a, b), &x), &y) in sa.iter_mut().zip(sb.iter_mut()).zip(px).zip(py) {
-                *a += x * qx + y * qy;
-                *b += x * qy - y * qx;
+        // BLOCK model arcs at once, sample by sample, their sums held in registers (the same
+        // sums in the same order as arc by arc, so the same numbers, in a loop the compiler
+        // vectorises); the last arcs one by one.
+        let blocked = arcs - arcs % BLOCK;
+        for a0 in (0..blocked).step_by(BLOCK) {
+            let (mut a, mut b) = ([0.0; BLOCK], [0.0; BLOCK]);
+            for k in 0..samples {
+                let (px, py) = (&xs[k * arcs + a0..][..BLOCK], &ys[k * arcs + a0..][..BLOCK]);
+                let (qx, qy) = (tx[k], ty[k]);
+                for j in 0..BLOCK {
+                    a[j] += px[j] * qx + py[j] * qy;
+                    b[j] += px[j] * qy - py[j] * qx;
+                }
             }
+            sa[a0..a0 + BLOCK].copy_from_slice(&a);
+            sb[a0..a0 + BLOCK].copy_from_slice(&b);
+        }
+        for ai in blocked..arcs {
+            let (mut a, mut b) = (0.0, 0.0);
+            for k in 0..samples {
+                let (x, y) = (xs[k * arcs + ai], ys[k * arcs + ai]);
+                a += x * tx[k] + y * ty[k];
+                b += x * ty[k] - y * tx[k];
+            }
+            (sa[ai], sb[ai]) = (a, b);
         }
         for (ai, norm) in norms.iter().enumerate() {
             let (a, b) = (sa[ai], sb[ai]);

@@ -370,8 +370,11 @@ impl<'a> Support<'a> {
         let (r, sign) = (sim.matrix, if sim.reflects() { -1.0 } else { 1.0 });
         let (mut explained, mut inside, mut outside) = (0usize, 0usize, 0usize);
         for (i, &p) in model.points.iter().enumerate() {
-            if explained + (n - i) < bar {
-                return explained;
+            // The contradicted can only grow: even if every point left were explained, the
+            // support would stay below bar.
+            let contradicted = inside.min(outside);
+            if (explained + (n - i)).saturating_sub(contradicted) < bar {
+                return explained.saturating_sub(contradicted);
             }
             let p = sim.apply(p);
             // Only whether d < tol or d >= far matters: the search may stop at far, or at the

@@ -38,6 +38,7 @@ pub mod laii;
 pub mod matching;
 pub mod morph;
 pub mod nearest;
+mod num;
 pub mod params;
 pub mod recover;
 pub mod register;

@@ -3,9 +3,11 @@
 //!
 //! [`closest_on_polygon`] scans every edge: O(m) per query. [`SegmentIndex`] buckets the edges in a
 //! uniform grid whose cell is about twice the mean edge length, and answers a query by scanning
-//! rings of cells outwards from the query's cell until no unscanned cell can hold a closer edge:
-//! O(1) expected per query for points near the polygon (the ICP's case), never worse than a scan
-//! for points far outside it, and always the same answer as the scan up to ties. Its queries
+//! rings of cells outwards from the query's cell until no unscanned cell can hold a closer edge
+//! (skipping a cell whose square lies no nearer than the best edge so far, or beyond the
+//! query's reach): O(1) expected per query for points near the polygon (the ICP's case), never
+//! worse than a scan for points far outside it, and always the same answer as the scan up to
+//! ties. Its queries
 //! may be limited to some of the edges ([`SegmentIndex::closest_where`]), stop at a distance
 //! beyond which nothing matters, or stop at the first edge nearer than a tolerance
 //! ([`SegmentIndex::distance_unless_near`]: whether a point is explained, for the detector's
@@ -29,6 +31,7 @@
 //! O(m) to build an edge tree, O(log m) boxes and O(1) leaves per far query.
 
 use crate::contour::{dist, Point};
+use crate::num::floor;
 
 /// Closest point of segment `a`–`b` to `p`, and the squared distance.
 #[inline]
@@ -77,6 +80,10 @@ pub const NEAR_RINGS: usize = 4;
 
 /// Edges per leaf of an [`EdgeTree`].
 const LEAF_EDGES: usize = 8;
+
+/// The ring search's distance from a query to a cell is shortened by this many cells before it
+/// skips the cell: far more than the rounding of the grid coordinates it is computed from.
+const PRUNE_SLACK: f64 = 1e-9;
 
 /// A bounding-volume hierarchy over a closed polygon's edges: leaves are runs of
 /// [`LEAF_EDGES`] consecutive edges (consecutive edges lie close together, so their boxes are
@@ -253,11 +260,10 @@ impl SegmentIndex {
         let cell = (2.0 * total / m as f64)
             .max(extent / 256.0)
             .max(f64::MIN_POSITIVE);
-        let cols = ((hi[0] - lo[0]) / cell).floor() as usize + 1;
-        let rows = ((hi[1] - lo[1]) / cell).floor() as usize + 1;
-        let cell_of = |x: f64, o: f64, count: usize| {
-            (((x - o) / cell).floor().max(0.0) as usize).min(count - 1)
-        };
+        let cols = floor((hi[0] - lo[0]) / cell) as usize + 1;
+        let rows = floor((hi[1] - lo[1]) / cell) as usize + 1;
+        let cell_of =
+            |x: f64, o: f64, count: usize| (floor((x - o) / cell).max(0.0) as usize).min(count - 1);
         let mut counts = vec![0u32; cols * rows + 1];
         let span = |i: usize| {
             let (a, b) = (poly[i], poly[(i + 1) % m]);
@@ -323,10 +329,9 @@ impl SegmentIndex {
             // Above or below every edge (or NaN): no edge straddles the ray.
             return false;
         }
-        let column = |x: f64| {
-            (((x - self.origin[0]) / self.cell).floor().max(0.0) as usize).min(self.cols - 1)
-        };
-        let row = fy.floor() as usize;
+        let column =
+            |x: f64| (floor((x - self.origin[0]) / self.cell).max(0.0) as usize).min(self.cols - 1);
+        let row = floor(fy) as usize;
         let mut inside = false;
         for x in column(p[0])..self.cols {
             let c = row * self.cols + x;
@@ -414,39 +419,53 @@ impl SegmentIndex {
             }
             return Some(best);
         }
-        let (cx, cy) = (fx.floor() as isize, fy.floor() as isize);
-        let border = (fx - fx.floor())
-            .min(fx.floor() + 1.0 - fx)
-            .min(fy - fy.floor())
-            .min(fy.floor() + 1.0 - fy)
+        let (gx, gy) = (floor(fx), floor(fy));
+        let (cx, cy) = (gx as isize, gy as isize);
+        let border = (fx - gx)
+            .min(gx + 1.0 - fx)
+            .min(fy - gy)
+            .min(gy + 1.0 - fy)
             .max(0.0);
         let mut best = (p, f64::INFINITY);
         let mut max_ring = cols.max(rows) + 5;
         if let Some(limit) = limit {
             max_ring = max_ring.min(isize::try_from(limit).unwrap_or(isize::MAX));
         }
+        // A cell is skipped when even its nearest corner or side is no nearer than the best so
+        // far (its edges could not replace it) or farther than `within`: the distance from `p`
+        // to the cell's square, in cells, less PRUNE_SLACK against rounding.
+        let gap =
+            |c: isize, f: f64| ((c as f64 - f).max(f - (c + 1) as f64) - PRUNE_SLACK).max(0.0);
+        let cell2 = self.cell * self.cell;
+        let within2 = within * within;
         for r in 0..=max_ring {
             for y in (cy - r)..=(cy + r) {
                 if y < 0 || y >= rows {
                     continue;
                 }
                 let ring_row = y == cy - r || y == cy + r;
+                let dy = gap(y, fy);
                 let mut x = cx - r;
                 while x <= cx + r {
                     if x >= 0 && x < cols {
                         let c = (y * cols + x) as usize;
-                        for &e in &self.edges[self.starts[c] as usize..self.starts[c + 1] as usize]
-                        {
-                            let e = e as usize;
-                            if !keep(e) {
-                                continue;
-                            }
-                            let s = &self.segments[e];
-                            let (d2, u) = s.distance2(p);
-                            if d2 < best.1 {
-                                best = (s.at(u), d2);
-                                if d2.sqrt() < stop_below {
-                                    return Some(best);
+                        let edges =
+                            &self.edges[self.starts[c] as usize..self.starts[c + 1] as usize];
+                        let dx = gap(x, fx);
+                        let box2 = (dx * dx + dy * dy) * cell2;
+                        if !edges.is_empty() && box2 < best.1 && box2 <= within2 {
+                            for &e in edges {
+                                let e = e as usize;
+                                if !keep(e) {
+                                    continue;
+                                }
+                                let s = &self.segments[e];
+                                let (d2, u) = s.distance2(p);
+                                if d2 < best.1 {
+                                    best = (s.at(u), d2);
+                                    if d2.sqrt() < stop_below {
+                                        return Some(best);
+                                    }
                                 }
                             }
                         }
@@ -561,6 +580,38 @@ mod tests {
             early > 0,
             "no query stopped at an edge other than the closest"
         );
+    }
+
+    #[test]
+    fn skipped_cells_never_hold_a_nearer_kept_edge() {
+        // The ring search skips cells no nearer than its best so far or beyond `within`: on
+        // points on, near, inside and far outside the star, over two thirds of its edges,
+        // exactly the least distance of a scan over the same kept edges whenever that is
+        // within `within`.
+        let poly = star();
+        let index = SegmentIndex::new(&poly);
+        let mut rnd = uniform(1357);
+        let keep = |e: usize| e % 3 != 1;
+        let mut checked = 0;
+        for k in 0..6000 {
+            let spread = [1.0, 5.0, 30.0, 200.0][k % 4];
+            let p = [(rnd() - 0.5) * 2.0 * spread, (rnd() - 0.5) * 2.0 * spread];
+            let within = [1.0, 4.0, 15.0, f64::INFINITY][(k / 4) % 4];
+            let scan = (index.segments.iter().enumerate())
+                .filter(|&(e, _)| keep(e))
+                .map(|(_, s)| s.distance2(p).0)
+                .fold(f64::INFINITY, f64::min)
+                .sqrt();
+            if scan <= within {
+                assert_eq!(
+                    index.closest_where(p, within, keep).1,
+                    scan,
+                    "{p:?} {within}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 1500, "{checked}");
     }
 
     #[test]
