@@ -321,8 +321,14 @@ impl SegmentIndex {
     }
 
     /// Whether `p` lies inside the polygon: [`crate::contour::contains`]'s even-odd ray cast to
-    /// +x and its answer, but testing only the edges in the cells of `p`'s row from `p`'s
-    /// column on (each crossing counted in the one cell that holds it).
+    /// +x and its answer, but testing only the edges in the cells of `p`'s row on the nearer
+    /// side of `p`'s column (each crossing counted in the one cell that holds it).
+    ///
+    /// A horizontal line crosses a closed polygon an even number of times (the edges whose ends
+    /// lie on either side of it, by the same half-open test), so the crossings left of `p` have
+    /// the parity of those right of it: left of the middle column the cells from the left end
+    /// up to `p`'s are tested instead. The same answer but for a point within rounding of both
+    /// a cell's side and an edge's end.
     pub fn contains(&self, p: Point) -> bool {
         let fy = (p[1] - self.origin[1]) / self.cell;
         if !(fy >= 0.0 && fy < self.rows as f64) {
@@ -331,9 +337,11 @@ impl SegmentIndex {
         }
         let column =
             |x: f64| (floor((x - self.origin[0]) / self.cell).max(0.0) as usize).min(self.cols - 1);
-        let row = floor(fy) as usize;
+        let (row, at) = (floor(fy) as usize, column(p[0]));
+        let leftwards = 2 * at < self.cols;
+        let cells = if leftwards { 0..at + 1 } else { at..self.cols };
         let mut inside = false;
-        for x in column(p[0])..self.cols {
+        for x in cells {
             let c = row * self.cols + x;
             for &e in &self.edges[self.starts[c] as usize..self.starts[c + 1] as usize] {
                 let e = e as usize;
@@ -342,9 +350,15 @@ impl SegmentIndex {
                     let cross = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
                     // The edge spans columns lo..=hi; count its crossing in one of them only.
                     let (lo, hi) = (column(a[0].min(b[0])), column(a[0].max(b[0])));
-                    if column(cross).clamp(lo, hi) == x && p[0] < cross {
-                        inside = !inside;
+                    if column(cross).clamp(lo, hi) != x {
+                        continue;
                     }
+                    // Rightwards the crossings right of p, leftwards all the others.
+                    inside ^= if leftwards {
+                        x < at || !(p[0] < cross)
+                    } else {
+                        p[0] < cross
+                    };
                 }
             }
         }
