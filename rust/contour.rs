@@ -220,7 +220,7 @@ pub fn chord(poly: &[Point], i: usize) -> Point {
 /// angle whose cosine is `cos` of the direction `u` (of any length): the pairing test of the
 /// registration and of the detector's alignment support (`Params::pairing_angle`).
 pub fn runs_within(directions: &[Point], u: Point, cos: f64) -> impl Fn(usize) -> bool + '_ {
-    let min_dot = cos * u[0].hypot(u[1]);
+    let min_dot = cos * (u[0] * u[0] + u[1] * u[1]).sqrt();
     move |e| u[0] * directions[e][0] + u[1] * directions[e][1] >= min_dot
 }
 
