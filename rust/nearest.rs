@@ -7,9 +7,8 @@
 //! (skipping a cell whose square lies no nearer than the best edge so far, or beyond the
 //! query's reach): O(1) expected per query for points near the polygon (the ICP's case), never
 //! worse than a scan for points far outside it, and always the same answer as the scan up to
-//! ties. Its queries
-//! may be limited to some of the edges ([`SegmentIndex::closest_where`]), stop at a distance
-//! beyond which nothing matters, or stop at the first edge nearer than a tolerance
+//! ties. Its queries may be limited to some of the edges ([`SegmentIndex::closest_where`]), stop
+//! at a distance beyond which nothing matters, or stop at the first edge nearer than a tolerance
 //! ([`SegmentIndex::distance_unless_near`]: whether a point is explained, for the detector's
 //! alignment support).
 //!
