@@ -84,6 +84,14 @@ const LEAF_EDGES: usize = 8;
 /// skips the cell: far more than the rounding of the grid coordinates it is computed from.
 const PRUNE_SLACK: f64 = 1e-9;
 
+/// The column (or row) of a grid of `count` cells of side `cell` from `origin` that the
+/// coordinate `x` falls in, clamped to the grid: the one rule by which [`SegmentIndex`] files its
+/// edges and [`SegmentIndex::contains`] assigns each crossing to a cell (they must agree).
+#[inline]
+fn cell_index(x: f64, origin: f64, cell: f64, count: usize) -> usize {
+    (floor((x - origin) / cell).max(0.0) as usize).min(count - 1)
+}
+
 /// A bounding-volume hierarchy over a closed polygon's edges: leaves are runs of
 /// [`LEAF_EDGES`] consecutive edges (consecutive edges lie close together, so their boxes are
 /// small), inner nodes the unions of two children, as a complete binary tree (node `k`'s
@@ -261,8 +269,7 @@ impl SegmentIndex {
             .max(f64::MIN_POSITIVE);
         let cols = floor((hi[0] - lo[0]) / cell) as usize + 1;
         let rows = floor((hi[1] - lo[1]) / cell) as usize + 1;
-        let cell_of =
-            |x: f64, o: f64, count: usize| (floor((x - o) / cell).max(0.0) as usize).min(count - 1);
+        let cell_of = |x: f64, o: f64, count: usize| cell_index(x, o, cell, count);
         let mut counts = vec![0u32; cols * rows + 1];
         let span = |i: usize| {
             let (a, b) = (poly[i], poly[(i + 1) % m]);
@@ -334,8 +341,7 @@ impl SegmentIndex {
             // Above or below every edge (or NaN): no edge straddles the ray.
             return false;
         }
-        let column =
-            |x: f64| (floor((x - self.origin[0]) / self.cell).max(0.0) as usize).min(self.cols - 1);
+        let column = |x: f64| cell_index(x, self.origin[0], self.cell, self.cols);
         let (row, at) = (floor(fy) as usize, column(p[0]));
         let leftwards = 2 * at < self.cols;
         let cells = if leftwards { 0..at + 1 } else { at..self.cols };
