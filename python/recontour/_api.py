@@ -550,7 +550,7 @@ def shortlist(
     model set saves most of the detections. Over the other members of a class it picks templates
     in the target's own proportions: on the occluded MPEG-7 benchmark, member 1 and the two least
     dissimilar others judge more unoccluded members unoccluded, and find more of the lighter
-    occlusions, than member 1 and two fixed others (the README has the numbers).
+    occlusions, than member 1 and two fixed others (``docs/evaluation.md`` has the numbers).
 
     Parameters
     ----------
@@ -1083,7 +1083,7 @@ def misfits(
     side when most of those that find an occlusion read it as added (:func:`occluder_added`), on
     the target's side otherwise. On the occluded MPEG-7 benchmark with three templates per class
     it lifts success in add mode and leaves cut mode and unoccluded members about as they were
-    (the README has the numbers).
+    (``docs/evaluation.md`` has the numbers).
 
     On the model's side, once at least :data:`HIDDEN_QUORUM` of the detections find an
     occlusion, a model point a detection calls hidden costs ``hidden_cost`` instead of 1 when it
@@ -1093,7 +1093,7 @@ def misfits(
     points loosely. Below the quorum every occluded point costs 1, so that a deformation one
     template reads as occlusion does not pay. With five templates per class it lifts success in
     add mode at 40-60 % occlusion on every class set measured and leaves cut mode and unoccluded
-    members about as they were (the README has the numbers).
+    members about as they were (``docs/evaluation.md`` has the numbers).
 
     Parameters
     ----------
@@ -1376,7 +1376,8 @@ def detect_best(
     models other than its own: of two readings that explain the target about equally, the one
     whose recovered contour is a plausible member of the class. On the occluded MPEG-7
     benchmark with five templates it lifts success at most levels of both modes on every class
-    set measured and leaves unoccluded members about as they were (the README has the numbers).
+    set measured and leaves unoccluded members about as they were (``docs/evaluation.md`` has
+    the numbers).
 
     An occluded winner must agree with the other templates' readings: when its flagged target
     points overlap those of the other occluded detections by less than ``agreement`` (mean
@@ -1389,7 +1390,7 @@ def detect_best(
     the default ``n=100``, as the evaluation's ``ours-13`` does) lifted success on all four
     class sets of the benchmark's 5-member sweep, cut mode most, and judged as many or more
     unoccluded members so; with a single template (:func:`detect`) the same change misread
-    more unoccluded members (the README has the numbers), so it is not the default.
+    more unoccluded members (``docs/evaluation.md`` has the numbers), so it is not the default.
 
     Parameters
     ----------
