@@ -41,8 +41,9 @@
 //!
 //! Complexity: O(N + M) for validation and resampling, then O(n m K) LAII (see [`crate::laii`]),
 //! O(c n m) matching for c start points, O(c^3) splines on c controls, O(I n) ICP and
-//! registration steps with the grid index (twice for some), O(h n) morphing and evidence; at
-//! n = m = 100 about 2 ms (benches/).
+//! registration steps with the grid index (twice for some), O(h n) morphing and evidence. At
+//! n = m = 100 a pair of MPEG-7 shapes takes about 5 ms with [`Method::Ours`] and 1.4 ms with
+//! [`Method::Paper`] (criterion's `detect_pairs_n100` group in `benches/stages.rs`).
 
 use crate::align::{fit_similarity_robust, Similarity};
 use crate::arcs::{arc_hypotheses, ArcOptions};
