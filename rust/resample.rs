@@ -129,6 +129,21 @@ mod tests {
     }
 
     #[test]
+    fn three_points_is_the_least() {
+        // n = 3 is allowed: on the 3-4-5 triangle (perimeter 12) the points lie 4 apart along
+        // it, at 0, on the hypotenuse 1 past (3, 0), and at (0, 4); n = 2 is not.
+        let tri = [[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]];
+        let pts = resample(&tri, 3).unwrap();
+        let expected = [[0.0, 0.0], [2.4, 0.8], [0.0, 4.0]];
+        for (p, q) in pts.iter().zip(&expected) {
+            assert_relative_eq!(p[0], q[0], epsilon = 1e-12);
+            assert_relative_eq!(p[1], q[1], epsilon = 1e-12);
+        }
+        assert_eq!(pts.len(), 3);
+        assert!(resample(&tri, 2).is_err());
+    }
+
+    #[test]
     fn errors() {
         assert!(resample(&[[0.0, 0.0], [1.0, 0.0]], 10).is_err());
         assert!(resample(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], 2).is_err());

@@ -210,6 +210,18 @@ mod tests {
     }
 
     #[test]
+    fn thresholds_are_strict() {
+        // A value equal to `high` seeds nothing, one equal to `low` extends nothing: the
+        // thresholds are what a residual must exceed (`Params::residual_high`, `residual_low`).
+        let v = [0.0, 0.5, 0.8, 0.81, 0.6, 0.5, 0.0];
+        let (_, runs) = hysteresis_runs(&v, 0.8, 0.5, 1);
+        assert_eq!(runs, vec![(2, 5)]);
+        assert!(hysteresis_runs(&[0.0, 0.8, 0.8, 0.0], 0.8, 0.5, 1)
+            .1
+            .is_empty());
+    }
+
+    #[test]
     fn wraps_around() {
         let v = [0.9, 0.6, 0.0, 0.0, 0.0, 0.7];
         let (_, runs) = hysteresis_runs(&v, 0.8, 0.5, 3);
