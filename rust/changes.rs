@@ -288,6 +288,102 @@ mod tests {
     }
 
     #[test]
+    fn segments_are_lengths_over_the_mean_and_directions() {
+        let rect = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]];
+        let s = Segments::of(&rect);
+        let third = 1.0 / 3.0;
+        for (d, want) in s
+            .length
+            .iter()
+            .zip([4.0 * third, 2.0 * third, 4.0 * third, 2.0 * third])
+        {
+            assert_relative_eq!(*d, want, epsilon = 1e-15);
+        }
+        for (a, want) in s.angle.iter().zip([0.0, PI / 2.0, PI, -PI / 2.0]) {
+            assert_relative_eq!(*a, want, epsilon = 1e-15);
+        }
+        // A contour of zero length has lengths 0, not NaN.
+        assert_eq!(Segments::of(&[[1.0, 1.0]; 3]).length, vec![0.0; 3]);
+    }
+
+    #[test]
+    fn eq8_is_length_change_times_angle_change_on_the_circle() {
+        let p = Segments {
+            length: vec![1.0, 2.0, 1.0, 0.0, 1.0, 1.0],
+            angle: vec![0.0, 3.0, -3.0, 1.0, 1.0, 7.0],
+        };
+        let q = Segments {
+            length: vec![1.5, 2.5, 0.5, 1.0, 0.0, 2.0],
+            angle: vec![0.5, -3.0, 3.0, 2.0, 2.0, 0.0],
+        };
+        let e = changes_between(&p, &q);
+        let wrapped = TAU - 6.0; // |3 - (-3)| = 6 > pi: the short way round
+        let expected = [
+            0.5 * 0.5,
+            0.5 * wrapped,
+            0.5 * wrapped,
+            0.0, // a zero-length segment on either side has no direction
+            0.0,
+            1.0 * (7.0 - TAU), // angles 7 and 0 differ by 7 - 2 pi
+        ];
+        for (x, want) in e.iter().zip(expected) {
+            assert_relative_eq!(*x, want, epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn eq9_windows_of_any_width_wrap_around() {
+        let e = [0.5, 0.0, 1.0, 0.2, 0.0, 0.3];
+        let n = e.len();
+        let mean = e.iter().sum::<f64>() / n as f64;
+        let w: Vec<f64> = e.iter().map(|&x| x * (x - mean).exp()).collect();
+        // k = 2: five points; k = 7: a window of 15 wider than the 6 points, wrapping twice.
+        for k in [2usize, 7] {
+            let r = robust_changes(&e, k);
+            for (i, &ri) in r.iter().enumerate() {
+                let want = (-(k as isize)..=k as isize)
+                    .map(|j| w[(i as isize + j).rem_euclid(n as isize) as usize])
+                    .sum::<f64>()
+                    / (2 * k + 1) as f64;
+                assert_relative_eq!(ri, want, epsilon = 1e-15);
+            }
+        }
+    }
+
+    #[test]
+    fn eq11_counts_changes_at_or_above_mean_plus_sigmas_times_std() {
+        // mean 1, standard deviation 1: T_s = 1 + 1 * 1 = 2, reached exactly by the last two.
+        let mut v = Vec::new();
+        add_abrupt(&mut v, &[0.0, 0.0, 2.0, 2.0], 1.0);
+        assert_eq!(v, vec![0.0, 0.0, 1.0, 1.0]);
+        // mean 0.4, std 0.917: T_s = 2.23 at 2 sigmas (only the 3), 0.86 at half a sigma.
+        let e = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 3.0, 1.0];
+        let mut v = Vec::new();
+        add_abrupt(&mut v, &e, 2.0);
+        add_abrupt(&mut v, &e, 0.5);
+        let mut want = vec![0.0; 10];
+        want[8] = 2.0;
+        want[9] = 1.0;
+        assert_eq!(v, want);
+        // Scale invariant: the same at 1e-20 times the changes, and with a spread far below
+        // the mean (mean 1.1, std 0.3: T_s = 1.7).
+        let mut tiny = Vec::new();
+        add_abrupt(&mut tiny, &e.map(|x| x * 1e-20), 2.0);
+        add_abrupt(&mut tiny, &e.map(|x| x * 1e-20), 0.5);
+        assert_eq!(tiny, want);
+        let mut v = Vec::new();
+        let mut flat = [1.0; 10];
+        flat[9] = 2.0;
+        add_abrupt(&mut v, &flat, 2.0);
+        assert_eq!(v.iter().sum::<f64>(), 1.0);
+        assert_eq!(v[9], 1.0);
+        // No change at all carries no evidence.
+        let mut v = Vec::new();
+        add_abrupt(&mut v, &[0.7; 5], 2.0);
+        assert_eq!(v, vec![0.0; 5]);
+    }
+
+    #[test]
     fn runs_are_cyclic_and_bounded_below() {
         let mut m = vec![false; 20];
         for i in [18, 19, 0, 1, 2, 7, 8, 12, 13, 14, 15] {
@@ -300,6 +396,11 @@ mod tests {
         assert!(in_run(19, (18, 3), 20) && in_run(0, (18, 3), 20) && !in_run(3, (18, 3), 20));
         assert_eq!(run_len((18, 3), 20), 5);
         assert_eq!(run_len((0, 20), 20), 20);
+        // A run from 0 that is not the whole contour is half-open like any other.
+        assert!(in_run(0, (0, 3), 20) && in_run(2, (0, 3), 20));
+        assert!(!in_run(3, (0, 3), 20) && !in_run(19, (0, 3), 20));
+        assert!((0..20).all(|i| in_run(i, (0, 20), 20)));
+        assert_eq!(run_len((0, 3), 20), 3);
     }
 
     #[test]
@@ -308,6 +409,11 @@ mod tests {
         assert_eq!(
             above_threshold(&v, 2.0),
             vec![false, false, false, true, false]
+        );
+        // T_v = factor x mean: 0.5 x 2 = 1 keeps the values above 1.
+        assert_eq!(
+            above_threshold(&[0.0, 1.0, 2.0, 3.0, 4.0], 0.5),
+            vec![false, false, true, true, true]
         );
         assert!(above_threshold(&[0.0; 4], 2.0).iter().all(|&b| !b));
     }

@@ -262,7 +262,12 @@ mod tests {
         let c = Contour::new(&cw).unwrap();
         assert!(c.reversed());
         assert_eq!(c.len(), 4);
+        assert!(!c.is_empty());
         assert_relative_eq!(signed_area(c.points()), 4.0);
+        assert_relative_eq!(c.scale(), 2.0);
+        // The closing point dropped and the order reversed: the counter-clockwise square again.
+        assert_eq!(c.points(), &SQUARE);
+        assert_eq!(c.into_points(), SQUARE.to_vec());
     }
 
     #[test]
