@@ -296,6 +296,206 @@ mod tests {
         assert!(morph(&c, &c[..10], &[1.0; 20], &opts()).is_err());
     }
 
+    /// Eqs. 4-7 integrated the plain way (semi-implicit Euler, no smoothing, no stopping):
+    /// the contours after each of `steps` steps, and every mean distance to `goal`.
+    fn reference(
+        start: &[Point],
+        goal: &[Point],
+        s: &[f64],
+        o: &MorphOptions,
+        steps: usize,
+    ) -> (Vec<Vec<Point>>, Vec<f64>) {
+        let n = start.len();
+        let rest: Vec<f64> = (0..n).map(|i| dist(start[i], start[(i + 1) % n])).collect();
+        let pull = |p: Point, q: Point, k: f64, r: f64| {
+            // eq. 7: k (|p - q| - r) along the unit vector from q to p
+            let d = dist(p, q);
+            [
+                k * (d - r) * (p[0] - q[0]) / d,
+                k * (d - r) * (p[1] - q[1]) / d,
+            ]
+        };
+        let (mut x, mut v) = (start.to_vec(), vec![[0.0; 2]; n]);
+        let (mut path, mut d) = (Vec::new(), vec![mean_distance(start, goal)]);
+        for _ in 0..steps {
+            let old = x.clone();
+            for i in 0..n {
+                let (l, r) = ((i + n - 1) % n, (i + 1) % n);
+                let f1 = pull(old[i], old[l], s[l], rest[l]);
+                let f2 = pull(old[i], old[r], s[i], rest[i]);
+                for a in 0..2 {
+                    let f =
+                        o.beta * (goal[i][a] - old[i][a]) - f1[a] - f2[a] - o.friction * v[i][a];
+                    v[i][a] += o.dt * f / o.mass;
+                    x[i][a] = old[i][a] + o.dt * v[i][a];
+                }
+            }
+            d.push(mean_distance(&x, goal));
+            path.push(x.clone());
+        }
+        (path, d)
+    }
+
+    /// A start that stretches its springs unevenly on the way: a circle pulled onto a shifted,
+    /// squashed ellipse, with springs of different stiffness.
+    fn uneven() -> (Vec<Point>, Vec<Point>, Vec<f64>) {
+        let start = circle(24, 10.0, [0.0, 0.0]);
+        let goal: Vec<Point> = start
+            .iter()
+            .map(|p| [1.6 * p[0] + 3.0, 0.7 * p[1] - 2.0])
+            .collect();
+        let s: Vec<f64> = (0..24).map(|i| 0.2 + 0.05 * (i % 5) as f64).collect();
+        (start, goal, s)
+    }
+
+    #[test]
+    fn steps_are_eqs_4_to_7_by_semi_implicit_euler() {
+        let (start, goal, s) = uneven();
+        let o = MorphOptions {
+            mass: 2.0,
+            max_steps: 5,
+            smooth_sigma: 0.0,
+            ..opts()
+        };
+        let m = morph(&start, &goal, &s, &o).unwrap();
+        let (path, d) = reference(&start, &goal, &s, &o, 5);
+        assert_eq!(m.steps, 5);
+        assert_eq!(
+            m.path.len(),
+            5,
+            "the distance falls at every one of these steps"
+        );
+        for (got, want) in m.path.iter().zip(&path) {
+            for (p, q) in got.iter().zip(want) {
+                assert_relative_eq!(p[0], q[0], epsilon = 1e-12);
+                assert_relative_eq!(p[1], q[1], epsilon = 1e-12);
+            }
+        }
+        for (got, want) in m.distances.iter().zip(&d) {
+            assert_relative_eq!(*got, *want, epsilon = 1e-12);
+        }
+    }
+
+    /// Where the documented rule stops, on the reference's distances: (steps, best step).
+    fn stop(d: &[f64], max_steps: usize) -> (usize, usize) {
+        let (mut best, mut best_step) = (d[0], 0);
+        for step in 1..=max_steps {
+            if d[step] < best {
+                (best, best_step) = (d[step], step);
+            }
+            let window_start = d[step.saturating_sub(PATIENCE)];
+            let plateau = step > PATIENCE && window_start - d[step] < PLATEAU * d[0];
+            if step - best_step >= PATIENCE || plateau || d[step] == 0.0 {
+                return (step, best_step);
+            }
+        }
+        (max_steps, best_step)
+    }
+
+    #[test]
+    fn stops_at_the_minimal_distance_as_documented() {
+        let (start, goal, s) = uneven();
+        // Lightly damped, it overshoots and the distance rises again (no better step for
+        // PATIENCE steps); critically damped, it creeps and stops on the plateau.
+        for friction in [0.05, 0.63] {
+            let o = MorphOptions {
+                friction,
+                smooth_sigma: 0.0,
+                ..opts()
+            };
+            let m = morph(&start, &goal, &s, &o).unwrap();
+            let (_, d) = reference(&start, &goal, &s, &o, o.max_steps);
+            let (steps, best) = stop(&d, o.max_steps);
+            assert!(
+                steps < o.max_steps,
+                "friction {friction}: stopped by the rule"
+            );
+            assert_eq!(
+                (m.steps, m.path.len()),
+                (steps, best),
+                "friction {friction}"
+            );
+            assert_eq!(m.distances.len(), best + 1);
+            assert_relative_eq!(*m.distances.last().unwrap(), d[best], epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn options_are_checked_one_by_one() {
+        let (start, goal, s) = uneven();
+        for bad in [
+            MorphOptions {
+                beta: 0.0,
+                ..opts()
+            },
+            MorphOptions {
+                mass: f64::INFINITY,
+                ..opts()
+            },
+            MorphOptions { dt: -0.1, ..opts() },
+        ] {
+            assert!(morph(&start, &goal, &s, &bad).is_err(), "{bad:?}");
+        }
+        // The stability bound dt sqrt((beta + 4 max s) / m) < 2, on either side of it.
+        let limit = 2.0 / ((0.1 + 4.0 * 0.4) / 1.0f64).sqrt();
+        let at = |dt: f64| {
+            morph(
+                &start,
+                &goal,
+                &s,
+                &MorphOptions {
+                    dt,
+                    max_steps: 2,
+                    ..opts()
+                },
+            )
+        };
+        assert!(at(0.999 * limit).is_ok());
+        assert!(at(1.001 * limit).is_err());
+        // Three points are enough; a stiffness list of the wrong length alone is refused.
+        let tri = &start[..3];
+        assert!(morph(tri, &goal[..3], &s[..3], &opts()).is_ok());
+        assert!(morph(&start, &goal, &s[..23], &opts()).is_err());
+    }
+
+    #[test]
+    fn smoother_is_a_normalised_gaussian_truncated_at_3_sigma() {
+        // A unit impulse comes out as the kernel: exp(-x^2 / 2) / sum over |x| <= 3, centred.
+        let n = 12;
+        let mut delta = vec![[0.0, 0.0]; n];
+        delta[5] = [1.0, -2.0];
+        let mut out = vec![[0.0, 0.0]; n];
+        Smoother::new(1.0).apply(&delta, &mut out);
+        let z: f64 = (-3..=3).map(|x: i32| (-0.5 * f64::from(x * x)).exp()).sum();
+        for (i, o) in out.iter().enumerate() {
+            let x = i as i32 - 5;
+            let w = if x.abs() <= 3 {
+                (-0.5 * f64::from(x * x)).exp() / z
+            } else {
+                0.0
+            };
+            assert_relative_eq!(o[0], w, epsilon = 1e-15);
+            assert_relative_eq!(o[1], -2.0 * w, epsilon = 1e-15);
+        }
+        // sigma 2 on 5 points: a kernel of 13 wraps round the contour more than twice.
+        let wide = Smoother::new(2.0);
+        let vals: Vec<Point> = (0..5).map(|i| [f64::from(i * i), 0.0]).collect();
+        let mut out = vec![[0.0, 0.0]; 5];
+        wide.apply(&vals, &mut out);
+        let k: Vec<f64> = (-6..=6)
+            .map(|x: i32| (-f64::from(x * x) / 8.0).exp())
+            .collect();
+        let z: f64 = k.iter().sum();
+        for (i, o) in out.iter().enumerate() {
+            let want: f64 = (-6..=6i32)
+                .zip(&k)
+                .map(|(x, w)| w * vals[(i as i32 + x).rem_euclid(5) as usize][0])
+                .sum::<f64>()
+                / z;
+            assert_relative_eq!(o[0], want, epsilon = 1e-12);
+        }
+    }
+
     #[test]
     fn smoother_preserves_constants_and_mean() {
         let s = Smoother::new(2.0);

@@ -136,6 +136,16 @@ mod tests {
     }
 
     #[test]
+    fn eq3_clamps_each_to_within_t_of_the_clamped_one_before() {
+        let mut s = [1.0, 10.0, 0.1, 1.05];
+        bound_ratios(&mut s, 2.0);
+        // 10 -> 2 (at most 2 x 1), 0.1 -> 1 (at least 2 / 2), 1.05 within [0.5, 2] stays.
+        assert_eq!(s, [1.0, 2.0, 1.0, 1.05]);
+        // Two radii: 1 - |0.8 - 0.5| / 1.
+        assert_relative_eq!(self_similarity(&[0.8, 0.5], 2)[0], 0.7);
+    }
+
+    #[test]
     fn floor_and_single_radius() {
         assert_relative_eq!(self_similarity(&[1.0, 0.0, 1.0], 3)[0], MIN_SELF_SIMILARITY);
         assert_eq!(self_similarity(&[0.2, 0.8], 1), vec![1.0, 1.0]);
