@@ -277,6 +277,59 @@ mod tests {
         }
     }
 
+    fn input<'a>(
+        model: &'a [Point],
+        anchors: &'a [Point],
+        pos: &'a [f64],
+        mirrored: bool,
+        regions: &'a [(usize, usize)],
+    ) -> RecoveryInput<'a> {
+        RecoveryInput {
+            model,
+            target: anchors,
+            anchors,
+            position: pos,
+            mirrored,
+            regions,
+        }
+    }
+
+    #[test]
+    fn the_spline_warps_the_whole_model_by_its_anchors() {
+        // Anchors a translation of the model: the spline's affine part reproduces it exactly,
+        // the occluded region's points included.
+        let model = circle(12, 5.0);
+        let moved: Vec<Point> = model.iter().map(|p| [p[0] + 1.0, p[1] + 2.0]).collect();
+        let pos: Vec<f64> = (0..12).map(f64::from).collect();
+        let rec = recover(&input(&model, &moved, &pos, false, &[(2, 5)]), 0.0, 100).unwrap();
+        for (p, q) in rec.warped_model.iter().zip(&moved) {
+            assert!((p[0] - q[0]).hypot(p[1] - q[1]) < 1e-9, "{p:?} vs {q:?}");
+        }
+    }
+
+    #[test]
+    fn a_whole_region_or_too_few_anchors_give_the_model() {
+        let model = circle(12, 5.0);
+        let moved: Vec<Point> = model.iter().map(|p| [p[0] + 1.0, p[1] + 2.0]).collect();
+        let pos: Vec<f64> = (0..12).map(f64::from).collect();
+        // The whole model occluded: no anchor, the model as it is, every target point flagged;
+        // walked the other way when the match was mirrored.
+        for mirrored in [false, true] {
+            let rec =
+                recover(&input(&model, &moved, &pos, mirrored, &[(0, 12)]), 0.0, 100).unwrap();
+            assert_eq!(rec.warped_model, model);
+            let mut want = model.clone();
+            if mirrored {
+                want.reverse();
+            }
+            assert_eq!(rec.recovered, want);
+            assert!(rec.target_occluded.iter().all(|&b| b));
+        }
+        // Two anchors left (points 0 and 1): no spline, the model as it is.
+        let rec = recover(&input(&model, &moved, &pos, false, &[(2, 12)]), 0.0, 100).unwrap();
+        assert_eq!(rec.warped_model, model);
+    }
+
     #[test]
     fn splice_replaces_the_occluded_run() {
         let model = circle(40, 10.0);
