@@ -344,6 +344,17 @@ mod tests {
         // The same with the model running the other way.
         let rev: Vec<Point> = model.iter().rev().copied().collect();
         assert_eq!(splice(&target, &occ, &rev, true), model);
+        // Runs longer than the points before them, and reaching past half of the contour.
+        let model = circle(12, 10.0);
+        for run in [1..7, 5..10] {
+            let mut target = model.clone();
+            let mut occ = vec![false; 12];
+            for i in run {
+                target[i] = [0.0, 0.0];
+                occ[i] = true;
+            }
+            assert_eq!(splice(&target, &occ, &model, false), model);
+        }
     }
 
     #[test]
