@@ -261,8 +261,38 @@ mod tests {
     }
 
     #[test]
+    fn reflections_and_degenerate_targets() {
+        // The reflection in the diagonal has zeros on it: still a reflection.
+        let diag = Similarity {
+            matrix: [[0.0, 1.0], [1.0, 0.0]],
+            ..Similarity::IDENTITY
+        };
+        assert!(diag.reflects());
+        let quarter = Similarity {
+            matrix: [[0.0, -1.0], [1.0, 0.0]],
+            ..Similarity::IDENTITY
+        };
+        assert!(!quarter.reflects());
+        // Every target at one point: scale 0, no rotation, everything mapped onto that point.
+        let src = shape();
+        let sim = fit_similarity(&src, &[[3.0, -1.0]; 40], None, false).unwrap();
+        assert_eq!(sim.scale, 0.0);
+        assert_eq!(sim.matrix, Similarity::IDENTITY.matrix);
+        assert_eq!(sim.apply(src[7]), [3.0, -1.0]);
+        // Two points are enough for the robust fit too (nothing to trim).
+        let two = &src[..2];
+        let dst = known().apply_all(two);
+        let robust = fit_similarity_robust(two, &dst, false, 3).unwrap();
+        assert_relative_eq!(robust.scale, 2.5, max_relative = 1e-12);
+    }
+
+    #[test]
     fn errors() {
         assert!(fit_similarity(&[[0.0, 0.0]], &[[0.0, 0.0]], None, false).is_err());
+        // Each mismatch on its own: lengths, too few points, weights.
+        assert!(fit_similarity(&shape(), &shape()[..39], None, false).is_err());
+        assert!(fit_similarity(&shape()[..1], &shape()[..1], None, false).is_err());
+        assert!(fit_similarity(&shape(), &shape(), Some(&[1.0; 39]), false).is_err());
         assert!(fit_similarity(&[[1.0, 1.0]; 3], &shape()[..3], None, false).is_err());
         assert!(fit_similarity(&shape(), &shape(), Some(&[0.0; 40]), false).is_err());
     }
