@@ -437,7 +437,8 @@ mod tests {
             assert!(morph(&start, &goal, &s, &bad).is_err(), "{bad:?}");
         }
         // The stability bound dt sqrt((beta + 4 max s) / m) < 2, on either side of it.
-        let limit = 2.0 / ((0.1 + 4.0 * 0.4) / 1.0f64).sqrt();
+        let s_max = s.iter().copied().fold(0.0, f64::max);
+        let limit = 2.0 / ((opts().beta + 4.0 * s_max) / opts().mass).sqrt();
         let at = |dt: f64| {
             morph(
                 &start,

@@ -284,14 +284,10 @@ mod tests {
         assert!(error(&trimmed) > 0.5 * size, "trimmed: {}", error(&trimmed));
     }
 
-    /// A similarity's distance from `truth`: relative scale, rotation and translation over the
-    /// shape's mapped size `size`, as [`change`] measures a step.
-    fn off(sim: &Similarity, truth: &Similarity, size: f64) -> f64 {
-        change(sim, truth, size)
-    }
-
     #[test]
     fn both_icps_recover_an_exact_similarity() {
+        // Distances from the truth by `change`: relative scale, rotation and translation over
+        // the mapped size.
         // An asymmetric outline (an ellipse with a bump) and its exact similarity image.
         let model: Vec<Point> = (0..60)
             .map(|i| {
@@ -314,18 +310,18 @@ mod tests {
             translation: [5.4, -2.7],
         };
         let size = crate::contour::signed_area(&model).abs().sqrt();
-        assert!(off(&start, &truth, size) > 0.05);
+        assert!(change(&start, &truth, size) > 0.05);
         let trimmed = refine_similarity(&model, &index, start, false, 60);
         let gated = refine_similarity_gated(&model, &index, start, false, 60, 0.15);
         let one = refine_similarity_gated(&model, &index, start, false, 1, 0.15);
         for (name, sim) in [("trimmed", trimmed), ("gated", gated)] {
-            let e = off(&sim, &truth, size);
+            let e = change(&sim, &truth, size);
             // 8.8e-4 and 8.9e-4 as measured: each stops once a step moves it by under 1e-4.
             assert!(e < 2e-3, "{name}: {e}");
         }
         // One step gets only part of the way; the iterations go on while they move it.
-        let e1 = off(&one, &truth, size);
-        assert!(e1 > 5.0 * off(&gated, &truth, size), "one step: {e1}");
+        let e1 = change(&one, &truth, size);
+        assert!(e1 > 5.0 * change(&gated, &truth, size), "one step: {e1}");
     }
 
     #[test]
