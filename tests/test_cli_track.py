@@ -95,11 +95,14 @@ def test_bad_confirm(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert not (tmp_path / "o").exists()
 
 
-def test_bad_join_gap(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    for gap in ("-0.5", "nan", "inf"):
-        argv = ["track", str(clip), "-o", str(tmp_path / "o"), "--join-gap", gap]
+@pytest.mark.parametrize("flag", ["--join-gap", "--tie-margin"])
+def test_bad_fraction(
+    flag: str, clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for value in ("-0.5", "nan", "inf"):
+        argv = ["track", str(clip), "-o", str(tmp_path / "o"), flag, value]
         assert main(argv) == 2
-        assert "--join-gap must be finite and at least 0" in _error(capsys)
+        assert f"{flag} must be finite and at least 0" in _error(capsys)
     assert not (tmp_path / "o").exists()
 
 

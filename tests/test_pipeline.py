@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from recontour.cli import UserError
+from recontour.models import PedestrianModel, pedestrian_models
 from recontour.pipeline import (
     SourceError,
     TrackConfig,
@@ -112,10 +113,40 @@ def test_confirmation_removes_the_passing_false_alarms(scene, results) -> None: 
     assert confirmed.pole_found >= raw.pole_found - 2
 
 
+def _jittered(seed: int) -> list[PedestrianModel]:
+    """The shipped models with every coordinate moved by up to 5e-4 of a model's height (what
+    rounding the model file to three decimals does): a near tie between two models can flip."""
+    rng = np.random.default_rng(seed)
+    return [
+        PedestrianModel(m.name, m.points + rng.uniform(-5e-4, 5e-4, m.points.shape), m.count)
+        for m in pedestrian_models()
+    ]
+
+
+def test_near_tied_models_do_not_decide_an_occlusion(scene) -> None:  # type: ignore[no-untyped-def]
+    # A left walker mid-stride matches right-standing and front-standing about equally (0.0447
+    # and 0.0442); with the models jittered the front one wins, and its detection calls the
+    # walker's legs occluded in frame after frame (measured without the tie rule: 6 and 5 false
+    # alarms of 57). With it, the detection of a near-tied model that explains the region is
+    # taken.
+    ties, single = [], []
+    for seed in (2, 3):
+        models = _jittered(seed)
+        ties.append(score(scene, track(scene.frames, models=models, **SETTINGS)))
+        single.append(score(scene, track(scene.frames, models=models, tie_margin=0.0, **SETTINGS)))
+    for with_ties, without in zip(ties, single, strict=True):
+        assert with_ties.false_alarms <= 0.05 * with_ties.clear_frames
+        assert with_ties.pole_found >= without.pole_found - 1
+        assert with_ties.pole_found / with_ties.pole_frames >= 0.6
+    assert sum(s.false_alarms for s in single) > sum(s.false_alarms for s in ties)
+    with pytest.raises(ValueError, match="tie_margin must be finite and at least 0"):
+        TrackConfig(tie_margin=float("nan"))
+
+
 def test_a_person_cut_by_the_pole_is_joined_across_it(scene, results) -> None:  # type: ignore[no-untyped-def]
     # A pole 14 px wide cuts a walker 35-40 px wide into pieces; with the pieces joined, the
     # tracked region spans the pole, and the hidden contour lies nearer the recovered one than
-    # without (measured: 10.2 vs 16.1 px; the largest piece alone, 8 of 12 frames found).
+    # without (measured: 10.2 vs 17.2 px; the largest piece alone, 7 of 12 frames found).
     x0, _, w, _ = scene.poles[0]
     split = [t for r in results for t in r.targets if t.event == "split"]
     assert split

@@ -27,7 +27,9 @@ Per frame:
    exceeds ``not_a_person`` is no person; for a region that continues a track, or one flagged by
    the history, the threshold is relaxed by ``track_slack`` (an occluded person matches worse).
 6. **Occlusion.** :func:`recontour.detect` with the chosen model finds the occluded part of the
-   contour and recovers the hidden part.
+   contour and recovers the hidden part. Where other models match about as well
+   (``tie_margin``), each is tried and the detection that flags the fewest points is taken:
+   an occluder is found against any model, a limb one model does not explain is not.
 
 Outputs (:func:`run`, ``recontour track``): ``tracks.jsonl`` (one line per frame, flushed frame by
 frame), ``annotated.mp4`` and ``summary.json``; the JSON lines schema is in :func:`run`.
@@ -185,6 +187,21 @@ class TrackConfig:
         pieces: a foot, a head or dark clothes the background subtraction cut off).
     join_min_area : int
         Smaller pieces are not joined.
+    tie_margin : float
+        Models whose dissimilarity (``prior`` included) is within this fraction of the chosen
+        model's are near ties: the region is detected against each of them, and the detection
+        that flags the fewest contour points is the one reported (the track keeps the chosen
+        model; 0: the chosen model alone). Two models often describe a walker about equally (a
+        left walker mid-stride: right-standing 0.0447, front-standing 0.0442), and which of them
+        wins can flip on a change of 5e-4 of a model's height, the rounding of the model file;
+        a limb that one explains and the other does not then decides the occlusion. Measured on
+        five generated scenes (the demo's, the pipeline test's, and three with other walkers and
+        poles), each run with the shipped models and with seven jittered copies (every
+        coordinate moved by up to 5e-4), against 0: false alarms 566 -> 429 of 3543 clear
+        person-frames, the pole found in 576 -> 568 of 913 frames; 0.03: 491 and 570; 0.1: 363
+        and 546. Letting the track keep the near-tied model whose detection was taken lost pole
+        frames (546 of 913 at 0.05). The numbers given for the settings above were measured
+        without this rule (0).
     """
 
     history: int = 200
@@ -214,8 +231,11 @@ class TrackConfig:
     confirm_window: int = 3
     join_gap: float = 0.5
     join_min_area: int = 20
+    tie_margin: float = 0.05
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.tie_margin) and self.tie_margin >= 0):
+            raise ValueError(f"tie_margin must be finite and at least 0; got {self.tie_margin!r}")
         if not (math.isfinite(self.join_gap) and self.join_gap >= 0):
             raise ValueError(f"join_gap must be finite and at least 0; got {self.join_gap!r}")
         if not (1 <= self.confirm_frames <= self.confirm_window):
@@ -822,7 +842,9 @@ def _confirmed(track: _Track, found: bool, cfg: TrackConfig) -> bool:
 
 def _detect_split(pending: Sequence[Any], params: Any, cfg: TrackConfig) -> list[Any]:
     """Detections for a frame's pending targets, in order; those without an area event get
-    thresholds ``steady_factor`` times higher (see :attr:`TrackConfig.steady_factor`)."""
+    thresholds ``steady_factor`` times higher (see :attr:`TrackConfig.steady_factor`).
+
+    Each pending target is ``(contour, reference, event)``."""
     import recontour
 
     steady_factor = cfg.steady_factor
@@ -838,14 +860,22 @@ def _detect_split(pending: Sequence[Any], params: Any, cfg: TrackConfig) -> list
     )
     out: list[Any] = [None] * len(pending)
     for group, p in ((False, base), (True, strict)):
-        idx = [i for i, q in enumerate(pending) if (q[4] is None and steady_factor != 1.0) == group]
+        idx = [i for i, q in enumerate(pending) if (q[2] is None and steady_factor != 1.0) == group]
         if idx:
-            found = _detect_all(
-                [pending[i][5] for i in idx], [pending[i][0].contour for i in idx], p
-            )
+            found = _detect_all([pending[i][1] for i in idx], [pending[i][0] for i in idx], p)
             for i, det in zip(idx, found, strict=True):
                 out[i] = det
     return out
+
+
+def _weighted(ranked: tuple[Any, float], previous: str | None, prior: float) -> float:
+    """A ranked model's dissimilarity, times ``prior`` if it is the model the track chose before."""
+    return ranked[1] * (prior if ranked[0].name == previous else 1.0)
+
+
+def _flagged(det: Any) -> int:
+    """Contour points a detection calls occluded (0 when it finds no occlusion)."""
+    return int(np.count_nonzero(det.target_occluded)) if det.occluded else 0
 
 
 def _detect_all(models: Sequence[Any], targets: Sequence[FloatArray], params: Any) -> list[Any]:
@@ -939,7 +969,7 @@ def track(
         regions = foreground_regions(joined, min_area=cfg.min_area)
         assigned = tracker.associate(regions)
         targets: list[Target] = []
-        pending: list[tuple[Region, list[_Track], Any, float, str | None, Any]] = []
+        pending: list[tuple[Region, list[_Track], Any, float, str | None, list[Any]]] = []
         rejected = 0
         seen: set[int] = set()
         for region, group in zip(regions, assigned, strict=True):
@@ -957,8 +987,7 @@ def track(
                     event = "shrink"
             ranked = rank_models(region.contour, chosen, params=params)
             previous = main.model if main is not None else None
-            if previous is not None:
-                ranked.sort(key=lambda md: md[1] * (cfg.prior if md[0].name == previous else 1.0))
+            ranked.sort(key=lambda md: _weighted(md, previous, cfg.prior))
             model, dissimilarity = ranked[0]
             limit = threshold * (cfg.track_slack if (main is not None or event) else 1.0)
             if dissimilarity > limit:
@@ -977,16 +1006,17 @@ def track(
             main.person_frames += 1
             own = cfg.personal_template and main.template is not None
             if own and index - main.template_frame <= cfg.template_max_age:
-                reference: Any = main.template
-            else:
-                reference = model
+                references: list[Any] = [main.template]
+            else:  # the chosen model and those as good as it (see TrackConfig.tie_margin)
+                tie = _weighted(ranked[0], previous, cfg.prior) * (1 + cfg.tie_margin)
+                references = [m for m, d in ranked if _weighted((m, d), previous, cfg.prior) <= tie]
             if event is None and len(group) == 1:
                 main.template, main.template_frame = region.contour, index
-            pending.append((region, group, model, dissimilarity, event, reference))
-        detections = _detect_split(pending, params, cfg)
-        for (region, group, model, dissimilarity, event, _), det in zip(
-            pending, detections, strict=True
-        ):
+            pending.append((region, group, model, dissimilarity, event, references))
+        jobs = [(q[0].contour, ref, q[4]) for q in pending for ref in q[5]]
+        found_all = iter(_detect_split(jobs, params, cfg))
+        for region, group, model, dissimilarity, event, references in pending:
+            det = min((next(found_all) for _ in references), key=_flagged)  # first of equals
             contour = np.asarray(det.target_points, dtype=np.float64)
             found = _confirmed(group[0], bool(det.occluded), cfg)
             if found:
@@ -1333,6 +1363,14 @@ def register(subparsers: Any) -> None:
         help="join a person's pieces across a pole up to G x sqrt(their area) apart "
         "(default 0.5; 0: never)",
     )
+    p.add_argument(
+        "--tie-margin",
+        type=float,
+        default=0.05,
+        metavar="M",
+        help="models within a fraction M of the best one's dissimilarity are near ties: the one "
+        "whose detection flags the fewest points is taken (default 0.05; 0: the best alone)",
+    )
     p.add_argument("--no-video", action="store_true", help="do not write annotated.mp4")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run_cli)
@@ -1350,6 +1388,8 @@ def _run_cli(args: argparse.Namespace) -> int:
         raise UserError("--confirm K N needs 1 <= K <= N")
     if not (math.isfinite(args.join_gap) and args.join_gap >= 0):
         raise UserError("--join-gap must be finite and at least 0")
+    if not (math.isfinite(args.tie_margin) and args.tie_margin >= 0):
+        raise UserError("--tie-margin must be finite and at least 0")
     models = models_option(args.models)
     source = args.masks if args.masks is not None else args.video
     # fail on a bad source before creating any output
@@ -1375,6 +1415,7 @@ def _run_cli(args: argparse.Namespace) -> int:
             confirm_frames=confirm_frames,
             confirm_window=confirm_window,
             join_gap=args.join_gap,
+            tie_margin=args.tie_margin,
         )
     except SourceError as exc:
         raise UserError(str(exc)) from None
