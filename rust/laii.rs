@@ -143,8 +143,9 @@ pub fn laii_at_vertices(polygon: &[Point], radii: &[f64]) -> Result<Vec<f64>> {
 /// Signed area of `disk(center, r) ∩ polygon` interior (not normalised), winding-number weighted:
 /// positive for a counter-clockwise (positive-area) polygon, negative for a clockwise one.
 ///
-/// Returns `0.0` for fewer than 3 points or `r == 0`, and `NaN` for a negative or non-finite `r`
-/// or a non-finite coordinate. Costs `O(n)` time and allocates `O(n)`: for many centres or radii
+/// Returns `0.0` for fewer than 3 points or `r == 0` (or `r` below about 1e-154 of the polygon's
+/// extent), the polygon's signed area for `r` beyond about 1e154 of it, and `NaN` for a negative
+/// or non-finite `r` or a non-finite coordinate. Costs `O(n)` time and allocates `O(n)`: for many centres or radii
 /// use [`laii`].
 pub fn disk_polygon_area(polygon: &[Point], center: Point, r: f64) -> f64 {
     if !(r >= 0.0 && r.is_finite() && center[0].is_finite() && center[1].is_finite()) {
@@ -163,8 +164,9 @@ pub fn disk_polygon_area(polygon: &[Point], center: Point, r: f64) -> f64 {
     let r2 = rs * rs;
     let inv_s2 = 1.0 / (s * s);
     if !r2.is_normal() {
-        // The radius is beyond 1e±154 times the polygon's extent: the limits are exact enough.
-        return if r2 == 0.0 {
+        // The radius is beyond 1e±154 times the polygon's extent: the limits are exact enough
+        // (a disk below 1e-307 of the extent squared, or one that holds the polygon).
+        return if r2 < f64::MIN_POSITIVE {
             0.0
         } else {
             crate::contour::signed_area(polygon)
@@ -925,6 +927,32 @@ mod tests {
     }
 
     #[test]
+    fn far_chunks_and_many_radii_match_brute_force() {
+        // Radii small beside polygons of many edges: most 16-edge chunks lie beyond the largest
+        // radius, and those that straddle the ray from the centre only count their crossings
+        // (the other tests' largest radius covers the whole polygon). Then 20 radii, which
+        // `count_below` counts by binary search.
+        let mut rng = Rng(0x5EED);
+        let many: Vec<f64> = (0..20).map(|j| 0.05 + 0.3 * j as f64).collect();
+        for trial in 0..12 {
+            let poly = random_star(&mut rng, 40 + 37 * trial, [5.0, 5.0]);
+            let mut centers: Vec<Point> = (0..30)
+                .map(|_| [rng.next() * 12.0 - 1.0, rng.next() * 12.0 - 1.0])
+                .collect();
+            centers.extend(poly.iter().step_by(7));
+            for radii in [&[0.05, 0.3, 1.0][..], &many[..]] {
+                let got = laii(&poly, &centers, radii).unwrap();
+                for (i, &c) in centers.iter().enumerate() {
+                    for (j, &r) in radii.iter().enumerate() {
+                        let want = (brute_area(&poly, c, r) / (PI * r * r)).clamp(0.0, 1.0);
+                        assert_relative_eq!(got[i * radii.len() + j], want, epsilon = 1e-10);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn matches_brute_force_on_degenerate_grid_polygons() {
         // Integer coordinates: collinear edges, centres exactly on edges and vertices, edges
         // through the centre, self-intersections, repeated points, radii equal to vertex distances.
@@ -999,6 +1027,32 @@ mod tests {
             "{v:?}"
         );
         assert_eq!(disk_polygon_area(&square, [1e308, 1e308], 1.0), 0.0);
+    }
+
+    #[test]
+    fn radii_and_centres_beyond_the_scaled_range() {
+        let unit = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let clockwise: Vec<Point> = unit.iter().rev().copied().collect();
+        // r² below the normal range (1e-320) or beyond it: nothing, or the whole signed area.
+        for r in [1e-160, 1e-200] {
+            assert_eq!(disk_polygon_area(&unit, [0.5, 0.5], r), 0.0);
+        }
+        assert_eq!(disk_polygon_area(&unit, [0.5, 0.5], 1e200), 1.0);
+        assert_eq!(disk_polygon_area(&clockwise, [0.5, 0.5], 1e200), -1.0);
+        // A polygon 1e-300 across is scaled up by about 2^997: a centre 1e300 away overflows
+        // (in one coordinate only) and is far outside.
+        let tiny: Vec<Point> = unit
+            .iter()
+            .map(|p| [p[0] * 1e-300, p[1] * 1e-300])
+            .collect();
+        for c in [[1e300, 0.0], [0.0, -1e300]] {
+            assert_eq!(disk_polygon_area(&tiny, c, 1e-300), 0.0);
+            assert_eq!(
+                laii(&tiny, &[c], &[1e-300, 2e-300]).unwrap(),
+                vec![0.0, 0.0]
+            );
+        }
+        assert_relative_eq!(laii(&tiny, &[tiny[1]], &[1e-301]).unwrap()[0], 0.25);
     }
 
     #[test]
@@ -1141,17 +1195,27 @@ mod tests {
             laii(&square[..2], &[[0.0, 0.0]], &[1.0]),
             Err(ContourError::TooFewPoints { found: 2 })
         );
-        for bad in [
-            &[][..],
-            &[1.0, 0.0][..],
-            &[-1.0][..],
-            &[f64::NAN][..],
-            &[f64::INFINITY][..],
+        for (bad, says) in [
+            (&[][..], "at least one radius"),
+            (
+                &[1.0, 0.0][..],
+                "radius 1 is 0; radii must be finite and > 0",
+            ),
+            (&[-1.0][..], "radius 0 is -1; radii must be finite and > 0"),
+            (&[f64::NAN][..], "finite and > 0"),
+            (&[f64::INFINITY][..], "finite and > 0"),
+            (
+                &[1e-200][..],
+                "outside 1e-150..1e150 times the polygon's extent",
+            ),
         ] {
-            assert!(matches!(
-                laii(&square, &[[0.0, 0.0]], bad),
-                Err(ContourError::InvalidParameter { name: "radii", .. })
-            ));
+            match laii(&square, &[[0.0, 0.0]], bad) {
+                Err(ContourError::InvalidParameter {
+                    name: "radii",
+                    reason,
+                }) => assert!(reason.contains(says), "{reason}"),
+                other => panic!("{bad:?}: {other:?}"),
+            }
         }
         assert!(matches!(
             laii_at_vertices(&square, &[1e-200]),
