@@ -827,6 +827,103 @@ mod tests {
     }
 
     #[test]
+    fn bending_energy_is_the_weights_quadratic_form() {
+        // wᵀ K w over both coordinates, in the normalised frame, over α²: also with lambda > 0,
+        // where the solver's γᵀ (M − λ I) γ must drop the regularisation's share.
+        let mut rng = Rng(8);
+        let src = random_points(&mut rng, 25, 10.0);
+        let dst = deformed(&src);
+        for lambda in [0.0, 0.3, 5.0] {
+            let tps = Tps::fit(&src, &dst, lambda).unwrap();
+            let mut e = 0.0;
+            for (ci, wi) in tps.normalised.iter().zip(&tps.weights) {
+                for (cj, wj) in tps.normalised.iter().zip(&tps.weights) {
+                    let (dx, dy) = (ci[0] - cj[0], ci[1] - cj[1]);
+                    e += (wi[0] * wj[0] + wi[1] * wj[1]) * kernel(dx * dx + dy * dy);
+                }
+            }
+            let want = e / (tps.alpha * tps.alpha);
+            assert_relative_eq!(tps.bending_energy(), want, max_relative = 1e-9);
+            assert!(want > 0.0);
+        }
+    }
+
+    #[test]
+    fn merging_tolerance_is_relative_to_the_extent() {
+        // Extent 10, away from the origin: controls 5e-12 apart (5e-13 of it) merge, 1e-10 apart
+        // (1e-11 of it) stay two.
+        let base = [
+            [100.0, 100.0],
+            [110.0, 100.0],
+            [100.0, 105.0],
+            [108.0, 104.0],
+        ];
+        for (gap, kept) in [(5e-12, 4), (1e-10, 5)] {
+            let mut src = base.to_vec();
+            src.push([base[3][0] + gap, base[3][1]]);
+            let dst: Vec<Point> = src.iter().map(|p| [p[0] + 1.0, p[1]]).collect();
+            let tps = Tps::fit(&src, &dst, 0.5).unwrap();
+            assert_eq!(tps.controls().len(), kept, "gap {gap}");
+        }
+    }
+
+    #[test]
+    fn mean_distance_of_pairs() {
+        // A 3-4-5 triangle: (3 + 4 + 5) / 3 pairs; coordinates whose squares overflow or
+        // underflow take the slow path to the same value.
+        for s in [1.0, 1e200, 1e-200] {
+            let tri = [[0.0, 0.0], [3.0 * s, 0.0], [0.0, 4.0 * s]];
+            assert_relative_eq!(mean_distance(&tri), 4.0 * s, max_relative = 1e-15);
+        }
+        assert_eq!(mean_distance(&[[1.0, 2.0]; 4]), 0.0);
+        // Four points, six pairs: the unit square's sides and diagonals.
+        let sq = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        assert_relative_eq!(mean_distance(&sq), (4.0 + 2.0 * 2f64.sqrt()) / 6.0);
+    }
+
+    #[test]
+    fn collinear_controls_on_any_line_extend_as_a_similarity() {
+        // Horizontal, vertical and (2, 1) lines: the principal direction from either branch of
+        // the covariance's eigenvector formula.
+        for dir in [[1.0, 0.0], [0.0, 1.0], [2.0, 1.0], [-1.0, 3.0]] {
+            let src: Vec<Point> = (0..8)
+                .map(|i| [3.0 + dir[0] * i as f64, -1.0 + dir[1] * i as f64])
+                .collect();
+            let sim = |p: Point| similarity(p, -0.4, 2.0, [1.0, 5.0]);
+            let dst: Vec<Point> = src.iter().map(|&p| sim(p)).collect();
+            let tps = Tps::fit(&src, &dst, 0.0).unwrap();
+            for p in [[0.0, 0.0], [10.0, -4.0], [-3.0, 7.0]] {
+                assert_point_eq(tps.warp(p), sim(p), 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn collinearity_threshold_is_relative_thickness() {
+        // 100 controls along x, every other one lifted by d: relative thickness d / 28.87 (the
+        // spread along the line). Below 1e-8 the line is collinear and a point off it follows
+        // the similarity completion; above it the fitted affine part is steep across the line.
+        let line: Vec<Point> = (0..100).map(|i| [i as f64, 0.0]).collect();
+        let dst: Vec<Point> = line.iter().map(|p| [p[0], p[1] + 2.0]).collect();
+        let off_line = |d: f64| {
+            let src: Vec<Point> = line
+                .iter()
+                .enumerate()
+                .map(|(i, p)| [p[0], d * (i % 2) as f64])
+                .collect();
+            Tps::fit(&src, &dst, 0.0).unwrap().warp([50.0, 10.0])
+        };
+        assert_point_eq(off_line(1.5e-7), [50.0, 12.0], 1e-4);
+        assert!((off_line(6e-7)[1] - 12.0).abs() > 1.0);
+        // Three distinct controls, not collinear, fix a plane.
+        let tri = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        let affine = |p: Point| [2.0 * p[0] + p[1], p[1] - p[0] + 3.0];
+        let dst: Vec<Point> = tri.iter().map(|&p| affine(p)).collect();
+        let tps = Tps::fit(&tri, &dst, 0.0).unwrap();
+        assert_point_eq(tps.warp([4.0, -2.0]), affine([4.0, -2.0]), 1e-12);
+    }
+
+    #[test]
     fn subsampling_uses_every_kth_correspondence() {
         let mut rng = Rng(6);
         let src = random_points(&mut rng, 250, 100.0);
@@ -883,6 +980,27 @@ mod tests {
         assert!(matches!(
             Tps::fit(&src, &bad, 0.0),
             Err(ContourError::InvalidParameter { name: "dst", .. })
+        ));
+        // Lengths that differ are reported as given, also when subsampling would apply.
+        let long = [[0.0, 0.0]; 10];
+        match Tps::fit_subsampled(&long, &long[..8], 0.0, 4) {
+            Err(ContourError::Mismatch { reason, .. }) => {
+                assert!(
+                    reason.starts_with("10 source points but 8 target points"),
+                    "{reason}"
+                )
+            }
+            other => panic!("{other:?}"),
+        }
+        // Targets so large that the bending energy overflows: not finite, an error.
+        let huge: Vec<Point> = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]
+            .iter()
+            .map(|p| [p[0] * p[1] * 1e300, 0.0])
+            .collect();
+        let square = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]];
+        assert!(matches!(
+            Tps::fit(&square, &huge, 0.0),
+            Err(ContourError::Singular { .. })
         ));
         let same = [[1.0, 2.0]; 5];
         let err = Tps::fit(&same, &src.repeat(2)[..5], 0.0).unwrap_err();
