@@ -256,7 +256,9 @@ class Target:
     bbox : (int, int, int, int)
         The region's (x, y, w, h).
     model : str
-        The pedestrian model chosen.
+        The pedestrian model chosen. The occlusion may have been found against another model
+        that matches about as well (the one of those whose detection flags the fewest points,
+        :attr:`TrackConfig.tie_margin`), and ``recovered`` then splices in that model.
     dissimilarity : float
         Its LAII dissimilarity.
     occluded : bool
