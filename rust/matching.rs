@@ -732,11 +732,120 @@ mod tests {
     }
 
     #[test]
+    fn best_minima_are_the_cyclic_local_minima() {
+        // Minima at 1 (1 <= 3, 2) and 3 (0 <= 2, 5); 5 (4) is not one, its next is 3 at 0.
+        let costs = [3.0, 1.0, 2.0, 0.0, 5.0, 4.0];
+        assert_eq!(best_minima(&costs, 10), vec![3, 1]);
+        assert_eq!(best_minima(&costs, 1), vec![3]);
+        // Across the wrap: 0 is a minimum (its previous is the last), the last is not.
+        assert_eq!(best_minima(&[0.0, 5.0, 4.0, 6.0, 2.0, 1.0], 10), vec![0, 2]);
+        // 3 (cost 3) is no minimum: below its next, above its previous.
+        assert_eq!(best_minima(&[5.0, 9.0, 2.0, 3.0, 8.0, 7.0], 10), vec![2, 0]);
+        // A plateau: every point is one, the smallest indices first.
+        assert_eq!(best_minima(&[1.0; 5], 3), vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn rigid_candidates_read_the_stretched_alignment() {
+        // Model point i sits at offset round(i m / n) from the shift; the cost is the mean L1
+        // difference there, over points and channels.
+        assert_eq!(
+            (0..4).map(|i| rigid_offset(i, 4, 8)).collect::<Vec<_>>(),
+            vec![0, 2, 4, 6]
+        );
+        assert_eq!(
+            (0..3).map(|i| rigid_offset(i, 3, 10)).collect::<Vec<_>>(),
+            vec![0, 3, 7]
+        );
+        let (n, m, k) = (30, 45, 3);
+        let (a, b) = (signature(n, k, 0.0), signature(m, k, 2.2));
+        let rigid = rigid_candidates(&a, &b, k, &MatchOptions::default()).unwrap();
+        // Up to 3 start points (local minima of the shift cost) per direction.
+        assert!((2..=6).contains(&rigid.len()), "{}", rigid.len());
+        assert!(rigid.iter().any(|c| c.mirrored) && rigid.iter().any(|c| !c.mirrored));
+        for c in &rigid {
+            let mut cost = 0.0;
+            for i in 0..n {
+                let u = c.shift + rigid_offset(i, n, m);
+                assert_eq!(c.position[i], u as f64);
+                let j = directed_index(u as isize, m, c.mirrored);
+                assert_eq!(c.correspondence[i], j);
+                cost += (0..k)
+                    .map(|r| (a[i * k + r] - b[j * k + r]).abs())
+                    .sum::<f64>();
+            }
+            assert!((c.dissimilarity - cost / (n * k) as f64).abs() < 1e-12);
+        }
+        assert!(rigid
+            .windows(2)
+            .all(|w| w[0].dissimilarity <= w[1].dissimilarity));
+    }
+
+    #[test]
+    fn match_candidates_are_every_kept_start_s_program() {
+        let (a, k) = (signature(40, 3, 0.0), 3);
+        let b = rotate_rows(&a, k, 11);
+        let opts = MatchOptions::default();
+        let all = match_candidates(&a, &b, k, &opts).unwrap();
+        assert!((2..=6).contains(&all.len()), "{}", all.len());
+        assert!(all.iter().any(|c| c.mirrored) && all.iter().any(|c| !c.mirrored));
+        assert_eq!(all[0], match_signatures(&a, &b, k, &opts).unwrap());
+        assert!(all
+            .windows(2)
+            .all(|w| w[0].dissimilarity <= w[1].dissimilarity));
+        for c in &all {
+            assert_eq!(*c, match_at(&a, &b, k, c.shift, c.mirrored).unwrap());
+        }
+        let (dynamic, rigid) = all_candidates(&a, &b, k, &opts).unwrap();
+        assert_eq!(dynamic, all);
+        assert_eq!(rigid, rigid_candidates(&a, &b, k, &opts).unwrap());
+        let one = MatchOptions {
+            allow_mirror: false,
+            candidates: 1,
+        };
+        assert_eq!(match_candidates(&a, &b, k, &one).unwrap().len(), 1);
+    }
+
+    #[test]
+    fn ties_prefer_the_diagonal() {
+        // Every path of a constant signature costs 0: the diagonal steps, from shift 0.
+        let a = vec![0.5; 12 * 2];
+        let m = match_signatures(&a, &a, 2, &MatchOptions::default()).unwrap();
+        assert_eq!((m.shift, m.dissimilarity), (0, 0.0));
+        assert_eq!(m.correspondence, (0..12).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn target_index_reads_in_the_matching_direction() {
+        let a = signature(20, 2, 0.0);
+        let b = reverse_rows(&rotate_rows(&a, 2, 5), 2);
+        let mm = match_signatures(&a, &b, 2, &MatchOptions::default()).unwrap();
+        assert!(mm.mirrored);
+        for (i, &u) in mm.position.iter().enumerate() {
+            assert_eq!(mm.target_index(u as isize), mm.correspondence[i]);
+        }
+        assert_eq!(mm.target_index(0), 0);
+        assert_eq!(mm.target_index(3), 17);
+        assert_eq!(mm.target_index(-1), 1);
+    }
+
+    #[test]
     fn errors() {
         let opts = MatchOptions::default();
         assert!(match_signatures(&[0.0; 6], &[0.0; 6], 0, &opts).is_err());
         assert!(match_signatures(&[0.0; 7], &[0.0; 6], 2, &opts).is_err());
         assert!(match_signatures(&[0.0; 4], &[0.0; 6], 2, &opts).is_err());
+        for (a, b, says) in [
+            (4, 10, "need at least 3 points each, got 2 and 5"),
+            (10, 4, "need at least 3 points each, got 5 and 2"),
+            (7, 6, "lengths 7 and 6 are not multiples of K = 2"),
+        ] {
+            match match_candidates(&vec![0.0; a], &vec![0.0; b], 2, &opts) {
+                Err(ContourError::Mismatch { reason, .. }) => assert_eq!(reason, says),
+                other => panic!("{other:?}"),
+            }
+        }
+        assert!(match_candidates(&[0.0; 6], &[0.0; 6], 2, &opts).is_ok());
     }
 
     #[test]
