@@ -330,10 +330,184 @@ mod tests {
         assert!(!hyps.is_empty());
     }
 
+    /// One hypothesis of the plain search below: residual, mirrored, and the map as a function.
+    type Plain = (f64, bool, Box<dyn Fn(Point) -> Point>);
+
+    /// The documented search written plainly, arc by arc: target arcs every `stride` points at
+    /// m = 100, `SAMPLES` points `du` apart; every ratio, direction and model start; the
+    /// least-squares similarity as a complex factor `z = Σ conj(p) t / Σ |p|²` of the centred
+    /// arcs (the model's flipped in y when mirrored); the `per_arc` best per target arc.
+    fn plain(model: &[Point], target: &[Point], o: &ArcOptions) -> Vec<Plain> {
+        let (n, m) = (model.len(), target.len());
+        let samples = SAMPLES.min(o.arc);
+        let du = (o.arc - 1) as f64 / (samples - 1) as f64;
+        let mean = |v: &[Point]| {
+            let k = v.len() as f64;
+            [
+                v.iter().map(|p| p[0]).sum::<f64>() / k,
+                v.iter().map(|p| p[1]).sum::<f64>() / k,
+            ]
+        };
+        let mut out: Vec<Plain> = Vec::new();
+        for i in (0..m).step_by(o.stride * m.div_ceil(100)) {
+            let t: Vec<Point> = (0..samples)
+                .map(|k| lerp_closed(target, i as f64 + k as f64 * du))
+                .collect();
+            let tc = mean(&t);
+            let tq: Vec<Point> = t.iter().map(|p| [p[0] - tc[0], p[1] - tc[1]]).collect();
+            let total: f64 = tq.iter().map(|p| p[0] * p[0] + p[1] * p[1]).sum();
+            // The smaller eigenvalue of the scatter matrix.
+            let (sxx, syy, sxy) = tq.iter().fold((0.0, 0.0, 0.0), |s, p| {
+                (s.0 + p[0] * p[0], s.1 + p[1] * p[1], s.2 + p[0] * p[1])
+            });
+            let small = 0.5 * (sxx + syy) - (0.25 * (sxx - syy).powi(2) + sxy * sxy).sqrt();
+            if !(total > 0.0) || small < STRAIGHT * total {
+                continue;
+            }
+            let mut cands = Vec::new();
+            for ratio in RATIOS {
+                let step = ratio * o.ratio * du;
+                for mirrored in [false, true] {
+                    if mirrored && !o.allow_mirror {
+                        continue;
+                    }
+                    let flip = move |p: Point| if mirrored { [p[0], -p[1]] } else { p };
+                    for j in (0..n).step_by(n.div_ceil(MODEL_STARTS)) {
+                        let sign = if mirrored { -1.0 } else { 1.0 };
+                        let p: Vec<Point> = (0..samples)
+                            .map(|k| flip(lerp_closed(model, j as f64 + sign * k as f64 * step)))
+                            .collect();
+                        let pc = mean(&p);
+                        let pq: Vec<Point> =
+                            p.iter().map(|q| [q[0] - pc[0], q[1] - pc[1]]).collect();
+                        let norm: f64 = pq.iter().map(|q| q[0] * q[0] + q[1] * q[1]).sum();
+                        if norm == 0.0 {
+                            continue;
+                        }
+                        // conj(p) t = (px - i py)(tx + i ty)
+                        let (re, im) = pq.iter().zip(&tq).fold((0.0, 0.0), |z, (p, t)| {
+                            (
+                                z.0 + p[0] * t[0] + p[1] * t[1],
+                                z.1 + p[0] * t[1] - p[1] * t[0],
+                            )
+                        });
+                        let explained = (re * re + im * im) / norm;
+                        let (zr, zi) = (re / norm, im / norm);
+                        let map = move |q: Point| {
+                            let f = flip(q);
+                            let (x, y) = (f[0] - pc[0], f[1] - pc[1]);
+                            [zr * x - zi * y + tc[0], zr * y + zi * x + tc[1]]
+                        };
+                        cands.push((explained, mirrored, map));
+                    }
+                }
+            }
+            cands.sort_by(|x, y| y.0.total_cmp(&x.0));
+            for (explained, mirrored, map) in cands.into_iter().take(o.per_arc) {
+                out.push((1.0 - explained / total, mirrored, Box::new(map)));
+            }
+        }
+        out.sort_by(|x, y| x.0.total_cmp(&y.0));
+        out
+    }
+
+    #[test]
+    fn the_search_is_the_plain_search() {
+        // Noisy, unrelated shapes, so that every score differs; a model of 5 points with every
+        // arc kept (35 arcs: the last 3 are scored one by one, past the blocks of 8), and one of
+        // 60 with mirrors, the 3 best per arc, a target of 130 points and a length ratio of 0.8.
+        let mut rng = Rng(11);
+        let mut noisy = |p: Vec<Point>, s: f64| -> Vec<Point> {
+            p.into_iter()
+                .map(|q| [q[0] + s * (rng.next() - 0.5), q[1] + s * (rng.next() - 0.5)])
+                .collect()
+        };
+        let pentagon = noisy(blob(5), 1.0);
+        let model = noisy(blob(60), 0.8);
+        let target: Vec<Point> = noisy(blob(130), 0.8)
+            .iter()
+            .map(|p| [1.7 * p[1] + 4.0, 1.3 * p[0] - 2.0])
+            .collect();
+        // A square sampled at 397 points (the corners between samples): target arcs from
+        // straight through barely bent to a full corner, so that the straightness test
+        // decides some by a little; a model with 16 points at the origin in a row: arcs
+        // collapsed to it (exactly: their centroid is 0).
+        let side = 397.0 / 4.0;
+        let square: Vec<Point> = (0..397)
+            .map(|i| {
+                let u = i as f64 / side;
+                let f = 100.0 * u.fract();
+                match u as usize {
+                    0 => [f, 0.0],
+                    1 => [100.0, f],
+                    2 => [100.0 - f, 100.0],
+                    _ => [0.0, 100.0 - f],
+                }
+            })
+            .collect();
+        let mut stuck = model.clone();
+        stuck.splice(10..10, [[0.0, 0.0]; 16]);
+        let o = |arc, stride, per_arc, allow_mirror, ratio| ArcOptions {
+            arc,
+            stride,
+            per_arc,
+            allow_mirror,
+            ratio,
+        };
+        let cases = [
+            (&pentagon, &target, o(15, 3, 35, false, 1.3)),
+            (&model, &target, o(24, 4, 3, true, 0.8)),
+            (&stuck, &square, o(20, 1, 2, true, 1.0)),
+        ];
+        for (model, target, o) in &cases {
+            let got = arc_hypotheses(model, target, o);
+            let want = plain(model, target, o);
+            assert_eq!(got.len(), want.len());
+            assert!(got.len() >= 30, "{}", got.len());
+            let probes = [model[0], model[3], [50.0, -20.0]];
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g.residual - w.0).abs() < 1e-9, "{} vs {}", g.residual, w.0);
+            }
+            // Each hypothesis is a plain one with the same residual, direction and map.
+            for g in &got {
+                let same = want.iter().any(|w| {
+                    (g.residual - w.0).abs() < 1e-9
+                        && g.mirrored == w.1
+                        && g.similarity.reflects() == w.1
+                        && probes
+                            .iter()
+                            .all(|&p| crate::contour::dist(g.similarity.apply(p), (w.2)(p)) < 1e-6)
+                });
+                assert!(same, "{g:?}");
+            }
+        }
+    }
+
     #[test]
     fn degenerate_inputs_give_nothing() {
         let opts = opts(1, 1, false);
         assert!(arc_hypotheses(&blob(10), &blob(10), &opts).is_empty());
         assert!(arc_hypotheses(&blob(2), &blob(100), &opts).is_empty());
+        assert!(arc_hypotheses(&blob(100), &blob(2), &opts).is_empty());
+        let target = blob(100);
+        for bad in [
+            ArcOptions { arc: 2, ..opts },
+            ArcOptions { stride: 0, ..opts },
+            ArcOptions { ratio: 0.0, ..opts },
+            ArcOptions {
+                ratio: f64::NAN,
+                ..opts
+            },
+        ] {
+            assert!(arc_hypotheses(&target, &target, &bad).is_empty(), "{bad:?}");
+        }
+        // At the bounds: a model of 3 points, an arc of 3 points, an arc over the whole target.
+        let triangle = [[0.0, 0.0], [4.0, 1.0], [1.0, 3.0]];
+        assert!(!arc_hypotheses(&triangle, &target, &opts).is_empty());
+        assert!(!arc_hypotheses(&target, &target, &ArcOptions { arc: 3, ..opts }).is_empty());
+        let whole = ArcOptions { arc: 100, ..opts };
+        assert!(!arc_hypotheses(&target, &target, &whole).is_empty());
+        // Asking for no hypotheses gives none.
+        assert!(arc_hypotheses(&target, &target, &ArcOptions { per_arc: 0, ..opts }).is_empty());
     }
 }
