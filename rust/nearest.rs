@@ -683,6 +683,65 @@ mod tests {
     }
 
     #[test]
+    fn far_from_the_origin_and_along_straight_sides_the_index_is_the_scan() {
+        // The star moved 1000 right and 500 down (the grid's origin far from 0), and a
+        // rectangle whose sides are cut into 25 edges each, so that whole leaves of the edge
+        // tree are one vertical or horizontal line (boxes of zero width or height): distances
+        // from near, inside and far points (the far ones go to the tree), and containment.
+        let shifted: Vec<Point> = star()
+            .iter()
+            .map(|p| [p[0] + 1000.0, p[1] - 500.0])
+            .collect();
+        let rectangle: Vec<Point> = (0..100)
+            .map(|i| {
+                let (side, u) = (i / 25, (i % 25) as f64 * 4.0);
+                match side {
+                    0 => [300.0 + u, 40.0],
+                    1 => [400.0, 40.0 + 0.6 * u],
+                    2 => [400.0 - u, 100.0],
+                    _ => [300.0, 100.0 - 0.6 * u],
+                }
+            })
+            .collect();
+        let mut rnd = uniform(2024);
+        for poly in [&shifted, &rectangle] {
+            let (lo, hi) = crate::contour::bounding_box(poly);
+            let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+            let points: Vec<Point> = (0..3000)
+                .map(|k| {
+                    let spread = [30.0, 80.0, 600.0][k % 3];
+                    [
+                        centre[0] + (rnd() - 0.5) * 2.0 * spread,
+                        centre[1] + (rnd() - 0.5) * 2.0 * spread,
+                    ]
+                })
+                .chain([
+                    [centre[0] + 700.0, centre[1]],
+                    [centre[0], centre[1] - 650.0],
+                ])
+                .collect();
+            let want: Vec<f64> = points
+                .iter()
+                .map(|&p| closest_on_polygon(poly, p).1)
+                .collect();
+            assert_eq!(distances_to_polygon(&points, poly), want);
+            let index = SegmentIndex::new(poly);
+            for &p in &points {
+                assert_eq!(
+                    index.contains(p),
+                    crate::contour::contains(poly, p),
+                    "{p:?}"
+                );
+                assert_relative_eq!(
+                    index.closest(p).1,
+                    closest_on_polygon(poly, p).1,
+                    epsilon = 1e-9
+                );
+            }
+        }
+    }
+
+    #[test]
     fn contains_agrees_with_the_scan() {
         // A wiggly star (concave, many edges per row of cells) and points everywhere around it,
         // including on its vertices' rows and columns.
