@@ -683,11 +683,12 @@ mod tests {
     }
 
     #[test]
-    fn far_from_the_origin_and_along_straight_sides_the_index_is_the_scan() {
+    fn index_is_the_scan_off_the_origin_on_straight_sides_and_at_small_scale() {
         // The star moved 1000 right and 500 down (the grid's origin far from 0), and a
         // rectangle whose sides are cut into 25 edges each, so that whole leaves of the edge
         // tree are one vertical or horizontal line (boxes of zero width or height): distances
         // from near, inside and far points (the far ones go to the tree), and containment.
+        // Spreads are in the polygon's widths.
         let shifted: Vec<Point> = star()
             .iter()
             .map(|p| [p[0] + 1000.0, p[1] - 500.0])
@@ -703,21 +704,25 @@ mod tests {
                 }
             })
             .collect();
+        // The star at a thousandth of its size: cells smaller than 1 (the ring search's reach is
+        // in cells times the cell's side).
+        let small: Vec<Point> = star().iter().map(|p| [p[0] * 1e-3, p[1] * 1e-3]).collect();
         let mut rnd = uniform(2024);
-        for poly in [&shifted, &rectangle] {
+        for poly in [&shifted, &rectangle, &small] {
             let (lo, hi) = crate::contour::bounding_box(poly);
             let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+            let size = hi[0] - lo[0];
             let points: Vec<Point> = (0..3000)
                 .map(|k| {
-                    let spread = [30.0, 80.0, 600.0][k % 3];
+                    let spread = [0.3, 0.8, 6.0][k % 3] * size;
                     [
                         centre[0] + (rnd() - 0.5) * 2.0 * spread,
                         centre[1] + (rnd() - 0.5) * 2.0 * spread,
                     ]
                 })
                 .chain([
-                    [centre[0] + 700.0, centre[1]],
-                    [centre[0], centre[1] - 650.0],
+                    [centre[0] + 7.0 * size, centre[1]],
+                    [centre[0], centre[1] - 6.5 * size],
                 ])
                 .collect();
             let want: Vec<f64> = points
