@@ -238,6 +238,7 @@ pub fn arc_hypotheses(model: &[Point], target: &[Point], opts: &ArcOptions) -> V
 mod tests {
     use super::*;
     use crate::fixtures::Rng;
+    use std::f64::consts::PI;
 
     fn blob(n: usize) -> Vec<Point> {
         (0..n)
@@ -330,8 +331,8 @@ mod tests {
         assert!(!hyps.is_empty());
     }
 
-    /// One hypothesis of the plain search below: residual, mirrored, and the map as a function.
-    type Plain = (f64, bool, Box<dyn Fn(Point) -> Point>);
+    /// One hypothesis of the plain search below: residual, mirrored, scale, and the map.
+    type Plain = (f64, bool, f64, Box<dyn Fn(Point) -> Point>);
 
     /// The documented search written plainly, arc by arc: target arcs every `stride` points at
     /// m = 100, `SAMPLES` points `du` apart; every ratio, direction and model start; the
@@ -398,13 +399,13 @@ mod tests {
                             let (x, y) = (f[0] - pc[0], f[1] - pc[1]);
                             [zr * x - zi * y + tc[0], zr * y + zi * x + tc[1]]
                         };
-                        cands.push((explained, mirrored, map));
+                        cands.push((explained, mirrored, zr.hypot(zi), map));
                     }
                 }
             }
             cands.sort_by(|x, y| y.0.total_cmp(&x.0));
-            for (explained, mirrored, map) in cands.into_iter().take(o.per_arc) {
-                out.push((1.0 - explained / total, mirrored, Box::new(map)));
+            for (explained, mirrored, scale, map) in cands.into_iter().take(o.per_arc) {
+                out.push((1.0 - explained / total, mirrored, scale, Box::new(map)));
             }
         }
         out.sort_by(|x, y| x.0.total_cmp(&y.0));
@@ -445,6 +446,14 @@ mod tests {
                 }
             })
             .collect();
+        // Turned by 30 degrees about its corner at the origin (arcs not along the axes), with 25
+        // more points at that corner: target arcs collapsed to it (exactly, at the origin).
+        let (sn, cs) = (PI / 6.0).sin_cos();
+        let mut square: Vec<Point> = square
+            .iter()
+            .map(|p| [cs * p[0] - sn * p[1], sn * p[0] + cs * p[1]])
+            .collect();
+        square.splice(0..0, [[0.0, 0.0]; 25]);
         let mut stuck = model.clone();
         stuck.splice(10..10, [[0.0, 0.0]; 16]);
         let o = |arc, stride, per_arc, allow_mirror, ratio| ArcOptions {
@@ -463,7 +472,7 @@ mod tests {
             let got = arc_hypotheses(model, target, o);
             let want = plain(model, target, o);
             assert_eq!(got.len(), want.len());
-            assert!(got.len() >= 30, "{}", got.len());
+            assert!(got.len() >= 10, "{}", got.len());
             let probes = [model[0], model[3], [50.0, -20.0]];
             for (g, w) in got.iter().zip(&want) {
                 assert!((g.residual - w.0).abs() < 1e-9, "{} vs {}", g.residual, w.0);
@@ -473,10 +482,11 @@ mod tests {
                 let same = want.iter().any(|w| {
                     (g.residual - w.0).abs() < 1e-9
                         && g.mirrored == w.1
+                        && (g.similarity.scale - w.2).abs() < 1e-9 * w.2
                         && g.similarity.reflects() == w.1
                         && probes
                             .iter()
-                            .all(|&p| crate::contour::dist(g.similarity.apply(p), (w.2)(p)) < 1e-6)
+                            .all(|&p| crate::contour::dist(g.similarity.apply(p), (w.3)(p)) < 1e-6)
                 });
                 assert!(same, "{g:?}");
             }
@@ -504,6 +514,8 @@ mod tests {
         // At the bounds: a model of 3 points, an arc of 3 points, an arc over the whole target.
         let triangle = [[0.0, 0.0], [4.0, 1.0], [1.0, 3.0]];
         assert!(!arc_hypotheses(&triangle, &target, &opts).is_empty());
+        let three = ArcOptions { arc: 3, ..opts };
+        assert!(!arc_hypotheses(&target, &triangle, &three).is_empty());
         assert!(!arc_hypotheses(&target, &target, &ArcOptions { arc: 3, ..opts }).is_empty());
         let whole = ArcOptions { arc: 100, ..opts };
         assert!(!arc_hypotheses(&target, &target, &whole).is_empty());
