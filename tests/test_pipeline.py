@@ -125,10 +125,10 @@ def _jittered(seed: int) -> list[PedestrianModel]:
 
 def test_near_tied_models_do_not_decide_an_occlusion(scene) -> None:  # type: ignore[no-untyped-def]
     # A left walker mid-stride matches right-standing and front-standing about equally (0.0447
-    # and 0.0442); with the models jittered the front one wins, and its detection calls the
-    # walker's legs occluded in frame after frame (measured without the tie rule: 6 and 5 false
-    # alarms of 57). With it, the detection of a near-tied model that explains the region is
-    # taken.
+    # and 0.0442); with the models jittered the front one wins, and its detection calls two
+    # stretches of the clear walker's outline occluded, once a gait cycle (measured without the
+    # tie rule: 6 and 5 false alarms of 57). With it, the detection of a near-tied model that
+    # explains the region is taken.
     ties, single = [], []
     for seed in (2, 3):
         models = _jittered(seed)
