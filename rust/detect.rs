@@ -1092,6 +1092,117 @@ mod tests {
             .collect()
     }
 
+    /// A square of side 8 traced at integer points, 8 to a side, from the corner (0, 0) on.
+    fn square8() -> Vec<Point> {
+        (0..32)
+            .map(|i| {
+                let u = (i % 8) as f64;
+                match i / 8 {
+                    0 => [u, 0.0],
+                    1 => [8.0, u],
+                    2 => [8.0 - u, 8.0],
+                    _ => [0.0, 8.0 - u],
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn junction_turn_is_the_largest_turn_near_either_end() {
+        use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+        let sq = square8();
+        // Both ends on one side, three points from the corners (0 and 8): no turn. At 6 the
+        // point after it, 7, already sees the next side (7 -> 9): 45 degrees.
+        assert_eq!(junction_turn(&sq, (3, 5)), 0.0);
+        assert!((junction_turn(&sq, (3, 6)) - FRAC_PI_4).abs() < 1e-12);
+        // The end at 7: the turn at 8 (a corner) between the segments 6 -> 8 and 8 -> 10.
+        assert!((junction_turn(&sq, (3, 7)) - FRAC_PI_2).abs() < 1e-12);
+        assert!((junction_turn(&sq, (9, 12)) - FRAC_PI_2).abs() < 1e-12);
+        // Across the start (30 -> 2): a corner one point beyond either end is seen at 45
+        // degrees (31: 29 -> 31 -> 1; 1: 31 -> 1 -> 3), not the full corner at 0.
+        assert!((junction_turn(&sq, (30, 2)) - FRAC_PI_4).abs() < 1e-12);
+        assert!((junction_turn(&sq, (2, 30)) - FRAC_PI_4).abs() < 1e-12);
+        // A right turn counts as much as a left one: the square traced the other way.
+        let rev: Vec<Point> = sq.iter().rev().copied().collect();
+        assert!((junction_turn(&rev, (3, 7)) - FRAC_PI_2).abs() < 1e-12);
+        // A regular 12-gon turns 30 degrees at every vertex: the chords two points back and two
+        // points on meet at 60 degrees.
+        let twelve: Vec<Point> = (0..12)
+            .map(|i| {
+                let a = (i as f64 + 0.3) * std::f64::consts::PI / 6.0;
+                [3.0 * a.cos() + 1.0, 3.0 * a.sin() - 2.0]
+            })
+            .collect();
+        let third = std::f64::consts::FRAC_PI_3;
+        assert!((junction_turn(&twelve, (1, 5)) - third).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sides_of_the_flagged_points() {
+        let big = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
+        let pts = [[5.0, 5.0], [15.0, 5.0], [20.0, 20.0], [5.0, -1.0]];
+        let share = outside_share(&pts, &[true, true, false, true], &big).unwrap();
+        assert!((share - 2.0 / 3.0).abs() < 1e-15);
+        assert_eq!(outside_share(&pts, &[false; 4], &big), None);
+        // Added: more than half outside; exactly half is not.
+        assert!(reads_added(&pts, &[true, true, false, true], &big));
+        assert!(!reads_added(&pts, &[true, true, false, false], &big));
+        assert!(!reads_added(&pts, &[true, false, false, false], &big));
+        assert!(!reads_added(&pts, &[false; 4], &big));
+        // Opposite sides: a target outside a smaller model whose points lie inside it (or the
+        // other way round) is occlusion; each outside the other (a cross) is not.
+        let small = [[2.0, 2.0], [8.0, 2.0], [8.0, 8.0], [2.0, 8.0]];
+        assert!(sides_consistent(&big, &small, &[true; 4], &[true; 4]));
+        assert!(sides_consistent(&small, &big, &[true; 4], &[true; 4]));
+        let wide = [[0.0, 3.0], [10.0, 3.0], [10.0, 7.0], [0.0, 7.0]];
+        let tall = [[3.0, -2.0], [7.0, -2.0], [7.0, 12.0], [3.0, 12.0]];
+        assert!(!sides_consistent(&wide, &tall, &[true; 4], &[true; 4]));
+        assert!(sides_consistent(&wide, &tall, &[true; 4], &[false; 4]));
+        assert!(sides_consistent(&wide, &tall, &[false; 4], &[true; 4]));
+        // Half of either side's flagged points outside is not a majority: inside.
+        let half = [true, false, true, false];
+        let mixed = [[5.0, 5.0], [1.0, 1.0], [20.0, 5.0], [9.0, 1.0]];
+        assert!(sides_consistent(&wide, &mixed, &[true; 4], &half));
+        assert!(sides_consistent(&mixed, &wide, &half, &[true; 4]));
+    }
+
+    #[test]
+    fn added_runs_grow_through_points_outside_the_aligned_model() {
+        // The 10 x 10 square, and a target with a bump 3 high over its top side (x 3..7);
+        // two points at the top of the bump flagged. The run grows through every bump point
+        // more than 1 outside the square (y >= 12; those at 11 are 1 away), and no further.
+        let model = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
+        let mut tp: Vec<Point> = (0..10).map(|x| [x as f64, 0.0]).collect();
+        tp.extend((0..10).map(|y| [10.0, y as f64]));
+        tp.extend((0..3).map(|k| [10.0 - k as f64, 10.0]));
+        tp.extend((0..3).map(|k| [7.0, 10.0 + k as f64]));
+        tp.extend((0..4).map(|k| [7.0 - k as f64, 13.0]));
+        tp.extend((0..3).map(|k| [3.0, 13.0 - k as f64]));
+        tp.extend((0..3).map(|k| [3.0 - k as f64, 10.0]));
+        tp.extend((0..10).map(|y| [0.0, 10.0 - y as f64]));
+        let flags: Vec<bool> = tp
+            .iter()
+            .map(|p| p[1] == 13.0 && p[0] < 6.5 && p[0] > 4.5)
+            .collect();
+        assert_eq!(flags.iter().filter(|&&f| f).count(), 2);
+        let grown = grown_added_runs(flags.clone(), &tp, &model, &model, 1.0);
+        let want: Vec<bool> = tp.iter().map(|p| p[1] >= 12.0).collect();
+        assert_eq!(grown, want);
+        // A cut (the flagged points inside the model) is left as found.
+        let inside: Vec<bool> = tp
+            .iter()
+            .map(|p| p[1] == 0.0 && p[0] > 3.5 && p[0] < 5.5)
+            .collect();
+        let lifted: Vec<Point> = tp
+            .iter()
+            .map(|p| [p[0], if p[1] == 0.0 { 1.0 } else { p[1] }])
+            .collect();
+        assert_eq!(
+            grown_added_runs(inside.clone(), &lifted, &model, &model, 0.5),
+            inside
+        );
+    }
+
     /// The support of a model placed by `sim` on a 100 x 100 square, the pairing angle `angle`.
     fn square_support(model: &[Point], sim: Similarity, angle: f64) -> usize {
         let square = [[0.0, 0.0], [100.0, 0.0], [100.0, 100.0], [0.0, 100.0]];
