@@ -1328,15 +1328,20 @@ mod tests {
         assert!(!detect(&model, &target, &off).unwrap().is_occluded());
         let det = detect(&model, &target, &params).unwrap();
         assert!(det.is_occluded(), "no region; evidence {:?}", det.evidence);
-        let flagged: Vec<Point> = det
-            .target_points
-            .iter()
-            .zip(&det.target_occluded)
-            .filter(|(_, &f)| f)
-            .map(|(&p, _)| p)
+        // The cut's edge: the target points across the tab's base (6 of the 100) but the last,
+        // where the residual is below `low` (trimmed), in one run.
+        let base: Vec<usize> = (0..det.target_points.len())
+            .filter(|&i| {
+                let p = det.target_points[i];
+                (p[1].atan2(p[0]) - 0.5).abs() < 0.15
+            })
             .collect();
-        assert!((2..=10).contains(&flagged.len()), "{flagged:?}");
-        assert!(flagged.iter().all(|p| (p[1].atan2(p[0]) - 0.5).abs() < 0.2));
+        let got: Vec<usize> = (0..det.target_points.len())
+            .filter(|&i| det.target_occluded[i])
+            .collect();
+        assert_eq!(base.len(), 6);
+        assert!(base.windows(2).all(|w| w[1] == w[0] + 1), "{base:?}");
+        assert_eq!(got, base[..5]);
         // A tab too short to leave a long hidden run: nothing.
         let det = detect(&star_with_tab(0.15, 3.0), &target, &params).unwrap();
         assert!(!det.is_occluded(), "{:?}", det.regions);
