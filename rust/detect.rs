@@ -1347,6 +1347,145 @@ mod tests {
         assert!(!det.is_occluded(), "{:?}", det.regions);
     }
 
+    /// Cyclic runs of `true` in `flags`, as (start, end) half-open.
+    fn flag_runs(flags: &[bool]) -> Vec<(usize, usize)> {
+        let n = flags.len();
+        let Some(off) = (0..n).find(|&i| !flags[i]) else {
+            return if n > 0 { vec![(0, n)] } else { vec![] };
+        };
+        let mut runs = Vec::new();
+        let mut k = 0;
+        while k < n {
+            let i = (off + k) % n;
+            if flags[i] {
+                let len = (k..n).take_while(|&j| flags[(off + j) % n]).count();
+                runs.push((i, (i + len) % n));
+                k += len;
+            } else {
+                k += 1;
+            }
+        }
+        runs
+    }
+
+    /// Fixed occluded and deformed stars: the star with half of it cut off, with a tall box
+    /// grown out of it, with a third bitten off by a chord, with a box grown out of it (added
+    /// occluders), with a tab cut off (the tab on the model), a deformed and rotated copy, and
+    /// two stars of different phases.
+    fn golden_cases() -> Vec<(&'static str, Vec<Point>, Vec<Point>)> {
+        let s = star(600, 0.0);
+        let bite: Vec<Point> = s
+            .iter()
+            .map(|&p| {
+                if p[0] > 30.0 {
+                    [30.0, p[1].clamp(-40.0, 40.0)]
+                } else {
+                    p
+                }
+            })
+            .collect();
+        let boxed: Vec<Point> = s
+            .iter()
+            .map(|&p| {
+                if p[1] > 25.0 && p[0].abs() < 20.0 {
+                    [p[0], 90.0]
+                } else {
+                    p
+                }
+            })
+            .collect();
+        let wobbly: Vec<Point> = s
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let w = 1.0 + 0.03 * (i as f64 * 0.07).sin();
+                let (c, sn) = (0.4f64.cos(), 0.4f64.sin());
+                [
+                    w * (c * p[0] - sn * p[1]) + 7.0,
+                    w * (sn * p[0] + c * p[1]) - 3.0,
+                ]
+            })
+            .collect();
+        let half: Vec<Point> = s
+            .iter()
+            .map(|&p| {
+                if p[0] > -5.0 {
+                    [-5.0, p[1].clamp(-45.0, 45.0)]
+                } else {
+                    p
+                }
+            })
+            .collect();
+        let tower: Vec<Point> = s
+            .iter()
+            .map(|&p| {
+                if p[1] > 0.0 && p[0].abs() < 30.0 {
+                    [p[0], 160.0]
+                } else {
+                    p
+                }
+            })
+            .collect();
+        vec![
+            ("half", s.clone(), half),
+            ("tower", s.clone(), tower),
+            ("bite", s.clone(), bite),
+            ("box", s.clone(), boxed),
+            ("tab", star_with_tab(0.15, 35.0), s.clone()),
+            ("wobbly", s.clone(), wobbly),
+            ("phase", s, star(500, 0.9)),
+        ]
+    }
+
+    #[test]
+    fn detections_of_fixed_pairs_are_as_recorded() {
+        // A regression pin, not a specification: what each method finds on the fixed pairs
+        // (model runs, then target runs), as recorded when this test was written. Any change
+        // to a detector that moves one of them must say why here. (cargo-mutants found most of
+        // the "ours" pipeline's arithmetic free to change under the other tests, which check
+        // outcomes loosely; without the data, CI runs no MPEG-7 case.)
+        type Runs = &'static [(usize, usize)];
+        let want: &[(&str, Method, Runs, Runs)] = &[
+            ("half", Method::Ours, &[(79, 26)], &[(85, 20)]),
+            ("half", Method::Paper, &[], &[]),
+            ("half", Method::Crude, &[(58, 76)], &[(5, 45)]),
+            ("tower", Method::Ours, &[(15, 35)], &[(10, 59)]),
+            ("tower", Method::Paper, &[], &[]),
+            ("tower", Method::Crude, &[(24, 49)], &[(26, 57)]),
+            ("bite", Method::Ours, &[(89, 14)], &[(92, 8)]),
+            ("bite", Method::Paper, &[], &[]),
+            ("bite", Method::Crude, &[(89, 11)], &[(88, 10)]),
+            ("box", Method::Ours, &[(18, 33)], &[(15, 44)]),
+            ("box", Method::Paper, &[(11, 26)], &[(9, 26)]),
+            ("box", Method::Crude, &[(21, 39)], &[(18, 48)]),
+            ("tab", Method::Ours, &[], &[]),
+            ("tab", Method::Paper, &[(93, 3)], &[(90, 92)]),
+            ("tab", Method::Crude, &[(96, 21)], &[(90, 8)]),
+            ("wobbly", Method::Ours, &[], &[]),
+            ("wobbly", Method::Paper, &[], &[]),
+            ("wobbly", Method::Crude, &[(26, 43)], &[(27, 45)]),
+            ("phase", Method::Ours, &[], &[]),
+            ("phase", Method::Paper, &[], &[]),
+            ("phase", Method::Crude, &[], &[]),
+        ];
+        let cases = golden_cases();
+        for &(name, method, regions, target) in want {
+            let (_, model, t) = cases.iter().find(|c| c.0 == name).unwrap();
+            let params = Params {
+                method,
+                ..Params::default()
+            };
+            let d = detect(model, t, &params).unwrap();
+            assert!(!d.mirrored, "{name} {method:?}");
+            assert_eq!(d.regions, regions, "{name} {method:?}: regions");
+            assert_eq!(
+                flag_runs(&d.target_occluded),
+                target,
+                "{name} {method:?}: target runs"
+            );
+        }
+    }
+
     #[test]
     fn bad_params_and_inputs_are_errors() {
         let s = star(100, 0.0);
