@@ -1374,26 +1374,14 @@ mod tests {
     /// two stars of different phases.
     fn golden_cases() -> Vec<(&'static str, Vec<Point>, Vec<Point>)> {
         let s = star(600, 0.0);
-        let bite: Vec<Point> = s
-            .iter()
-            .map(|&p| {
-                if p[0] > 30.0 {
-                    [30.0, p[1].clamp(-40.0, 40.0)]
-                } else {
-                    p
-                }
-            })
-            .collect();
-        let boxed: Vec<Point> = s
-            .iter()
-            .map(|&p| {
-                if p[1] > 25.0 && p[0].abs() < 20.0 {
-                    [p[0], 90.0]
-                } else {
-                    p
-                }
-            })
-            .collect();
+        // The star with the points `f` moves moved.
+        let edit = |f: fn(Point) -> Option<Point>| -> Vec<Point> {
+            s.iter().map(|&p| f(p).unwrap_or(p)).collect()
+        };
+        let half = edit(|p| (p[0] > -5.0).then(|| [-5.0, p[1].clamp(-45.0, 45.0)]));
+        let tower = edit(|p| (p[1] > 0.0 && p[0].abs() < 30.0).then_some([p[0], 160.0]));
+        let bite = edit(|p| (p[0] > 30.0).then(|| [30.0, p[1].clamp(-40.0, 40.0)]));
+        let boxed = edit(|p| (p[1] > 25.0 && p[0].abs() < 20.0).then_some([p[0], 90.0]));
         let wobbly: Vec<Point> = s
             .iter()
             .enumerate()
@@ -1404,26 +1392,6 @@ mod tests {
                     w * (c * p[0] - sn * p[1]) + 7.0,
                     w * (sn * p[0] + c * p[1]) - 3.0,
                 ]
-            })
-            .collect();
-        let half: Vec<Point> = s
-            .iter()
-            .map(|&p| {
-                if p[0] > -5.0 {
-                    [-5.0, p[1].clamp(-45.0, 45.0)]
-                } else {
-                    p
-                }
-            })
-            .collect();
-        let tower: Vec<Point> = s
-            .iter()
-            .map(|&p| {
-                if p[1] > 0.0 && p[0].abs() < 30.0 {
-                    [p[0], 160.0]
-                } else {
-                    p
-                }
             })
             .collect();
         vec![
