@@ -1394,7 +1394,45 @@ mod tests {
                 ]
             })
             .collect();
+        // Most of the star inside a box three times its size: the visible part is a third.
+        let big = {
+            // The points right of x = -10, in the contour's order (the run wraps past 0).
+            let n = s.len();
+            let first = (0..n)
+                .find(|&i| s[i][0] > -10.0 && s[(i + n - 1) % n][0] <= -10.0)
+                .unwrap();
+            let right: Vec<usize> = (0..n)
+                .map(|k| (first + k) % n)
+                .take_while(|&i| s[i][0] > -10.0)
+                .collect();
+            let (lo, hi) = (s[right[0]][1], s[*right.last().unwrap()][1]);
+            let corners = [
+                [-10.0, lo],
+                [-10.0, -150.0],
+                [200.0, -150.0],
+                [200.0, 150.0],
+                [-10.0, 150.0],
+                [-10.0, hi],
+            ];
+            let mut t = s.clone();
+            let k = right.len();
+            let lens: Vec<f64> = corners.windows(2).map(|w| dist(w[0], w[1])).collect();
+            let total: f64 = lens.iter().sum();
+            for (j, &i) in right.iter().enumerate() {
+                let mut u = total * j as f64 / (k - 1) as f64;
+                let mut seg = 0;
+                while seg + 1 < lens.len() && u > lens[seg] {
+                    u -= lens[seg];
+                    seg += 1;
+                }
+                let (a, b) = (corners[seg], corners[seg + 1]);
+                let f = (u / lens[seg]).min(1.0);
+                t[i] = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
+            }
+            t
+        };
         vec![
+            ("big", s.clone(), big),
             ("half", s.clone(), half),
             ("tower", s.clone(), tower),
             ("bite", s.clone(), bite),
@@ -1414,6 +1452,14 @@ mod tests {
         // outcomes loosely; without the data, CI runs no MPEG-7 case.)
         type Runs = &'static [(usize, usize)];
         let want: &[(&str, Method, Runs, Runs)] = &[
+            (
+                "big",
+                Method::Ours,
+                &[(8, 24), (45, 62)],
+                &[(21, 41), (58, 79)],
+            ),
+            ("big", Method::Paper, &[], &[]),
+            ("big", Method::Crude, &[(1, 11)], &[(27, 37)]),
             ("half", Method::Ours, &[(79, 26)], &[(85, 20)]),
             ("half", Method::Paper, &[], &[]),
             ("half", Method::Crude, &[(58, 76)], &[(5, 45)]),
@@ -1444,7 +1490,8 @@ mod tests {
                 ..Params::default()
             };
             let d = detect(model, t, &params).unwrap();
-            assert!(!d.mirrored, "{name} {method:?}");
+            let mirrored = (name, method) == ("big", Method::Ours);
+            assert_eq!(d.mirrored, mirrored, "{name} {method:?}");
             assert_eq!(d.regions, regions, "{name} {method:?}: regions");
             assert_eq!(
                 flag_runs(&d.target_occluded),
