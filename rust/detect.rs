@@ -1347,31 +1347,10 @@ mod tests {
         assert!(!det.is_occluded(), "{:?}", det.regions);
     }
 
-    /// Cyclic runs of `true` in `flags`, as (start, end) half-open.
-    fn flag_runs(flags: &[bool]) -> Vec<(usize, usize)> {
-        let n = flags.len();
-        let Some(off) = (0..n).find(|&i| !flags[i]) else {
-            return if n > 0 { vec![(0, n)] } else { vec![] };
-        };
-        let mut runs = Vec::new();
-        let mut k = 0;
-        while k < n {
-            let i = (off + k) % n;
-            if flags[i] {
-                let len = (k..n).take_while(|&j| flags[(off + j) % n]).count();
-                runs.push((i, (i + len) % n));
-                k += len;
-            } else {
-                k += 1;
-            }
-        }
-        runs
-    }
-
-    /// Fixed occluded and deformed stars: the star with half of it cut off, with a tall box
-    /// grown out of it, with a third bitten off by a chord, with a box grown out of it (added
-    /// occluders), with a tab cut off (the tab on the model), a deformed and rotated copy, and
-    /// two stars of different phases.
+    /// Fixed occluded and deformed stars: the star two thirds inside a box three times its
+    /// size, with half of it cut off, with a tall box grown out of it, with a third bitten off
+    /// by a chord, with a box grown out of it, with a tab cut off (the tab on the model), a
+    /// deformed and rotated copy, and two stars of different phases.
     fn golden_cases() -> Vec<(&'static str, Vec<Point>, Vec<Point>)> {
         let s = star(600, 0.0);
         // The star with the points `f` moves moved.
@@ -1494,7 +1473,7 @@ mod tests {
             assert_eq!(d.mirrored, mirrored, "{name} {method:?}");
             assert_eq!(d.regions, regions, "{name} {method:?}: regions");
             assert_eq!(
-                flag_runs(&d.target_occluded),
+                crate::changes::occluded_runs(&d.target_occluded, 1),
                 target,
                 "{name} {method:?}: target runs"
             );
