@@ -1347,8 +1347,8 @@ mod tests {
         assert!(!det.is_occluded(), "{:?}", det.regions);
     }
 
-    /// Fixed occluded and deformed stars: the star two thirds inside a box three times its
-    /// size, with half of it cut off, with a tall box grown out of it, with a third bitten off
+    /// Fixed occluded and deformed stars: a roughened star with a box grown out of its top, the
+    /// star two thirds inside a box three times its size, with half of it cut off, with a tall box grown out of it, with a third bitten off
     /// by a chord, with a box grown out of it, with a tab cut off (the tab on the model), a
     /// deformed and rotated copy, and two stars of different phases.
     fn golden_cases() -> Vec<(&'static str, Vec<Point>, Vec<Point>)> {
@@ -1410,7 +1410,20 @@ mod tests {
             }
             t
         };
+        let rough: Vec<Point> = s
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let w = 1.0 + 0.06 * (i as f64 * 0.9).sin() + 0.04 * (i as f64 * 0.37).cos();
+                if p[1] > 10.0 && p[0].abs() < 35.0 {
+                    [p[0], 120.0 + 3.0 * (i as f64 * 0.5).sin()]
+                } else {
+                    [w * p[0], w * p[1]]
+                }
+            })
+            .collect();
         vec![
+            ("rough", s.clone(), rough),
             ("big", s.clone(), big),
             ("half", s.clone(), half),
             ("tower", s.clone(), tower),
@@ -1431,6 +1444,9 @@ mod tests {
         // outcomes loosely; without the data, CI runs no MPEG-7 case.)
         type Runs = &'static [(usize, usize)];
         let want: &[(&str, Method, Runs, Runs)] = &[
+            ("rough", Method::Ours, &[(15, 37)], &[(13, 40)]),
+            ("rough", Method::Paper, &[], &[]),
+            ("rough", Method::Crude, &[(23, 48)], &[(16, 44)]),
             (
                 "big",
                 Method::Ours,
