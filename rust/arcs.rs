@@ -308,17 +308,7 @@ mod tests {
 
     #[test]
     fn straight_arcs_give_nothing() {
-        let square: Vec<Point> = (0..400)
-            .map(|i| {
-                let (side, u) = (i / 100, (i % 100) as f64);
-                match side {
-                    0 => [u, 0.0],
-                    1 => [100.0, u],
-                    2 => [100.0 - u, 100.0],
-                    _ => [0.0, 100.0 - u],
-                }
-            })
-            .collect();
+        let square = crate::fixtures::rectangle([0.0, 0.0], 100.0, 100.0, 100);
         let mut rng = Rng(7);
         let model: Vec<Point> = blob(50)
             .into_iter()
@@ -342,19 +332,12 @@ mod tests {
         let (n, m) = (model.len(), target.len());
         let samples = SAMPLES.min(o.arc);
         let du = (o.arc - 1) as f64 / (samples - 1) as f64;
-        let mean = |v: &[Point]| {
-            let k = v.len() as f64;
-            [
-                v.iter().map(|p| p[0]).sum::<f64>() / k,
-                v.iter().map(|p| p[1]).sum::<f64>() / k,
-            ]
-        };
         let mut out: Vec<Plain> = Vec::new();
         for i in (0..m).step_by(o.stride * m.div_ceil(100)) {
             let t: Vec<Point> = (0..samples)
                 .map(|k| lerp_closed(target, i as f64 + k as f64 * du))
                 .collect();
-            let tc = mean(&t);
+            let tc = crate::contour::mean_point(&t);
             let tq: Vec<Point> = t.iter().map(|p| [p[0] - tc[0], p[1] - tc[1]]).collect();
             let total: f64 = tq.iter().map(|p| p[0] * p[0] + p[1] * p[1]).sum();
             // The smaller eigenvalue of the scatter matrix.
@@ -378,7 +361,7 @@ mod tests {
                         let p: Vec<Point> = (0..samples)
                             .map(|k| flip(lerp_closed(model, j as f64 + sign * k as f64 * step)))
                             .collect();
-                        let pc = mean(&p);
+                        let pc = crate::contour::mean_point(&p);
                         let pq: Vec<Point> =
                             p.iter().map(|q| [q[0] - pc[0], q[1] - pc[1]]).collect();
                         let norm: f64 = pq.iter().map(|q| q[0] * q[0] + q[1] * q[1]).sum();
@@ -516,7 +499,7 @@ mod tests {
         assert!(!arc_hypotheses(&triangle, &target, &opts).is_empty());
         let three = ArcOptions { arc: 3, ..opts };
         assert!(!arc_hypotheses(&target, &triangle, &three).is_empty());
-        assert!(!arc_hypotheses(&target, &target, &ArcOptions { arc: 3, ..opts }).is_empty());
+        assert!(!arc_hypotheses(&target, &target, &three).is_empty());
         let whole = ArcOptions { arc: 100, ..opts };
         assert!(!arc_hypotheses(&target, &target, &whole).is_empty());
         // Asking for no hypotheses gives none.

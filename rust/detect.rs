@@ -1092,25 +1092,11 @@ mod tests {
             .collect()
     }
 
-    /// A square of side 8 traced at integer points, 8 to a side, from the corner (0, 0) on.
-    fn square8() -> Vec<Point> {
-        (0..32)
-            .map(|i| {
-                let u = (i % 8) as f64;
-                match i / 8 {
-                    0 => [u, 0.0],
-                    1 => [8.0, u],
-                    2 => [8.0 - u, 8.0],
-                    _ => [0.0, 8.0 - u],
-                }
-            })
-            .collect()
-    }
-
     #[test]
     fn junction_turn_is_the_largest_turn_near_either_end() {
         use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
-        let sq = square8();
+        // A square of side 8 traced at integer points, 8 to a side, from the corner (0, 0) on.
+        let sq = crate::fixtures::rectangle([0.0, 0.0], 8.0, 8.0, 8);
         // Both ends on one side, three points from the corners (0 and 8): no turn. At 6 the
         // point after it, 7, already sees the next side (7 -> 9): 45 degrees.
         assert_eq!(junction_turn(&sq, (3, 5)), 0.0);
@@ -1348,9 +1334,10 @@ mod tests {
     }
 
     /// Fixed occluded and deformed stars: a roughened star with a box grown out of its top, the
-    /// star two thirds inside a box three times its size, with half of it cut off, with a tall box grown out of it, with a third bitten off
-    /// by a chord, with a box grown out of it, with a tab cut off (the tab on the model), a
-    /// deformed and rotated copy, and two stars of different phases.
+    /// star two thirds inside a box three times its size, with half of it cut off, with a tall
+    /// box grown out of it, with a third bitten off by a chord, with a box grown out of it, with
+    /// a tab cut off (the tab on the model), a deformed and rotated copy, and two stars of
+    /// different phases.
     fn golden_cases() -> Vec<(&'static str, Vec<Point>, Vec<Point>)> {
         let s = star(600, 0.0);
         // The star with the points `f` moves moved.
@@ -1366,7 +1353,7 @@ mod tests {
             .enumerate()
             .map(|(i, p)| {
                 let w = 1.0 + 0.03 * (i as f64 * 0.07).sin();
-                let (c, sn) = (0.4f64.cos(), 0.4f64.sin());
+                let (sn, c) = 0.4f64.sin_cos();
                 [
                     w * (c * p[0] - sn * p[1]) + 7.0,
                     w * (sn * p[0] + c * p[1]) - 3.0,
@@ -1485,6 +1472,7 @@ mod tests {
                 ..Params::default()
             };
             let d = detect(model, t, &params).unwrap();
+            // Only "ours" on the big box reads the star mirrored (its near three-fold symmetry).
             let mirrored = (name, method) == ("big", Method::Ours);
             assert_eq!(d.mirrored, mirrored, "{name} {method:?}");
             assert_eq!(d.regions, regions, "{name} {method:?}: regions");

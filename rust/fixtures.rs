@@ -17,6 +17,25 @@ pub fn circle(n: usize, r: f64) -> Vec<Point> {
     circle_at(n, r, [0.0, 0.0])
 }
 
+/// The outline of the `w` x `h` rectangle with its lower-left corner at `corner`, traced
+/// counter-clockwise from that corner with `per_side` points to a side (each side's first point
+/// is its corner; coordinates `w k / per_side` and `h k / per_side`, exact for integers).
+pub fn rectangle(corner: Point, w: f64, h: f64, per_side: usize) -> Vec<Point> {
+    let [x, y] = corner;
+    let step = |len: f64, k: usize| len * k as f64 / per_side as f64;
+    (0..4 * per_side)
+        .map(|i| {
+            let k = i % per_side;
+            match i / per_side {
+                0 => [x + step(w, k), y],
+                1 => [x + w, y + step(h, k)],
+                2 => [x + w - step(w, k), y + h],
+                _ => [x, y + h - step(h, k)],
+            }
+        })
+        .collect()
+}
+
 /// Small deterministic generator (xorshift64*), uniform in [0, 1).
 pub struct Rng(pub u64);
 

@@ -693,17 +693,7 @@ mod tests {
             .iter()
             .map(|p| [p[0] + 1000.0, p[1] - 500.0])
             .collect();
-        let rectangle: Vec<Point> = (0..100)
-            .map(|i| {
-                let (side, u) = (i / 25, (i % 25) as f64 * 4.0);
-                match side {
-                    0 => [300.0 + u, 40.0],
-                    1 => [400.0, 40.0 + 0.6 * u],
-                    2 => [400.0 - u, 100.0],
-                    _ => [300.0, 100.0 - 0.6 * u],
-                }
-            })
-            .collect();
+        let rectangle = crate::fixtures::rectangle([300.0, 40.0], 100.0, 60.0, 25);
         // The star at a thousandth of its size: cells smaller than 1 (the ring search's reach is
         // in cells times the cell's side).
         let small: Vec<Point> = star().iter().map(|p| [p[0] * 1e-3, p[1] * 1e-3]).collect();
@@ -731,17 +721,13 @@ mod tests {
                 .collect();
             assert_eq!(distances_to_polygon(&points, poly), want);
             let index = SegmentIndex::new(poly);
-            for &p in &points {
+            for (&p, &d) in points.iter().zip(&want) {
                 assert_eq!(
                     index.contains(p),
                     crate::contour::contains(poly, p),
                     "{p:?}"
                 );
-                assert_relative_eq!(
-                    index.closest(p).1,
-                    closest_on_polygon(poly, p).1,
-                    epsilon = 1e-9
-                );
+                assert_relative_eq!(index.closest(p).1, d, epsilon = 1e-9);
             }
         }
     }

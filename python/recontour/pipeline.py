@@ -1011,7 +1011,7 @@ def track(
                 references: list[Any] = [main.template]
             else:  # the chosen model and those as good as it (see TrackConfig.tie_margin)
                 tie = _weighted(ranked[0], previous, cfg.prior) * (1 + cfg.tie_margin)
-                references = [m for m, d in ranked if _weighted((m, d), previous, cfg.prior) <= tie]
+                references = [md[0] for md in ranked if _weighted(md, previous, cfg.prior) <= tie]
             if event is None and len(group) == 1:
                 main.template, main.template_frame = region.contour, index
             pending.append((region, group, model, dissimilarity, event, references))
