@@ -41,6 +41,9 @@ fn closest_on_segment(a: Point, b: Point, p: Point) -> (Point, f64) {
 }
 
 /// The closest point to `p` on the closed polygon `poly` (at least one point), and its distance.
+///
+/// # Panics
+/// When `poly` is empty.
 pub fn closest_on_polygon(poly: &[Point], p: Point) -> (Point, f64) {
     let n = poly.len();
     let mut best = (poly[0], f64::INFINITY);
@@ -53,7 +56,10 @@ pub fn closest_on_polygon(poly: &[Point], p: Point) -> (Point, f64) {
     (best.0, best.1.sqrt())
 }
 
-/// Distance of every point of `points` to the closed polygon `poly`.
+/// Distance of every point of `points` to the closed polygon `poly` (at least one point).
+///
+/// # Panics
+/// When `poly` is empty and `points` is not.
 pub fn distances_to_polygon(points: &[Point], poly: &[Point]) -> Vec<f64> {
     if poly.len() < 32 || points.len() < 8 {
         return points
@@ -252,6 +258,9 @@ impl Segment {
 
 impl SegmentIndex {
     /// Indexes the closed polygon `poly` (at least one point).
+    ///
+    /// # Panics
+    /// When `poly` is empty.
     pub fn new(poly: &[Point]) -> Self {
         let m = poly.len();
         let (mut lo, mut hi) = (poly[0], poly[0]);
