@@ -1078,6 +1078,10 @@ fn nearest(points: &[Point], p: Point) -> usize {
 }
 
 #[cfg(test)]
+#[path = "detect_cases.rs"]
+mod cases;
+
+#[cfg(test)]
 mod tests {
     use super::*;
 

@@ -1,0 +1,403 @@
+//! Occluded shapes drawn on pixels, as the benchmark's generator makes them (`recontour
+//! evaluate`, `python/recontour/occlusion.py`), with the truth from the geometry: the tests of
+//! [`Method::Ours`]'s hard cases that need no image data.
+//!
+//! Seven shapes (compound outlines with corners, thin parts and protrusions, like MPEG-7's, and
+//! a smooth blob) are drawn as the model, and turned, scaled and smoothly warped as the member
+//! to be occluded; a box, an ellipse or three discs is added to the member or cut out of it,
+//! its size found by bisection so that 30, 50 or 70 % of the member's outline hides (to 0.03).
+//! A point of the occluded outline is truly occluded when it lies farther than 1.5 px from the
+//! member's outline. [`CASES`] records what the benchmark's configuration for one template finds
+//! on each, and [`record`] prints it anew.
+
+use super::*;
+use crate::fixtures::{boxed, disc, ellipse, Raster};
+use crate::nearest::distances_to_polygon;
+
+/// A filled region: whether a point lies in it.
+type Shape = Box<dyn Fn(Point) -> bool>;
+
+/// The union of `parts`.
+fn union(parts: Vec<Shape>) -> Shape {
+    Box::new(move |p| parts.iter().any(|f| f(p)))
+}
+
+/// The shapes, in their own frame (about the origin, 100-190 px across): compound outlines with
+/// corners, thin parts and protrusions, like MPEG-7's, and one smooth blob.
+fn shape(name: &str) -> Shape {
+    let parts: Vec<Shape> = match name {
+        "hammer" => vec![
+            Box::new(boxed([0.0, -10.0], 18.0, 130.0, 0.0)),
+            Box::new(boxed([0.0, 60.0], 80.0, 26.0, 0.0)),
+        ],
+        "bottle" => vec![
+            Box::new(boxed([0.0, -20.0], 60.0, 100.0, 0.0)),
+            Box::new(ellipse([0.0, 30.0], 30.0, 18.0, 0.0)),
+            Box::new(boxed([0.0, 50.0], 22.0, 44.0, 0.0)),
+        ],
+        "person" => vec![
+            Box::new(disc([0.0, 62.0], 13.0)),
+            Box::new(boxed([0.0, 20.0], 40.0, 56.0, 0.0)),
+            Box::new(boxed([-11.0, -35.0], 14.0, 62.0, 0.08)),
+            Box::new(boxed([11.0, -35.0], 14.0, 62.0, -0.08)),
+            Box::new(boxed([-28.0, 20.0], 10.0, 50.0, 0.15)),
+            Box::new(boxed([28.0, 20.0], 10.0, 50.0, -0.15)),
+        ],
+        "car" => vec![
+            Box::new(boxed([0.0, 0.0], 160.0, 40.0, 0.0)),
+            Box::new(boxed([-10.0, 30.0], 80.0, 30.0, 0.0)),
+            Box::new(disc([-50.0, -20.0], 16.0)),
+            Box::new(disc([50.0, -20.0], 16.0)),
+        ],
+        "fish" => vec![
+            Box::new(ellipse([0.0, 0.0], 60.0, 28.0, 0.0)),
+            // The tail: a triangle with its tip in the body and its back edge at x = 95.
+            Box::new(|p: Point| p[0] > 40.0 && p[0] < 95.0 && p[1].abs() < 0.7 * (p[0] - 40.0)),
+        ],
+        "key" => vec![
+            Box::new(disc([-50.0, 0.0], 26.0)),
+            Box::new(boxed([20.0, 0.0], 120.0, 14.0, 0.0)),
+            Box::new(boxed([52.0, -12.0], 9.0, 16.0, 0.0)),
+            Box::new(boxed([68.0, -12.0], 9.0, 20.0, 0.0)),
+        ],
+        // The blob: r(a) = 60 (1 + 0.25 cos 3a + 0.1 sin 5a).
+        _ => vec![Box::new(|p: Point| {
+            let a = p[1].atan2(p[0]);
+            p[0].hypot(p[1]) <= 60.0 * (1.0 + 0.25 * (3.0 * a).cos() + 0.1 * (5.0 * a).sin())
+        })],
+    };
+    union(parts)
+}
+
+const SIZE: usize = 320;
+const CENTRE: Point = [160.0, 160.0];
+
+/// The shape placed on the canvas: turned by `angle`, scaled by `scale`, and (for a member)
+/// smoothly warped by up to `warp` px.
+fn placed(name: &str, scale: f64, angle: f64, warp: f64) -> Shape {
+    let s = shape(name);
+    let (sn, c) = angle.sin_cos();
+    Box::new(move |p: Point| {
+        let (x, y) = (p[0] - CENTRE[0], p[1] - CENTRE[1]);
+        let (x, y) = ((c * x + sn * y) / scale, (-sn * x + c * y) / scale);
+        s([
+            x + warp * (y / 37.0).sin(),
+            y + warp * (x / 41.0 + 1.0).cos(),
+        ])
+    })
+}
+
+/// An occluder of size factor `f` (a function of the pixel and `f`).
+type Occluder = fn(Point, f64) -> bool;
+
+/// The occluders, placed relative to the canvas centre.
+fn occluder(name: &str) -> Occluder {
+    match name {
+        "box" => |p, f| {
+            boxed(
+                [CENTRE[0] + 80.0, CENTRE[1] + 10.0],
+                160.0 * f,
+                120.0 * f,
+                0.2,
+            )(p)
+        },
+        "ellipse" => |p, f| {
+            ellipse(
+                [CENTRE[0] - 10.0, CENTRE[1] + 70.0],
+                90.0 * f,
+                60.0 * f,
+                -0.4,
+            )(p)
+        },
+        "none" => |_, _| false,
+        _ => |p, f| {
+            disc([CENTRE[0] - 60.0, CENTRE[1] - 40.0], 40.0 * f)(p)
+                || disc([CENTRE[0] + 50.0, CENTRE[1] - 50.0], 35.0 * f)(p)
+                || disc([CENTRE[0] + 20.0, CENTRE[1] + 70.0], 38.0 * f)(p)
+        },
+    }
+}
+
+const TOLERANCE: f64 = 1.5;
+
+/// Whether each point lies farther than [`TOLERANCE`] from `poly` (the benchmark's truth).
+fn far(points: &[Point], poly: &[Point]) -> Vec<bool> {
+    distances_to_polygon(points, poly)
+        .into_iter()
+        .map(|d| d > TOLERANCE)
+        .collect()
+}
+
+fn count(flags: &[bool]) -> usize {
+    flags.iter().filter(|&&f| f).count()
+}
+
+/// The member's outline, the occluded member's outline and the hidden share of the member's.
+fn occluded(member: &Shape, occ: Occluder, add: bool, f: f64) -> (Vec<Point>, Vec<Point>, f64) {
+    let m = Raster::new(SIZE, SIZE, member).outline();
+    let t = Raster::new(SIZE, SIZE, |p| {
+        if add {
+            member(p) || occ(p, f)
+        } else {
+            member(p) && !occ(p, f)
+        }
+    })
+    .outline();
+    let level = if t.len() < 3 {
+        1.0
+    } else {
+        count(&far(&m, &t)) as f64 / m.len() as f64
+    };
+    (m, t, level)
+}
+
+/// The occluder's size factor that hides `level` of the member's outline (to 0.03), found by
+/// bisection as the benchmark's generator does.
+fn factor(member: &Shape, occ: Occluder, add: bool, level: f64) -> Option<f64> {
+    let (mut lo, mut hi) = (0.0, 2.0);
+    for _ in 0..30 {
+        let f = 0.5 * (lo + hi);
+        let (_, t, l) = occluded(member, occ, add, f);
+        if (l - level).abs() <= 0.03 && t.len() > 20 {
+            return Some(f);
+        }
+        if l < level {
+            lo = f
+        } else {
+            hi = f
+        }
+    }
+    None
+}
+
+/// The paper's rule on point counts (the target points are evenly spaced): the detected points
+/// `d` cover at least 0.9 of the true ones `t` and are at most 1.1 times as many; with no true
+/// point, none detected.
+fn success(d: &[bool], t: &[bool]) -> bool {
+    let both = d.iter().zip(t).filter(|(a, b)| **a && **b).count() as f64;
+    let (nd, nt) = (count(d) as f64, count(t) as f64);
+    both >= 0.9 * nt && nd <= 1.1 * nt
+}
+
+const SHAPES: [&str; 7] = ["hammer", "bottle", "person", "car", "fish", "key", "blob"];
+const OCCLUDERS: [&str; 3] = ["box", "ellipse", "three"];
+
+/// The benchmark's parameters for one template (`ours-13`).
+fn benchmark() -> Params {
+    Params {
+        cut_edges: true,
+        target_n: 150,
+        ..Params::default()
+    }
+}
+
+/// What one case gives: the hidden level, success and the target's runs.
+fn read(name: &str, occ: &str, add: bool, f: f64) -> (f64, bool, Vec<(usize, usize)>) {
+    let model = Raster::new(SIZE, SIZE, placed(name, 1.0, 0.0, 0.0)).outline();
+    let member = placed(name, 1.1, 0.3, 3.0);
+    let (m, t, level) = occluded(&member, occluder(occ), add, f);
+    let d = detect(&model, &t, &benchmark()).unwrap();
+    let truth = far(&d.target_points, &m);
+    let runs = crate::changes::occluded_runs(&d.target_occluded, 1);
+    (level, success(&d.target_occluded, &truth), runs)
+}
+
+/// Prints the table of [`CASES`] anew: `cargo test --release --lib cases::record -- --ignored
+/// --nocapture`.
+#[test]
+#[ignore]
+fn record() {
+    let mut ok_count = 0;
+    for name in SHAPES {
+        let (l, ok, runs) = read(name, "none", true, 0.0);
+        ok_count += usize::from(ok);
+        eprintln!("    ({name:?}, \"none\", true, 0.0, {l:.3}, {ok}, &{runs:?}),");
+        let member = placed(name, 1.1, 0.3, 3.0);
+        for occ in OCCLUDERS {
+            for add in [true, false] {
+                for level in [0.3, 0.5, 0.7] {
+                    let Some(f) = factor(&member, occluder(occ), add, level) else {
+                        continue;
+                    };
+                    let f = (f * 1e4).round() / 1e4;
+                    let (l, ok, runs) = read(name, occ, add, f);
+                    ok_count += usize::from(ok);
+                    eprintln!("    ({name:?}, {occ:?}, {add}, {f:?}, {l:.3}, {ok}, &{runs:?}),");
+                }
+            }
+        }
+    }
+    eprintln!("    // {ok_count} successes");
+}
+
+/// One row of [`CASES`].
+type Row = (
+    &'static str,
+    &'static str,
+    bool,
+    f64,
+    f64,
+    bool,
+    &'static [(usize, usize)],
+);
+
+/// (shape, occluder, added, size factor, hidden level, success, target runs) of each case, as
+/// [`record`] printed them: 55 of the 125 succeed (the 7 unoccluded members and 48 of the 118
+/// occluded ones; 30 of 63 added, 18 of 55 cut).
+#[rustfmt::skip]
+const CASES: &[Row] = &[
+    ("hammer", "none", true, 0.0, 0.000, true, &[]),
+    ("hammer", "box", true, 1.0, 0.279, false, &[]),
+    ("hammer", "box", true, 1.1875, 0.524, false, &[(109, 2)]),
+    ("hammer", "box", true, 1.375, 0.701, false, &[(75, 108), (125, 42)]),
+    ("hammer", "box", false, 1.0625, 0.486, false, &[(1, 40)]),
+    ("hammer", "box", false, 1.3125, 0.685, false, &[(123, 132)]),
+    ("hammer", "ellipse", true, 0.5, 0.271, true, &[(41, 62), (64, 90)]),
+    ("hammer", "ellipse", true, 0.875, 0.508, true, &[(29, 109), (118, 124)]),
+    ("hammer", "ellipse", true, 1.375, 0.701, true, &[(16, 136)]),
+    ("hammer", "ellipse", false, 0.5, 0.281, true, &[(52, 71)]),
+    ("hammer", "ellipse", false, 0.75, 0.517, false, &[(71, 84)]),
+    ("hammer", "ellipse", false, 1.375, 0.701, false, &[]),
+    ("hammer", "three", true, 1.0, 0.312, true, &[(48, 90), (148, 31)]),
+    ("hammer", "three", true, 1.3125, 0.497, true, &[(47, 96), (146, 37)]),
+    ("hammer", "three", true, 1.5625, 0.696, false, &[]),
+    ("hammer", "three", false, 1.0, 0.304, true, &[(5, 23), (51, 63)]),
+    ("hammer", "three", false, 1.25, 0.486, true, &[(1, 12), (36, 60)]),
+    ("bottle", "none", true, 0.0, 0.000, true, &[]),
+    ("bottle", "box", true, 1.0, 0.313, true, &[(17, 100)]),
+    ("bottle", "box", true, 1.2813, 0.513, false, &[(15, 107)]),
+    ("bottle", "box", true, 1.3438, 0.691, false, &[(16, 108)]),
+    ("bottle", "box", false, 1.0, 0.313, true, &[(25, 78)]),
+    ("bottle", "box", false, 1.2344, 0.491, false, &[(17, 72)]),
+    ("bottle", "box", false, 1.2813, 0.698, false, &[]),
+    ("bottle", "ellipse", true, 0.75, 0.322, true, &[(42, 116)]),
+    ("bottle", "ellipse", true, 1.25, 0.494, true, &[(26, 131)]),
+    ("bottle", "ellipse", true, 1.75, 0.674, false, &[(32, 47), (98, 0)]),
+    ("bottle", "ellipse", false, 0.75, 0.322, false, &[]),
+    ("bottle", "ellipse", false, 1.25, 0.496, true, &[(65, 103)]),
+    ("bottle", "ellipse", false, 1.75, 0.674, false, &[]),
+    ("bottle", "three", true, 0.875, 0.291, true, &[(11, 43), (60, 99)]),
+    ("bottle", "three", true, 1.125, 0.502, false, &[(91, 65)]),
+    ("bottle", "three", true, 1.4375, 0.706, false, &[(43, 85), (125, 32)]),
+    ("bottle", "three", false, 0.9375, 0.313, false, &[(13, 37), (59, 70)]),
+    ("bottle", "three", false, 1.125, 0.494, false, &[(11, 39), (56, 82)]),
+    ("bottle", "three", false, 1.4063, 0.681, false, &[(35, 60), (73, 95), (123, 31)]),
+    ("person", "none", true, 0.0, 0.000, true, &[]),
+    ("person", "box", true, 0.9063, 0.326, false, &[(33, 94)]),
+    ("person", "box", true, 1.0, 0.482, true, &[(12, 87)]),
+    ("person", "box", true, 1.25, 0.704, false, &[]),
+    ("person", "box", false, 0.8281, 0.283, true, &[(47, 73)]),
+    ("person", "box", false, 1.0, 0.506, false, &[(33, 53)]),
+    ("person", "box", false, 1.25, 0.718, false, &[(1, 20), (24, 34), (52, 58)]),
+    ("person", "ellipse", true, 0.7813, 0.272, true, &[(51, 106)]),
+    ("person", "ellipse", true, 1.125, 0.492, false, &[]),
+    ("person", "ellipse", true, 1.5, 0.681, false, &[(29, 123)]),
+    ("person", "ellipse", false, 0.875, 0.298, false, &[(72, 75), (76, 90)]),
+    ("person", "ellipse", false, 1.1875, 0.488, false, &[(84, 101), (106, 111)]),
+    ("person", "ellipse", false, 1.25, 0.714, false, &[]),
+    ("person", "three", true, 0.875, 0.290, true, &[(33, 68), (146, 21)]),
+    ("person", "three", true, 1.0, 0.492, true, &[(31, 64), (96, 132), (144, 21)]),
+    ("person", "three", true, 1.375, 0.707, true, &[(41, 82), (88, 137), (139, 26)]),
+    ("person", "three", false, 1.0, 0.283, false, &[(33, 37), (54, 57)]),
+    ("person", "three", false, 1.3438, 0.700, false, &[(24, 35), (52, 64), (114, 122), (130, 17)]),
+    ("car", "none", true, 0.0, 0.000, true, &[]),
+    ("car", "box", true, 0.6563, 0.319, false, &[(23, 81)]),
+    ("car", "box", true, 1.0, 0.488, true, &[(143, 81)]),
+    ("car", "box", true, 1.625, 0.704, false, &[(34, 53), (127, 6)]),
+    ("car", "box", false, 0.5625, 0.311, true, &[(40, 55)]),
+    ("car", "box", false, 1.0, 0.490, true, &[(31, 62)]),
+    ("car", "box", false, 1.625, 0.702, false, &[(5, 23), (64, 93)]),
+    ("car", "ellipse", true, 1.0, 0.298, true, &[(50, 118)]),
+    ("car", "ellipse", true, 1.3125, 0.487, true, &[(36, 126)]),
+    ("car", "ellipse", true, 1.5, 0.686, false, &[(33, 131)]),
+    ("car", "ellipse", false, 1.0, 0.304, true, &[(64, 108)]),
+    ("car", "ellipse", false, 1.5, 0.690, false, &[(67, 100)]),
+    ("car", "three", true, 0.9375, 0.299, true, &[(41, 72), (96, 117), (135, 16)]),
+    ("car", "three", true, 1.125, 0.497, false, &[(38, 42), (74, 82), (108, 118), (141, 36)]),
+    ("car", "three", true, 1.375, 0.684, false, &[(112, 120), (135, 45)]),
+    ("car", "three", false, 0.9375, 0.285, true, &[(75, 84), (126, 0)]),
+    ("car", "three", false, 1.125, 0.496, false, &[(83, 99), (132, 0)]),
+    ("car", "three", false, 1.375, 0.673, false, &[(23, 32), (66, 101), (130, 0)]),
+    ("fish", "none", true, 0.0, 0.000, true, &[]),
+    ("fish", "box", true, 0.5, 0.294, true, &[(24, 74)]),
+    ("fish", "box", true, 0.75, 0.484, true, &[(77, 93), (145, 65)]),
+    ("fish", "box", true, 1.125, 0.710, true, &[(142, 111)]),
+    ("fish", "box", false, 0.5, 0.482, false, &[(43, 65)]),
+    ("fish", "box", false, 1.0, 0.672, true, &[(28, 69)]),
+    ("fish", "ellipse", true, 1.125, 0.316, true, &[(57, 133)]),
+    ("fish", "ellipse", true, 1.25, 0.476, false, &[(53, 135)]),
+    ("fish", "ellipse", true, 1.5, 0.720, false, &[]),
+    ("fish", "ellipse", false, 1.0625, 0.285, true, &[(78, 126)]),
+    ("fish", "ellipse", false, 1.25, 0.675, false, &[]),
+    ("fish", "three", true, 1.125, 0.306, true, &[(56, 90), (100, 133), (139, 21)]),
+    ("fish", "three", true, 1.375, 0.521, true, &[(52, 86), (93, 135), (138, 24)]),
+    ("fish", "three", true, 1.6875, 0.683, false, &[]),
+    ("fish", "three", false, 1.125, 0.290, false, &[(99, 111), (132, 0)]),
+    ("fish", "three", false, 1.375, 0.494, false, &[(5, 23), (96, 117), (130, 0)]),
+    ("fish", "three", false, 1.75, 0.727, false, &[]),
+    ("key", "none", true, 0.0, 0.000, true, &[]),
+    ("key", "box", true, 0.4375, 0.307, true, &[(35, 84), (90, 97)]),
+    ("key", "box", true, 1.0, 0.525, true, &[(140, 95)]),
+    ("key", "box", true, 1.375, 0.680, false, &[]),
+    ("key", "box", false, 0.375, 0.310, true, &[(57, 63)]),
+    ("key", "box", false, 1.0, 0.527, false, &[(49, 58)]),
+    ("key", "box", false, 1.4375, 0.707, false, &[(12, 25)]),
+    ("key", "ellipse", true, 1.0938, 0.285, false, &[(4, 28), (97, 142)]),
+    ("key", "ellipse", true, 1.1875, 0.508, false, &[(6, 30), (110, 142)]),
+    ("key", "ellipse", true, 1.375, 0.713, false, &[]),
+    ("key", "ellipse", false, 1.125, 0.528, true, &[(55, 71)]),
+    ("key", "ellipse", false, 1.375, 0.717, false, &[(41, 53), (55, 91)]),
+    ("key", "three", true, 1.25, 0.292, true, &[(112, 27)]),
+    ("key", "three", true, 1.4375, 0.483, false, &[]),
+    ("key", "three", true, 1.5, 0.687, false, &[]),
+    ("key", "three", false, 1.1719, 0.270, false, &[(132, 0)]),
+    ("key", "three", false, 1.5, 0.507, false, &[(142, 0)]),
+    ("key", "three", false, 1.6563, 0.670, false, &[(94, 130), (142, 0)]),
+    ("blob", "none", true, 0.0, 0.000, true, &[]),
+    ("blob", "box", true, 0.8125, 0.329, true, &[(15, 84)]),
+    ("blob", "box", true, 1.125, 0.489, false, &[]),
+    ("blob", "box", true, 1.5625, 0.691, false, &[]),
+    ("blob", "box", false, 1.125, 0.495, true, &[(14, 70)]),
+    ("blob", "box", false, 1.5313, 0.680, false, &[]),
+    ("blob", "ellipse", true, 0.875, 0.302, true, &[(48, 112)]),
+    ("blob", "ellipse", true, 1.375, 0.514, false, &[]),
+    ("blob", "ellipse", true, 1.75, 0.723, false, &[(106, 126), (140, 59)]),
+    ("blob", "ellipse", false, 0.875, 0.305, true, &[(58, 104)]),
+    ("blob", "ellipse", false, 1.25, 0.475, true, &[(49, 103)]),
+    ("blob", "ellipse", false, 1.75, 0.728, false, &[]),
+    ("blob", "three", true, 0.75, 0.301, true, &[(14, 38), (62, 87), (118, 143)]),
+    ("blob", "three", true, 1.125, 0.521, false, &[]),
+    ("blob", "three", true, 1.5, 0.696, false, &[(38, 64), (83, 92)]),
+    ("blob", "three", false, 0.8125, 0.277, false, &[(18, 33), (120, 141)]),
+    ("blob", "three", false, 1.125, 0.519, true, &[(13, 36), (59, 87), (113, 145)]),
+    ("blob", "three", false, 1.4531, 0.674, false, &[]),
+];
+
+/// A regression pin of [`Method::Ours`] on heavy, data-free occlusions (the paths the star
+/// pairs of `detections_of_fixed_pairs_are_as_recorded` do not reach: re-registration, pooled
+/// and secondary runs, cut edges, the junction and side tests on long runs): each case's
+/// success and target runs as recorded, and its hidden level, which checks the fixture. A change
+/// that moves a case must say why in its commit; the message lists every moved case as a row of
+/// [`CASES`].
+#[test]
+fn occluded_members_are_read_as_recorded() {
+    let mut moved = Vec::new();
+    for &(name, occ, add, f, level, ok, runs) in CASES {
+        let (l, got_ok, got_runs) = read(name, occ, add, f);
+        assert!(
+            (l - level).abs() < 5e-4,
+            "{name} {occ} {add} {f}: level {l}"
+        );
+        if (got_ok, got_runs.as_slice()) != (ok, runs) {
+            moved.push(format!(
+                "({name:?}, {occ:?}, {add}, {f:?}, {level:.3}, {got_ok}, &{got_runs:?}),"
+            ));
+        }
+    }
+    assert!(
+        moved.is_empty(),
+        "{} cases moved:\n{}",
+        moved.len(),
+        moved.join("\n")
+    );
+}
