@@ -47,7 +47,7 @@
 
 use crate::align::{fit_similarity_robust, Similarity};
 use crate::arcs::{arc_hypotheses, ArcOptions};
-use crate::changes::{above_threshold, accumulate, in_run, occluded_runs};
+use crate::changes::{above_threshold, accumulate, in_run, occluded_runs, run_len};
 use crate::contour::{
     chord, dist, mean_point, runs_within, signed_area, unit_edges, Contour, Point,
 };
@@ -155,13 +155,35 @@ fn grown_added_runs(
     if !reads_added(tp, &target_occluded, reg) {
         return target_occluded;
     }
-    let eligible: Vec<bool> = distances_to_polygon(tp, aligned)
+    grow_runs(&mut target_occluded, &outside_aligned(tp, aligned, reach));
+    target_occluded
+}
+
+/// The target points an added run grows through ([`grown_added_runs`]): outside the aligned
+/// model by more than `reach`.
+fn outside_aligned(tp: &[Point], aligned: &[Point], reach: f64) -> Vec<bool> {
+    distances_to_polygon(tp, aligned)
         .iter()
         .zip(tp)
         .map(|(&d, &p)| d > reach && !crate::contour::contains(aligned, p))
-        .collect();
-    grow_runs(&mut target_occluded, &eligible);
-    target_occluded
+        .collect()
+}
+
+/// Run `r` of the target (half-open, cyclic) extended at both ends through the `eligible`
+/// points next to it, as [`grow_runs`] would extend it alone; never to the whole contour.
+fn extended(r: (usize, usize), eligible: &[bool]) -> (usize, usize) {
+    let m = eligible.len();
+    let (mut a, mut b) = r;
+    let mut len = run_len(r, m);
+    while len + 1 < m && eligible[(a + m - 1) % m] {
+        a = (a + m - 1) % m;
+        len += 1;
+    }
+    while len + 1 < m && eligible[b % m] {
+        b = (b + 1) % m;
+        len += 1;
+    }
+    (a, b)
 }
 
 /// `Ours`: a cut's edge across a removed part counts when the model run it stands for is at
@@ -760,10 +782,28 @@ fn occlusion_of(reg: &[Point], target: &Prepared, params: &Params, aligned: &[Po
     let target_min = params.min_run_of(m);
     let (_, target_runs) = graded_runs(&target_res, high, low, rule(target_min));
     // An occluder's outline meets the object's at a corner; a deformation blends in smoothly.
+    // A run that reads added is also judged at the ends it would be reported with (grown as by
+    // `grown_added_runs`): where the registration bent the model onto the occluder, its
+    // residuals fall back before the junction, and the run's ends sit on the occluder's edges.
+    let reach = params.grow_residual * lift * unit;
+    let mut eligible: Option<Vec<bool>> = None;
+    let mut has_junction = |r: (usize, usize)| {
+        let angle = params.junction_angle;
+        if junction_turn(tp, r) >= angle {
+            return true;
+        }
+        let flags: Vec<bool> = (0..m).map(|j| in_run(j, r, m)).collect();
+        if !(reach > 0.0) || !reads_added(tp, &flags, reg) {
+            return false;
+        }
+        let e = eligible.get_or_insert_with(|| outside_aligned(tp, aligned, reach));
+        let grown = extended(r, e);
+        grown != r && junction_turn(tp, grown) >= angle
+    };
     let target_runs: Vec<(usize, usize)> = if params.junction_angle > 0.0 {
         target_runs
             .into_iter()
-            .filter(|&r| junction_turn(tp, r) >= params.junction_angle)
+            .filter(|&r| has_junction(r))
             .collect()
     } else {
         target_runs
@@ -1125,6 +1165,19 @@ mod tests {
             .collect();
         let third = std::f64::consts::FRAC_PI_3;
         assert!((junction_turn(&twelve, (1, 5)) - third).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_run_extends_through_eligible_neighbours_but_not_round_the_contour() {
+        let e = |s: &str| s.chars().map(|c| c == '1').collect::<Vec<bool>>();
+        assert_eq!(extended((3, 5), &e("0011111000")), (2, 7));
+        assert_eq!(extended((3, 5), &e("0001100000")), (3, 5));
+        // Across the wrap, both ways.
+        assert_eq!(extended((0, 2), &e("1100000111")), (7, 2));
+        assert_eq!(extended((8, 1), &e("1110000011")), (8, 3));
+        // Everything eligible: one point short of the whole contour.
+        let all = extended((3, 5), &e("1111111111"));
+        assert_eq!(run_len(all, 10), 9);
     }
 
     #[test]

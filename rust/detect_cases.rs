@@ -242,8 +242,8 @@ type Row = (
 );
 
 /// (shape, occluder, added, size factor, hidden level, success, target runs) of each case, as
-/// [`record`] printed them: 55 of the 125 succeed (the 7 unoccluded members and 48 of the 118
-/// occluded ones; 30 of 63 added, 18 of 55 cut).
+/// [`record`] printed them: 56 of the 125 succeed (the 7 unoccluded members and 49 of the 118
+/// occluded ones; 31 of 63 added, 18 of 55 cut).
 #[rustfmt::skip]
 const CASES: &[Row] = &[
     ("hammer", "none", true, 0.0, 0.000, true, &[]),
@@ -290,7 +290,7 @@ const CASES: &[Row] = &[
     ("person", "box", false, 1.0, 0.506, false, &[(33, 53)]),
     ("person", "box", false, 1.25, 0.718, false, &[(1, 20), (24, 34), (52, 58)]),
     ("person", "ellipse", true, 0.7813, 0.272, true, &[(51, 106)]),
-    ("person", "ellipse", true, 1.125, 0.492, false, &[]),
+    ("person", "ellipse", true, 1.125, 0.492, true, &[(44, 127)]),
     ("person", "ellipse", true, 1.5, 0.681, false, &[(29, 123)]),
     ("person", "ellipse", false, 0.875, 0.298, false, &[(72, 75), (76, 90)]),
     ("person", "ellipse", false, 1.1875, 0.488, false, &[(84, 101), (106, 111)]),

@@ -116,7 +116,17 @@ pub struct Params {
     /// near one of its ends: an occluder's outline meets the object's at a corner, a deformation
     /// blends in. 0 turns the test off. Measured at 0.6 on the 5-member sweep: unoccluded members
     /// judged unoccluded 0.87 -> 0.93 (six paper classes) and 0.77 -> 0.87 (six others), success
-    /// at 20 % add 0.37 -> 0.33 and 0.23 -> 0.23, cut 0.30 -> 0.31 and 0.11 -> 0.11.
+    /// at 20 % add 0.37 -> 0.33 and 0.23 -> 0.23, cut 0.30 -> 0.31 and 0.11 -> 0.11. A run that
+    /// reads added (most of it outside the registered model) and fails the test is tested again
+    /// at the ends it would be reported with, grown as [`Params::grow_residual`] grows it: where
+    /// the registration bent the model onto the occluder, the residuals fall back before the
+    /// junction and the run's ends lie on the occluder's edges. Measured on the 5-member sweep
+    /// (`ours-13`, levels 20-60 %), add mode: 11 more successes of the 3000 cases of four sets of
+    /// six classes (paper classes +5, apple ... key +1, bird ... tree +4, camel ... spring +1:
+    /// +3 and -2 in two cells of 150), cut mode and unoccluded members unchanged; all 70
+    /// classes (5 members each): a rectangle added at 60 % 111 -> 121 of 350, an ellipse or
+    /// three shapes added at 40/50 % 368/265 -> 370/267 of 700, cut unchanged, unoccluded
+    /// members 339 of 350 unchanged.
     pub junction_angle: f64,
     /// `Ours`: call a target occluded only when its flagged points and the model's lie on
     /// opposite sides of each other's outline, as an occlusion puts them (outside the model and

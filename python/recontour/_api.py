@@ -117,7 +117,8 @@ class Params:
         many robust standard deviations of the model's residuals (0: fixed thresholds).
     junction_angle : float
         ``"ours"``: a target run counts only if the outline turns by at least this many radians
-        near one of its ends (an occluder meets the object at a corner; 0: no test).
+        near one of its ends (an occluder meets the object at a corner; 0: no test); a run that
+        reads added is also tested at its ends once grown as ``grow_residual`` grows it.
     opposite_sides : bool
         ``"ours"``: call the target occluded only when most flagged target points and most
         flagged model points lie on opposite sides of each other's outline (added: the target's
