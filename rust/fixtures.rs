@@ -82,7 +82,7 @@ impl Raster {
     pub fn outline(&self) -> Vec<Point> {
         // The largest component by a flood fill.
         let mut label = vec![usize::MAX; self.on.len()];
-        let (mut best, mut best_size, mut start) = (usize::MAX, 0, 0);
+        let (mut best, mut best_size) = (usize::MAX, 0);
         for seed in 0..self.on.len() {
             if !self.on[seed] || label[seed] != usize::MAX {
                 continue;
@@ -105,7 +105,7 @@ impl Raster {
                 }
             }
             if size > best_size {
-                (best, best_size, start) = (seed, size, seed);
+                (best, best_size) = (seed, size);
             }
         }
         if best_size == 0 {
@@ -113,9 +113,10 @@ impl Raster {
         }
         let inside =
             |x: i64, y: i64| self.at(x, y) && label[y as usize * self.w + x as usize] == best;
-        // The seed is the component's first pixel in row order (lowest y, then lowest x): its
-        // lower edge, run in +x with the pixel on the left, is on the outer boundary.
-        let (x0, y0) = ((start % self.w) as i64, (start / self.w) as i64);
+        // A component's label is its seed, its first pixel in row order (lowest y, then lowest
+        // x): that pixel's lower edge, run in +x with the pixel on the left, is on the outer
+        // boundary.
+        let (x0, y0) = ((best % self.w) as i64, (best / self.w) as i64);
         let (mut p, mut d) = ((x0, y0), (1i64, 0i64));
         let mut out = Vec::new();
         loop {
