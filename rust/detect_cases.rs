@@ -5,7 +5,9 @@
 //! Seven shapes (compound outlines with corners, thin parts and protrusions, like MPEG-7's, and
 //! a smooth blob) are drawn as the model, and turned, scaled and smoothly warped as the member
 //! to be occluded; a box, an ellipse or three discs is added to the member or cut out of it,
-//! its size found by bisection so that 30, 50 or 70 % of the member's outline hides (to 0.03).
+//! its size found by bisection so that 30, 50 or 70 % of the member's outline hides (to 0.03),
+//! or a half-plane grows in from below or from the right and cuts 20, 30 or 50 % away (across
+//! a protrusion first: a handle's end, a leg, a blade's tip; the cut-edge rule's cases).
 //! A point of the occluded outline is truly occluded when it lies farther than 1.5 px from the
 //! member's outline. [`CASES`] records what the benchmark's configuration for one template finds
 //! on each, and [`record`] prints it anew.
@@ -109,6 +111,9 @@ fn occluder(name: &str) -> Occluder {
                 -0.4,
             )(p)
         },
+        // Half-planes that grow in from below and from the right: cuts across a protrusion.
+        "below" => |p, f| p[1] < CENTRE[1] - 130.0 + 100.0 * f,
+        "right" => |p, f| p[0] > CENTRE[0] + 130.0 - 100.0 * f,
         "none" => |_, _| false,
         _ => |p, f| {
             disc([CENTRE[0] - 60.0, CENTRE[1] - 40.0], 40.0 * f)(p)
@@ -180,7 +185,7 @@ fn success(d: &[bool], t: &[bool]) -> bool {
 }
 
 const SHAPES: [&str; 7] = ["hammer", "bottle", "person", "car", "fish", "key", "blob"];
-const OCCLUDERS: [&str; 3] = ["box", "ellipse", "three"];
+const OCCLUDERS: [&str; 5] = ["box", "ellipse", "three", "below", "right"];
 
 /// The benchmark's parameters for one template (`ours-13`).
 fn benchmark() -> Params {
@@ -214,8 +219,13 @@ fn record() {
         eprintln!("    ({name:?}, \"none\", true, 0.0, {l:.3}, {ok}, &{runs:?}),");
         let member = placed(name, 1.1, 0.3, 3.0);
         for occ in OCCLUDERS {
-            for add in [true, false] {
-                for level in [0.3, 0.5, 0.7] {
+            // The half-planes only cut (added, they make the shape a box), from 20 %.
+            let (modes, levels): (&[bool], [f64; 3]) = match occ {
+                "below" | "right" => (&[false], [0.2, 0.3, 0.5]),
+                _ => (&[true, false], [0.3, 0.5, 0.7]),
+            };
+            for &add in modes {
+                for level in levels {
                     let Some(f) = factor(&member, occluder(occ), add, level) else {
                         continue;
                     };
@@ -242,8 +252,9 @@ type Row = (
 );
 
 /// (shape, occluder, added, size factor, hidden level, success, target runs) of each case, as
-/// [`record`] printed them: 56 of the 125 succeed (the 7 unoccluded members and 49 of the 118
-/// occluded ones; 31 of 63 added, 18 of 55 cut).
+/// [`record`] printed them: 84 of the 166 succeed (the 7 unoccluded members and 77 of the 159
+/// occluded ones: 31 of 63 added, 18 of 55 cut by a box, an ellipse or three discs, 28 of 41 cut
+/// by a half-plane).
 #[rustfmt::skip]
 const CASES: &[Row] = &[
     ("hammer", "none", true, 0.0, 0.000, true, &[]),
@@ -263,6 +274,12 @@ const CASES: &[Row] = &[
     ("hammer", "three", true, 1.5625, 0.696, false, &[]),
     ("hammer", "three", false, 1.0, 0.304, true, &[(5, 23), (51, 63)]),
     ("hammer", "three", false, 1.25, 0.486, true, &[(1, 12), (36, 60)]),
+    ("hammer", "below", false, 0.875, 0.187, true, &[(1, 7)]),
+    ("hammer", "below", false, 1.125, 0.292, true, &[(1, 8)]),
+    ("hammer", "below", false, 1.625, 0.508, true, &[(1, 11)]),
+    ("hammer", "right", false, 1.125, 0.185, false, &[(2, 18)]),
+    ("hammer", "right", false, 1.1875, 0.326, true, &[(1, 18), (47, 56)]),
+    ("hammer", "right", false, 1.3125, 0.516, false, &[(1, 16), (39, 51)]),
     ("bottle", "none", true, 0.0, 0.000, true, &[]),
     ("bottle", "box", true, 1.0, 0.313, true, &[(17, 100)]),
     ("bottle", "box", true, 1.2813, 0.513, false, &[(15, 107)]),
@@ -282,6 +299,12 @@ const CASES: &[Row] = &[
     ("bottle", "three", false, 0.9375, 0.313, false, &[(13, 37), (59, 70)]),
     ("bottle", "three", false, 1.125, 0.494, false, &[(11, 39), (56, 82)]),
     ("bottle", "three", false, 1.4063, 0.681, false, &[(35, 60), (73, 95), (123, 31)]),
+    ("bottle", "below", false, 0.6875, 0.209, false, &[]),
+    ("bottle", "below", false, 0.875, 0.298, true, &[(1, 27)]),
+    ("bottle", "below", false, 1.25, 0.493, true, &[(1, 36)]),
+    ("bottle", "right", false, 0.9375, 0.191, true, &[(17, 39)]),
+    ("bottle", "right", false, 1.0625, 0.298, true, &[(13, 47)]),
+    ("bottle", "right", false, 1.375, 0.500, false, &[(92, 41)]),
     ("person", "none", true, 0.0, 0.000, true, &[]),
     ("person", "box", true, 0.9063, 0.326, false, &[(33, 94)]),
     ("person", "box", true, 1.0, 0.482, true, &[(12, 87)]),
@@ -300,6 +323,11 @@ const CASES: &[Row] = &[
     ("person", "three", true, 1.375, 0.707, true, &[(41, 82), (88, 137), (139, 26)]),
     ("person", "three", false, 1.0, 0.283, false, &[(33, 37), (54, 57)]),
     ("person", "three", false, 1.3438, 0.700, false, &[(24, 35), (52, 64), (114, 122), (130, 17)]),
+    ("person", "below", false, 0.875, 0.195, false, &[(1, 4), (26, 30)]),
+    ("person", "below", false, 1.0, 0.278, true, &[(1, 4), (21, 25)]),
+    ("person", "right", false, 1.0625, 0.176, false, &[]),
+    ("person", "right", false, 1.1094, 0.327, false, &[]),
+    ("person", "right", false, 1.25, 0.526, false, &[(1, 10), (24, 39)]),
     ("car", "none", true, 0.0, 0.000, true, &[]),
     ("car", "box", true, 0.6563, 0.319, false, &[(23, 81)]),
     ("car", "box", true, 1.0, 0.488, true, &[(143, 81)]),
@@ -318,6 +346,12 @@ const CASES: &[Row] = &[
     ("car", "three", false, 0.9375, 0.285, true, &[(75, 84), (126, 0)]),
     ("car", "three", false, 1.125, 0.496, false, &[(83, 99), (132, 0)]),
     ("car", "three", false, 1.375, 0.673, false, &[(23, 32), (66, 101), (130, 0)]),
+    ("car", "below", false, 1.0, 0.181, true, &[(1, 18)]),
+    ("car", "below", false, 1.125, 0.285, true, &[(1, 29)]),
+    ("car", "below", false, 1.3125, 0.509, true, &[(0, 49)]),
+    ("car", "right", false, 0.75, 0.220, true, &[(41, 59)]),
+    ("car", "right", false, 1.0, 0.327, true, &[(37, 53)]),
+    ("car", "right", false, 1.375, 0.509, true, &[(27, 58)]),
     ("fish", "none", true, 0.0, 0.000, true, &[]),
     ("fish", "box", true, 0.5, 0.294, true, &[(24, 74)]),
     ("fish", "box", true, 0.75, 0.484, true, &[(77, 93), (145, 65)]),
@@ -335,6 +369,12 @@ const CASES: &[Row] = &[
     ("fish", "three", false, 1.125, 0.290, false, &[(99, 111), (132, 0)]),
     ("fish", "three", false, 1.375, 0.494, false, &[(5, 23), (96, 117), (130, 0)]),
     ("fish", "three", false, 1.75, 0.727, false, &[]),
+    ("fish", "below", false, 1.125, 0.217, true, &[(1, 30)]),
+    ("fish", "below", false, 1.25, 0.293, true, &[(1, 34)]),
+    ("fish", "below", false, 1.3906, 0.503, false, &[(1, 40)]),
+    ("fish", "right", false, 0.4375, 0.209, true, &[(47, 65)]),
+    ("fish", "right", false, 0.5625, 0.298, true, &[(48, 67)]),
+    ("fish", "right", false, 0.875, 0.485, true, &[(42, 64)]),
     ("key", "none", true, 0.0, 0.000, true, &[]),
     ("key", "box", true, 0.4375, 0.307, true, &[(35, 84), (90, 97)]),
     ("key", "box", true, 1.0, 0.525, true, &[(140, 95)]),
@@ -353,6 +393,12 @@ const CASES: &[Row] = &[
     ("key", "three", false, 1.1719, 0.270, false, &[(132, 0)]),
     ("key", "three", false, 1.5, 0.507, false, &[(142, 0)]),
     ("key", "three", false, 1.6563, 0.670, false, &[(94, 130), (142, 0)]),
+    ("key", "below", false, 1.125, 0.190, true, &[(1, 19)]),
+    ("key", "below", false, 1.25, 0.290, true, &[(1, 30)]),
+    ("key", "below", false, 1.3125, 0.510, false, &[(0, 16)]),
+    ("key", "right", false, 0.6875, 0.222, false, &[]),
+    ("key", "right", false, 0.75, 0.270, false, &[(57, 66)]),
+    ("key", "right", false, 1.25, 0.508, false, &[(50, 58)]),
     ("blob", "none", true, 0.0, 0.000, true, &[]),
     ("blob", "box", true, 0.8125, 0.329, true, &[(15, 84)]),
     ("blob", "box", true, 1.125, 0.489, false, &[]),
@@ -371,6 +417,12 @@ const CASES: &[Row] = &[
     ("blob", "three", false, 0.8125, 0.277, false, &[(18, 33), (120, 141)]),
     ("blob", "three", false, 1.125, 0.519, true, &[(13, 36), (59, 87), (113, 145)]),
     ("blob", "three", false, 1.4531, 0.674, false, &[]),
+    ("blob", "below", false, 0.75, 0.196, true, &[(1, 19)]),
+    ("blob", "below", false, 1.0, 0.320, true, &[(1, 30)]),
+    ("blob", "below", false, 1.375, 0.519, true, &[(1, 54)]),
+    ("blob", "right", false, 0.75, 0.185, true, &[(35, 56)]),
+    ("blob", "right", false, 1.0, 0.307, true, &[(26, 56)]),
+    ("blob", "right", false, 1.375, 0.527, true, &[(6, 58)]),
 ];
 
 /// A regression pin of [`Method::Ours`] on heavy, data-free occlusions (the paths the star
