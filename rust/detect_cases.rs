@@ -71,7 +71,9 @@ fn shape(name: &str) -> Shape {
     union(parts)
 }
 
+/// The canvas: `SIZE` x `SIZE` pixels, the shapes placed about `CENTRE`.
 const SIZE: usize = 320;
+/// See [`SIZE`].
 const CENTRE: Point = [160.0, 160.0];
 
 /// The shape placed on the canvas: turned by `angle`, scaled by `scale`, and (for a member)
@@ -123,6 +125,7 @@ fn occluder(name: &str) -> Occluder {
     }
 }
 
+/// The benchmark's truth tolerance, px (`recontour.occlusion.TOLERANCE_PX`).
 const TOLERANCE: f64 = 1.5;
 
 /// Whether each point lies farther than [`TOLERANCE`] from `poly` (the benchmark's truth).
