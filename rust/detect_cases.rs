@@ -140,32 +140,52 @@ fn count(flags: &[bool]) -> usize {
     flags.iter().filter(|&&f| f).count()
 }
 
-/// The member's outline, the occluded member's outline and the hidden share of the member's.
-fn occluded(member: &Shape, occ: Occluder, add: bool, f: f64) -> (Vec<Point>, Vec<Point>, f64) {
-    let m = Raster::new(SIZE, SIZE, member).outline();
-    let t = Raster::new(SIZE, SIZE, |p| {
-        if add {
-            member(p) || occ(p, f)
-        } else {
-            member(p) && !occ(p, f)
+/// One shape drawn once for all its cases: the model's outline, and the member's region and
+/// outline.
+struct Drawn {
+    model: Vec<Point>,
+    member: Shape,
+    outline: Vec<Point>,
+}
+
+impl Drawn {
+    fn new(name: &str) -> Self {
+        let member = placed(name, 1.1, 0.3, 3.0);
+        Self {
+            model: Raster::new(SIZE, SIZE, placed(name, 1.0, 0.0, 0.0)).outline(),
+            outline: Raster::new(SIZE, SIZE, &member).outline(),
+            member,
         }
-    })
-    .outline();
-    let level = if t.len() < 3 {
-        1.0
-    } else {
-        count(&far(&m, &t)) as f64 / m.len() as f64
-    };
-    (m, t, level)
+    }
+
+    /// The occluded member's outline and the hidden share of the member's.
+    fn occluded(&self, occ: Occluder, add: bool, f: f64) -> (Vec<Point>, f64) {
+        let member = &self.member;
+        let t = Raster::new(SIZE, SIZE, |p| {
+            if add {
+                member(p) || occ(p, f)
+            } else {
+                member(p) && !occ(p, f)
+            }
+        })
+        .outline();
+        let m = &self.outline;
+        let level = if t.len() < 3 {
+            1.0
+        } else {
+            count(&far(m, &t)) as f64 / m.len() as f64
+        };
+        (t, level)
+    }
 }
 
 /// The occluder's size factor that hides `level` of the member's outline (to 0.03), found by
 /// bisection as the benchmark's generator does.
-fn factor(member: &Shape, occ: Occluder, add: bool, level: f64) -> Option<f64> {
+fn factor(drawn: &Drawn, occ: Occluder, add: bool, level: f64) -> Option<f64> {
     let (mut lo, mut hi) = (0.0, 2.0);
     for _ in 0..30 {
         let f = 0.5 * (lo + hi);
-        let (_, t, l) = occluded(member, occ, add, f);
+        let (t, l) = drawn.occluded(occ, add, f);
         if (l - level).abs() <= 0.03 && t.len() > 20 {
             return Some(f);
         }
@@ -200,12 +220,10 @@ fn benchmark() -> Params {
 }
 
 /// What one case gives: the hidden level, success and the target's runs.
-fn read(name: &str, occ: &str, add: bool, f: f64) -> (f64, bool, Vec<(usize, usize)>) {
-    let model = Raster::new(SIZE, SIZE, placed(name, 1.0, 0.0, 0.0)).outline();
-    let member = placed(name, 1.1, 0.3, 3.0);
-    let (m, t, level) = occluded(&member, occluder(occ), add, f);
-    let d = detect(&model, &t, &benchmark()).unwrap();
-    let truth = far(&d.target_points, &m);
+fn read(drawn: &Drawn, occ: &str, add: bool, f: f64) -> (f64, bool, Vec<(usize, usize)>) {
+    let (t, level) = drawn.occluded(occluder(occ), add, f);
+    let d = detect(&drawn.model, &t, &benchmark()).unwrap();
+    let truth = far(&d.target_points, &drawn.outline);
     let runs = crate::changes::occluded_runs(&d.target_occluded, 1);
     (level, success(&d.target_occluded, &truth), runs)
 }
@@ -217,10 +235,10 @@ fn read(name: &str, occ: &str, add: bool, f: f64) -> (f64, bool, Vec<(usize, usi
 fn record() {
     let mut ok_count = 0;
     for name in SHAPES {
-        let (l, ok, runs) = read(name, "none", true, 0.0);
+        let drawn = Drawn::new(name);
+        let (l, ok, runs) = read(&drawn, "none", true, 0.0);
         ok_count += usize::from(ok);
         eprintln!("    ({name:?}, \"none\", true, 0.0, {l:.3}, {ok}, &{runs:?}),");
-        let member = placed(name, 1.1, 0.3, 3.0);
         for occ in OCCLUDERS {
             // The half-planes only cut (added, they make the shape a box), from 20 %.
             let (modes, levels): (&[bool], [f64; 3]) = match occ {
@@ -229,11 +247,11 @@ fn record() {
             };
             for &add in modes {
                 for level in levels {
-                    let Some(f) = factor(&member, occluder(occ), add, level) else {
+                    let Some(f) = factor(&drawn, occluder(occ), add, level) else {
                         continue;
                     };
                     let f = (f * 1e4).round() / 1e4;
-                    let (l, ok, runs) = read(name, occ, add, f);
+                    let (l, ok, runs) = read(&drawn, occ, add, f);
                     ok_count += usize::from(ok);
                     eprintln!("    ({name:?}, {occ:?}, {add}, {f:?}, {l:.3}, {ok}, &{runs:?}),");
                 }
@@ -436,9 +454,11 @@ const CASES: &[Row] = &[
 /// [`CASES`].
 #[test]
 fn occluded_members_are_read_as_recorded() {
+    let drawn: Vec<(&str, Drawn)> = SHAPES.iter().map(|&s| (s, Drawn::new(s))).collect();
     let mut moved = Vec::new();
     for &(name, occ, add, f, level, ok, runs) in CASES {
-        let (l, got_ok, got_runs) = read(name, occ, add, f);
+        let shape = &drawn.iter().find(|d| d.0 == name).unwrap().1;
+        let (l, got_ok, got_runs) = read(shape, occ, add, f);
         assert!(
             (l - level).abs() < 5e-4,
             "{name} {occ} {add} {f}: level {l}"
