@@ -13,7 +13,7 @@
 //! on each, and [`record`] prints it anew.
 
 use super::*;
-use crate::fixtures::{boxed, disc, ellipse, Raster};
+use crate::fixtures::{boxed, disc, ellipse, in_frame, Raster};
 use crate::nearest::distances_to_polygon;
 
 /// A filled region: whether a point lies in it.
@@ -80,10 +80,10 @@ const CENTRE: Point = [160.0, 160.0];
 /// smoothly warped by up to `warp` px.
 fn placed(name: &str, scale: f64, angle: f64, warp: f64) -> Shape {
     let s = shape(name);
-    let (sn, c) = angle.sin_cos();
+    let turn = angle.sin_cos();
     Box::new(move |p: Point| {
-        let (x, y) = (p[0] - CENTRE[0], p[1] - CENTRE[1]);
-        let (x, y) = ((c * x + sn * y) / scale, (-sn * x + c * y) / scale);
+        let [x, y] = in_frame(p, CENTRE, turn);
+        let (x, y) = (x / scale, y / scale);
         s([
             x + warp * (y / 37.0).sin(),
             y + warp * (x / 41.0 + 1.0).cos(),

@@ -153,22 +153,26 @@ pub fn disc(c: Point, r: f64) -> impl Fn(Point) -> bool {
 
 /// A predicate for the ellipse about `c` with half-axes `a` (turned by `angle` from x) and `b`.
 pub fn ellipse(c: Point, a: f64, b: f64, angle: f64) -> impl Fn(Point) -> bool {
-    let (s, k) = angle.sin_cos();
+    let turn = angle.sin_cos();
     move |p| {
-        let (x, y) = (p[0] - c[0], p[1] - c[1]);
-        let (u, v) = (k * x + s * y, -s * x + k * y);
+        let [u, v] = in_frame(p, c, turn);
         (u / a).powi(2) + (v / b).powi(2) <= 1.0
     }
 }
 
 /// A predicate for the `w` x `h` box about `c`, turned by `angle`.
 pub fn boxed(c: Point, w: f64, h: f64, angle: f64) -> impl Fn(Point) -> bool {
-    let (s, k) = angle.sin_cos();
+    let turn = angle.sin_cos();
     move |p| {
-        let (x, y) = (p[0] - c[0], p[1] - c[1]);
-        let (u, v) = (k * x + s * y, -s * x + k * y);
+        let [u, v] = in_frame(p, c, turn);
         2.0 * u.abs() <= w && 2.0 * v.abs() <= h
     }
+}
+
+/// `p` in the frame centred at `c` and turned by the angle whose (sine, cosine) is `turn`.
+pub fn in_frame(p: Point, c: Point, (s, k): (f64, f64)) -> Point {
+    let (x, y) = (p[0] - c[0], p[1] - c[1]);
+    [k * x + s * y, -s * x + k * y]
 }
 
 #[cfg(test)]
