@@ -216,6 +216,14 @@ pub fn in_run(i: usize, run: (usize, usize), n: usize) -> bool {
     }
 }
 
+/// The points of a contour of `n` that lie in any of `runs` (half-open, cyclic): the mask
+/// [`occluded_runs`] reads runs from. O(n |runs|).
+pub fn run_mask(runs: &[(usize, usize)], n: usize) -> Vec<bool> {
+    (0..n)
+        .map(|i| runs.iter().any(|&r| in_run(i, r, n)))
+        .collect()
+}
+
 /// The number of points of a run.
 pub fn run_len(run: (usize, usize), n: usize) -> usize {
     let (a, b) = run;
@@ -400,6 +408,12 @@ mod tests {
         assert!(in_run(0, (0, 3), 20) && in_run(2, (0, 3), 20));
         assert!(!in_run(3, (0, 3), 20) && !in_run(19, (0, 3), 20));
         assert!((0..20).all(|i| in_run(i, (0, 20), 20)));
+        let mask = run_mask(&[(18, 3), (5, 7)], 20);
+        let want: Vec<usize> = vec![0, 1, 2, 5, 6, 18, 19];
+        assert_eq!((0..20).filter(|&i| mask[i]).collect::<Vec<_>>(), want);
+        assert_eq!(occluded_runs(&mask, 1), vec![(5, 7), (18, 3)]);
+        assert!(run_mask(&[(0, 20)], 20).iter().all(|&b| b));
+        assert!(!run_mask(&[], 20).iter().any(|&b| b));
         assert_eq!(run_len((0, 3), 20), 3);
     }
 

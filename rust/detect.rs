@@ -47,7 +47,7 @@
 
 use crate::align::{fit_similarity_robust, Similarity};
 use crate::arcs::{arc_hypotheses, ArcOptions};
-use crate::changes::{above_threshold, accumulate, in_run, occluded_runs, run_len};
+use crate::changes::{above_threshold, accumulate, in_run, occluded_runs, run_len, run_mask};
 use crate::contour::{
     chord, dist, mean_point, runs_within, signed_area, unit_edges, Contour, Point,
 };
@@ -305,9 +305,7 @@ fn with_secondary_runs(
     }
     let (m, n) = (tp.len(), reg.len());
     let outside = |i: usize| !crate::contour::contains(reg, tp[i]);
-    let in_main: Vec<bool> = (0..m)
-        .map(|j| runs.iter().any(|&r| in_run(j, r, m)))
-        .collect();
+    let in_main = run_mask(&runs, m);
     let main_outside = outside_share(tp, &in_main, reg).is_none_or(|s| s >= 0.5);
     let (_, candidates) = graded_runs(target_res, high, low, RunRule::plain(SECONDARY_MIN));
     let mut all = runs.clone();
@@ -628,9 +626,7 @@ pub fn detect_prepared(model: &Prepared, target: &Prepared, params: &Params) -> 
         &above_threshold(&evidence, params.tv_factor),
         params.min_run(),
     );
-    let model_occluded: Vec<bool> = (0..n)
-        .map(|i| regions.iter().any(|&r| in_run(i, r, n)))
-        .collect();
+    let model_occluded = run_mask(&regions, n);
     let rec = recover(
         &RecoveryInput {
             model: &aligned,
@@ -792,7 +788,7 @@ fn occlusion_of(reg: &[Point], target: &Prepared, params: &Params, aligned: &[Po
         if junction_turn(tp, r) >= angle {
             return true;
         }
-        let flags: Vec<bool> = (0..m).map(|j| in_run(j, r, m)).collect();
+        let flags = run_mask(&[r], m);
         if !(reach > 0.0) || !reads_added(tp, &flags, reg) {
             return false;
         }
@@ -824,9 +820,7 @@ fn occlusion_of(reg: &[Point], target: &Prepared, params: &Params, aligned: &[Po
     } else {
         target_runs
     };
-    let target_occluded: Vec<bool> = (0..m)
-        .map(|j| target_runs.iter().any(|&r| crate::changes::in_run(j, r, m)))
-        .collect();
+    let target_occluded = run_mask(&target_runs, m);
     // Both contours must agree that something is hidden, on opposite sides of each other.
     let (model_occluded, regions, target_occluded) = if regions.is_empty()
         || target_runs.is_empty()

@@ -18,7 +18,7 @@
 //!
 //! Complexity: O(c^3 + n c) for a spline on c <= `max_controls` anchors, O(n + m) for the rest.
 
-use crate::changes::{in_run, run_len};
+use crate::changes::{run_len, run_mask};
 use crate::contour::{dist, Point};
 use crate::error::Result;
 use crate::matching::directed_index;
@@ -89,8 +89,9 @@ pub fn recover(input: &RecoveryInput<'_>, lambda: f64, max_controls: usize) -> R
             warped_model: input.model.to_vec(),
         });
     }
+    let hidden = run_mask(regions, n);
     let (src, dst): (Vec<Point>, Vec<Point>) = (0..n)
-        .filter(|&i| !regions.iter().any(|&r| in_run(i, r, n)))
+        .filter(|&i| !hidden[i])
         .map(|i| (input.model[i], input.anchors[i]))
         .unzip();
     let warped_model = if src.len() >= 3 {
