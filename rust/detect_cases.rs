@@ -8,6 +8,8 @@
 //! its size found by bisection so that 30, 50 or 70 % of the member's outline hides (to 0.03),
 //! or a half-plane grows in from below or from the right and cuts 20, 30 or 50 % away (across
 //! a protrusion first: a handle's end, a leg, a blade's tip; the cut-edge rule's cases).
+//! Narrow bites ([`BITES`]: discs of 14-22 px cut out on the outline, one to four) hide less
+//! than T_n each, the cases of the strong short run and of pooled runs.
 //! A point of the occluded outline is truly occluded when it lies farther than 1.5 px from the
 //! member's outline. [`CASES`] records what the benchmark's configuration for one template finds
 //! on each, and [`record`] prints it anew.
@@ -158,14 +160,15 @@ impl Drawn {
         }
     }
 
-    /// The occluded member's outline and the hidden share of the member's.
-    fn occluded(&self, occ: Occluder, add: bool, f: f64) -> (Vec<Point>, f64) {
+    /// The outline of the member with the region `occ` added or cut out, and the hidden share
+    /// of the member's outline.
+    fn occluded(&self, occ: impl Fn(Point) -> bool, add: bool) -> (Vec<Point>, f64) {
         let member = &self.member;
         let t = Raster::new(SIZE, SIZE, |p| {
             if add {
-                member(p) || occ(p, f)
+                member(p) || occ(p)
             } else {
-                member(p) && !occ(p, f)
+                member(p) && !occ(p)
             }
         })
         .outline();
@@ -185,7 +188,7 @@ fn factor(drawn: &Drawn, occ: Occluder, add: bool, level: f64) -> Option<f64> {
     let (mut lo, mut hi) = (0.0, 2.0);
     for _ in 0..30 {
         let f = 0.5 * (lo + hi);
-        let (t, l) = drawn.occluded(occ, add, f);
+        let (t, l) = drawn.occluded(|p| occ(p, f), add);
         if (l - level).abs() <= 0.03 && t.len() > 20 {
             return Some(f);
         }
@@ -221,11 +224,22 @@ fn benchmark() -> Params {
 
 /// What one case gives: the hidden level, success and the target's runs.
 fn read(drawn: &Drawn, occ: &str, add: bool, f: f64) -> (f64, bool, Vec<(usize, usize)>) {
-    let (t, level) = drawn.occluded(occluder(occ), add, f);
-    let d = detect(&drawn.model, &t, &benchmark()).unwrap();
+    let occ = occluder(occ);
+    let (t, level) = drawn.occluded(|p| occ(p, f), add);
+    let (ok, runs, _) = detected(drawn, &t);
+    (level, ok, runs)
+}
+
+/// Half-open cyclic runs of points.
+type Runs = Vec<(usize, usize)>;
+
+/// The benchmark's detection of the occluded outline `t` of `drawn`'s member: success, the
+/// target's runs and the model's regions.
+fn detected(drawn: &Drawn, t: &[Point]) -> (bool, Runs, Runs) {
+    let d = detect(&drawn.model, t, &benchmark()).unwrap();
     let truth = far(&d.target_points, &drawn.outline);
     let runs = crate::changes::occluded_runs(&d.target_occluded, 1);
-    (level, success(&d.target_occluded, &truth), runs)
+    (success(&d.target_occluded, &truth), runs, d.regions)
 }
 
 /// Prints the table of [`CASES`] anew: `cargo test --release --lib cases::record -- --ignored
@@ -469,6 +483,188 @@ fn occluded_members_are_read_as_recorded() {
             ));
         }
     }
+    assert_none_moved(&moved);
+}
+
+/// The bites of [`BITES`]: (disc radius, px; which of four places along the member's outline
+/// it is centred on).
+const BITE_SETS: [(f64, &[usize]); 11] = [
+    (18.0, &[0]),
+    (18.0, &[1]),
+    (18.0, &[2]),
+    (18.0, &[3]),
+    (22.0, &[0]),
+    (22.0, &[1]),
+    (22.0, &[2]),
+    (22.0, &[3]),
+    (14.0, &[0, 1, 2]),
+    (14.0, &[0, 1, 2, 3]),
+    (18.0, &[1, 3]),
+];
+
+/// The member of `drawn` with discs of radius `r` cut out, centred on its outline at the
+/// places `at` (place k: an eighth of the way past k quarters along it).
+fn bitten(drawn: &Drawn, r: f64, at: &[usize]) -> (Vec<Point>, f64) {
+    let o = &drawn.outline;
+    let centres: Vec<Point> = at
+        .iter()
+        .map(|&k| o[k * o.len() / 4 + o.len() / 8])
+        .collect();
+    drawn.occluded(|p| centres.iter().any(|&c| disc(c, r)(p)), false)
+}
+
+/// What one bite case gives: the hidden level, success, the target's runs and the lengths of
+/// the model's regions.
+fn read_bites(drawn: &Drawn, r: f64, at: &[usize]) -> (f64, bool, Vec<(usize, usize)>, Vec<usize>) {
+    let (t, level) = bitten(drawn, r, at);
+    let (ok, runs, regions) = detected(drawn, &t);
+    let n = benchmark().n;
+    let lengths = regions
+        .iter()
+        .map(|&g| crate::changes::run_len(g, n))
+        .collect();
+    (level, ok, runs, lengths)
+}
+
+/// Prints the table of [`BITES`] anew: `cargo test --release --lib cases::record_bites --
+/// --ignored --nocapture`.
+#[test]
+#[ignore]
+fn record_bites() {
+    let mut ok_count = 0;
+    for name in SHAPES {
+        let drawn = Drawn::new(name);
+        for (r, at) in BITE_SETS {
+            let (l, ok, runs, lengths) = read_bites(&drawn, r, at);
+            ok_count += usize::from(ok);
+            eprintln!("    ({name:?}, {r:?}, &{at:?}, {l:.3}, {ok}, &{runs:?}, &{lengths:?}),");
+        }
+    }
+    eprintln!("    // {ok_count} successes");
+}
+
+/// One row of [`BITES`].
+type BiteRow = (
+    &'static str,
+    f64,
+    &'static [usize],
+    f64,
+    bool,
+    &'static [(usize, usize)],
+    &'static [usize],
+);
+
+/// (shape, radius, places, hidden level, success, target runs, lengths of the model's regions)
+/// of discs cut out of each member at the places of [`BITE_SETS`], as [`record_bites`] printed
+/// them: deep, narrow bites that hide less of the outline than T_n (a tenth), alone or two to
+/// four together, the cases of the strong short run ([`STRONG_RESIDUAL`]) and of pooled runs
+/// ([`POOLED_RESIDUAL`]), which the occluders of [`CASES`] are too large to reach. 51 of the 77
+/// succeed; 34 of those are found with every model region shorter than T_n (26 with one
+/// region, 8 with two to four). Where a disc severs a thin part (the key's shaft, the person's
+/// arm) the member loses the part beyond it, and the hidden level is that much higher.
+#[rustfmt::skip]
+const BITES: &[BiteRow] = &[
+    ("hammer", 18.0, &[0], 0.067, false, &[(13, 28)], &[7]),
+    ("hammer", 18.0, &[1], 0.069, true, &[(52, 60)], &[8]),
+    ("hammer", 18.0, &[2], 0.075, true, &[(89, 98)], &[8]),
+    ("hammer", 18.0, &[3], 0.067, true, &[(122, 137)], &[8]),
+    ("hammer", 22.0, &[0], 0.270, true, &[(1, 9)], &[27]),
+    ("hammer", 22.0, &[1], 0.086, false, &[(51, 64)], &[10]),
+    ("hammer", 22.0, &[2], 0.107, true, &[(90, 100)], &[11]),
+    ("hammer", 22.0, &[3], 0.356, false, &[(141, 1)], &[35]),
+    ("hammer", 14.0, &[0, 1, 2], 0.161, true, &[(15, 27), (56, 63), (90, 98)], &[5, 6, 6]),
+    ("hammer", 14.0, &[0, 1, 2, 3], 0.412, true, &[(43, 52), (88, 99), (138, 4)], &[7, 6, 27]),
+    ("hammer", 18.0, &[1, 3], 0.136, true, &[(50, 59), (121, 137)], &[8, 8]),
+    ("bottle", 18.0, &[0], 0.096, true, &[(13, 28)], &[10]),
+    ("bottle", 18.0, &[1], 0.080, true, &[(49, 66)], &[9]),
+    ("bottle", 18.0, &[2], 0.089, false, &[], &[]),
+    ("bottle", 18.0, &[3], 0.080, true, &[(120, 138)], &[8]),
+    ("bottle", 22.0, &[0], 0.117, true, &[(12, 28)], &[12]),
+    ("bottle", 22.0, &[1], 0.098, true, &[(47, 68)], &[10]),
+    ("bottle", 22.0, &[2], 0.117, true, &[(86, 102)], &[12]),
+    ("bottle", 22.0, &[3], 0.098, true, &[(118, 140)], &[10]),
+    ("bottle", 14.0, &[0, 1, 2], 0.200, false, &[(14, 26), (51, 65)], &[8]),
+    ("bottle", 14.0, &[0, 1, 2, 3], 0.257, false, &[(14, 25), (50, 63), (124, 137)], &[8]),
+    ("bottle", 18.0, &[1, 3], 0.159, true, &[(47, 64), (121, 138)], &[8, 8]),
+    ("person", 18.0, &[0], 0.062, true, &[(13, 32)], &[6]),
+    ("person", 18.0, &[1], 0.181, false, &[], &[]),
+    ("person", 18.0, &[2], 0.058, true, &[(93, 101)], &[7]),
+    ("person", 18.0, &[3], 0.213, false, &[], &[]),
+    ("person", 22.0, &[0], 0.431, true, &[(4, 24)], &[43]),
+    ("person", 22.0, &[1], 0.200, true, &[(61, 71)], &[21]),
+    ("person", 22.0, &[2], 0.090, false, &[(93, 102)], &[7]),
+    ("person", 22.0, &[3], 0.227, true, &[(125, 136)], &[22]),
+    ("person", 14.0, &[0, 1, 2], 0.233, true, &[(16, 33), (69, 71), (88, 95)], &[5, 5, 15]),
+    ("person", 14.0, &[0, 1, 2, 3], 0.422, true, &[(19, 40), (108, 116), (127, 131)], &[18, 16]),
+    ("person", 18.0, &[1, 3], 0.394, false, &[], &[]),
+    ("car", 18.0, &[0], 0.062, true, &[(14, 28)], &[7]),
+    ("car", 18.0, &[1], 0.074, true, &[(50, 62)], &[7]),
+    ("car", 18.0, &[2], 0.065, true, &[(86, 100)], &[6]),
+    ("car", 18.0, &[3], 0.078, false, &[], &[]),
+    ("car", 22.0, &[0], 0.078, true, &[(13, 30)], &[8]),
+    ("car", 22.0, &[1], 0.097, true, &[(48, 62)], &[9]),
+    ("car", 22.0, &[2], 0.077, true, &[(84, 102)], &[8]),
+    ("car", 22.0, &[3], 0.096, true, &[(126, 137)], &[9]),
+    ("car", 14.0, &[0, 1, 2], 0.142, true, &[(15, 25), (53, 63), (91, 102)], &[5, 5, 5]),
+    ("car", 14.0, &[0, 1, 2, 3], 0.202, true, &[(15, 25), (53, 63), (91, 102), (129, 136)], &[5, 5, 6, 6]),
+    ("car", 18.0, &[1, 3], 0.152, true, &[(51, 63), (127, 136)], &[7, 8]),
+    ("fish", 18.0, &[0], 0.071, true, &[(14, 29)], &[8]),
+    ("fish", 18.0, &[1], 0.115, false, &[], &[]),
+    ("fish", 18.0, &[2], 0.078, true, &[(83, 103)], &[8]),
+    ("fish", 18.0, &[3], 0.076, true, &[(123, 137)], &[7]),
+    ("fish", 22.0, &[0], 0.091, true, &[(13, 31)], &[9]),
+    ("fish", 22.0, &[1], 0.134, true, &[(47, 57)], &[13]),
+    ("fish", 22.0, &[2], 0.091, true, &[(80, 105)], &[10]),
+    ("fish", 22.0, &[3], 0.094, true, &[(123, 139)], &[9]),
+    ("fish", 14.0, &[0, 1, 2], 0.206, false, &[(16, 27), (85, 101)], &[8, 5, 6]),
+    ("fish", 14.0, &[0, 1, 2, 3], 0.264, true, &[(15, 26), (49, 57), (83, 99), (126, 136)], &[5]),
+    ("fish", 18.0, &[1, 3], 0.191, true, &[(47, 56), (122, 136)], &[11, 7]),
+    ("key", 18.0, &[0], 0.660, false, &[(19, 32)], &[60]),
+    ("key", 18.0, &[1], 0.198, false, &[], &[]),
+    ("key", 18.0, &[2], 0.453, false, &[(55, 64)], &[44]),
+    ("key", 18.0, &[3], 0.075, true, &[(124, 137)], &[9]),
+    ("key", 22.0, &[0], 0.678, false, &[(30, 59)], &[67]),
+    ("key", 22.0, &[1], 0.298, false, &[(55, 63)], &[29]),
+    ("key", 22.0, &[2], 0.473, true, &[(54, 62)], &[46]),
+    ("key", 22.0, &[3], 0.093, false, &[(125, 141)], &[10]),
+    ("key", 14.0, &[0, 1, 2], 0.248, false, &[(54, 69)], &[6, 14, 6]),
+    ("key", 14.0, &[0, 1, 2, 3], 0.307, false, &[(14, 28), (44, 49), (87, 100), (127, 138)], &[6, 14, 6, 6]),
+    ("key", 18.0, &[1, 3], 0.273, false, &[(46, 62), (121, 136)], &[20, 7]),
+    ("blob", 18.0, &[0], 0.071, false, &[], &[]),
+    ("blob", 18.0, &[1], 0.071, false, &[], &[]),
+    ("blob", 18.0, &[2], 0.066, false, &[], &[]),
+    ("blob", 18.0, &[3], 0.065, false, &[], &[]),
+    ("blob", 22.0, &[0], 0.090, true, &[(12, 32)], &[9]),
+    ("blob", 22.0, &[1], 0.087, true, &[(48, 62)], &[9]),
+    ("blob", 22.0, &[2], 0.084, true, &[(86, 100)], &[8]),
+    ("blob", 22.0, &[3], 0.079, true, &[(114, 137)], &[9]),
+    ("blob", 14.0, &[0, 1, 2], 0.157, true, &[(14, 27), (54, 63), (91, 101)], &[5, 5, 6]),
+    ("blob", 14.0, &[0, 1, 2, 3], 0.204, true, &[(14, 25), (51, 60), (87, 96), (122, 136)], &[5, 5, 6, 5]),
+    ("blob", 18.0, &[1, 3], 0.136, true, &[(47, 58), (118, 136)], &[7]),
+
+];
+
+/// A regression pin of [`Method::Ours`] on narrow bites (see [`BITES`]), as
+/// [`occluded_members_are_read_as_recorded`] is on large occluders.
+#[test]
+fn bitten_members_are_read_as_recorded() {
+    let drawn: Vec<(&str, Drawn)> = SHAPES.iter().map(|&s| (s, Drawn::new(s))).collect();
+    let mut moved = Vec::new();
+    for &(name, r, at, level, ok, runs, lengths) in BITES {
+        let shape = &drawn.iter().find(|d| d.0 == name).unwrap().1;
+        let (l, got_ok, got_runs, got_lengths) = read_bites(shape, r, at);
+        assert!((l - level).abs() < 5e-4, "{name} {r} {at:?}: level {l}");
+        if (got_ok, got_runs.as_slice(), got_lengths.as_slice()) != (ok, runs, lengths) {
+            moved.push(format!(
+                "({name:?}, {r:?}, &{at:?}, {level:.3}, {got_ok}, &{got_runs:?}, &{got_lengths:?}),"
+            ));
+        }
+    }
+    assert_none_moved(&moved);
+}
+
+/// Fails listing the `moved` rows of a pin, to paste into its table.
+fn assert_none_moved(moved: &[String]) {
     assert!(
         moved.is_empty(),
         "{} cases moved:\n{}",
