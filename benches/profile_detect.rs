@@ -10,8 +10,9 @@
 //!
 //! Arguments: the method (`ours`, `paper` or `crude`; default `ours`), the number of rounds
 //! over the pairs (default 200), and optionally `--prepared` to describe each model once (what
-//! a model set's cache leaves per target). `cargo bench` runs it with criterion's `--bench`
-//! flag and it then does one quick round.
+//! a model set's cache leaves per target), and `--benchmark` for the configuration of the
+//! evaluation's `ours-13` (`cut_edges` on, the target resampled to 150 points). `cargo bench`
+//! runs it with criterion's `--bench` flag and it then does one quick round.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -28,6 +29,7 @@ fn main() {
     let positional: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
     let prepared = args.iter().any(|a| a == "--prepared");
     let quick = args.iter().any(|a| a == "--bench");
+    let benchmark = args.iter().any(|a| a == "--benchmark");
     let method = match positional.first().map(|s| s.as_str()) {
         None | Some("ours") => Method::Ours,
         Some("paper") => Method::Paper,
@@ -47,6 +49,8 @@ fn main() {
     };
     let params = Params {
         method,
+        cut_edges: benchmark,
+        target_n: if benchmark { 150 } else { 0 },
         ..Params::default()
     };
     let pairs: Vec<(Vec<Point>, Vec<Point>)> = PAIRS
@@ -74,8 +78,13 @@ fn main() {
     }
     let per = start.elapsed().as_secs_f64() / (rounds * pairs.len()) as f64;
     eprintln!(
-        "{method:?}{}: {:.1} us per pair over {} pairs x {rounds} rounds",
+        "{method:?}{}{}: {:.1} us per pair over {} pairs x {rounds} rounds",
         if prepared { " (prepared model)" } else { "" },
+        if benchmark {
+            " (ours-13's configuration)"
+        } else {
+            ""
+        },
         per * 1e6,
         pairs.len()
     );
