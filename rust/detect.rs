@@ -1240,6 +1240,107 @@ mod tests {
         );
     }
 
+    /// A 40 x 40 square with a tab 8 wide standing `tab` high on its top side (x 16..24),
+    /// traced counter-clockwise at unit steps from (0, 0).
+    fn tabbed_square(tab: f64) -> Vec<Point> {
+        let top = 40.0 + tab;
+        crate::fixtures::traced(&[
+            [0.0, 0.0],
+            [40.0, 0.0],
+            [40.0, 40.0],
+            [24.0, 40.0],
+            [24.0, top],
+            [16.0, top],
+            [16.0, 40.0],
+            [0.0, 40.0],
+        ])
+    }
+
+    #[test]
+    fn a_cut_edge_across_a_protrusion_counts_at_its_margins() {
+        // The target: the square with a tab 10 high (the protrusion's stump), 180 points; the
+        // registered model: the same with the tab `tab` high, whose points above the stump (y
+        // > 50) are the model's region, outside the target. The cut edge runs from (24, 50) to
+        // (16, 50); its residuals to the model are 0, 1, 2, 3, 4, 3, 2, 1, 0 px.
+        let params = Params::default();
+        let target = Prepared::new(&tabbed_square(10.0), 180, &params.radii).unwrap();
+        let tp = &target.points;
+        let at = |q: Point| {
+            tp.iter()
+                .position(|p| (p[0] - q[0]).abs() < 1e-9 && (p[1] - q[1]).abs() < 1e-9)
+                .unwrap()
+        };
+        let s = target.scale;
+        let edge = |x: f64| at([x, 50.0]);
+        let run = |tab: f64, runs: Vec<(usize, usize)>, bounds: (f64, f64), params: &Params| {
+            // The tab at half-pixel steps: the model's arc is measured from the run's own
+            // ends, not from wherever `len + 1` unit steps would add up the same.
+            let square = tabbed_square(tab);
+            let k = square.len();
+            let mut reg = Vec::new();
+            for (i, &p) in square.iter().enumerate() {
+                reg.push(p);
+                let q = square[(i + 1) % k];
+                if p[1] > 40.0 && q[1] > 40.0 {
+                    reg.push([(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0]);
+                }
+            }
+            let n = reg.len();
+            let first = (0..n).find(|&i| reg[i][1] > 50.5).unwrap();
+            let count = reg.iter().filter(|p| p[1] > 50.5).count();
+            let region = (first, (first + count) % n);
+            let res: Vec<f64> = distances_to_polygon(tp, &reg)
+                .iter()
+                .map(|d| d / s)
+                .collect();
+            with_cut_edges(runs, &[region], &res, tp, &reg, &target, bounds, params)
+        };
+        let (high, low) = (0.05, 0.015);
+        // Trimmed to where the residual reaches `low`: (23, 50) to (17, 50), 7 points.
+        let found = vec![(edge(23.0), edge(16.0))];
+        assert_eq!(run(30.0, vec![], (high, low), &params), found);
+        // The trimming stops at `low` exactly, and moves on just above it (both ends).
+        assert_eq!(run(30.0, vec![], (high, 1.0 / s), &params), found);
+        let inner = vec![(edge(22.0), edge(17.0))];
+        assert_eq!(run(30.0, vec![], (high, 1.0 / s + 1e-9), &params), inner);
+        // Trimmed to one point (x = 20), fewer than two: nothing.
+        assert_eq!(run(30.0, vec![], (high, 3.5 / s), &params), vec![]);
+        // The peak residual (4 px) must reach `high`.
+        assert_eq!(run(30.0, vec![], (4.0 / s, low), &params), found);
+        assert_eq!(run(30.0, vec![], (4.0 / s + 1e-9, low), &params), vec![]);
+        // At most T_n points: 7 with T_n = 7, not with T_n = 6.
+        let tn = |k: f64| Params {
+            tn_fraction: (k - 0.5) / 180.0,
+            ..params.clone()
+        };
+        assert_eq!(run(30.0, vec![], (high, low), &tn(7.0)), found);
+        assert_eq!(run(30.0, vec![], (high, low), &tn(6.0)), vec![]);
+        // The model's hidden run (from (24, 50) up to the tab's top and down to (16, 50)) at
+        // least three times the edge's 7 px: a tab 17 high (22 px) counts, 16 (20 px) not.
+        assert_eq!(run(17.0, vec![], (high, low), &params), found);
+        assert_eq!(run(16.0, vec![], (high, low), &params), vec![]);
+        // A corner of at least `junction_angle` at both ends: the stump's are right angles.
+        let corner = |a: f64| Params {
+            junction_angle: a,
+            ..params.clone()
+        };
+        let right = std::f64::consts::FRAC_PI_2;
+        assert_eq!(run(30.0, vec![], (high, low), &corner(right)), found);
+        assert_eq!(
+            run(30.0, vec![], (high, low), &corner(right + 1e-9)),
+            vec![]
+        );
+        // An edge that starts or ends in a run already found is not added again.
+        for r in [(edge(23.0), edge(22.0)), (edge(17.0), edge(16.0))] {
+            assert_eq!(run(30.0, vec![r], (high, low), &params), vec![r]);
+        }
+        let elsewhere = (at([0.0, 10.0]), at([0.0, 5.0]));
+        assert_eq!(
+            run(30.0, vec![elsewhere], (high, low), &params),
+            vec![elsewhere, found[0]]
+        );
+    }
+
     /// The support of a model placed by `sim` on a 100 x 100 square, the pairing angle `angle`.
     fn square_support(model: &[Point], sim: Similarity, angle: f64) -> usize {
         let square = [[0.0, 0.0], [100.0, 0.0], [100.0, 100.0], [0.0, 100.0]];

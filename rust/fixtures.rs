@@ -36,6 +36,22 @@ pub fn rectangle(corner: Point, w: f64, h: f64, per_side: usize) -> Vec<Point> {
         .collect()
 }
 
+/// The closed polygon through `corners`, traced at unit steps from the first corner (each
+/// edge's first point is its corner; edges of integer length give integer points).
+pub fn traced(corners: &[Point]) -> Vec<Point> {
+    let k = corners.len();
+    let mut out = Vec::new();
+    for i in 0..k {
+        let (a, b) = (corners[i], corners[(i + 1) % k]);
+        let steps = (b[0] - a[0]).hypot(b[1] - a[1]).round() as usize;
+        for j in 0..steps {
+            let t = j as f64 / steps as f64;
+            out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+        }
+    }
+    out
+}
+
 /// Small deterministic generator (xorshift64*), uniform in [0, 1).
 pub struct Rng(pub u64);
 
