@@ -1341,6 +1341,75 @@ mod tests {
         );
     }
 
+    #[test]
+    fn the_moment_alignment_moves_and_scales_without_turning() {
+        // A 10 x 20 box and the same box twice as large, turned a quarter and moved: the
+        // placement puts the model's centroid on the target's and scales it by the ratio of
+        // their sizes, and leaves the model upright.
+        let radii = Params::default().radii;
+        let box_ = crate::fixtures::rectangle([1.0, 2.0], 10.0, 20.0, 10);
+        let turned: Vec<Point> = box_
+            .iter()
+            .map(|p| [30.0 - 2.0 * p[1], 2.0 * p[0] + 5.0])
+            .collect();
+        let model = Prepared::new(&box_, 60, &radii).unwrap();
+        let target = Prepared::new(&turned, 60, &radii).unwrap();
+        let sim = moment_alignment(&model, &target);
+        assert!((sim.scale - 2.0).abs() < 1e-12, "{}", sim.scale);
+        assert_eq!(sim.matrix, Similarity::IDENTITY.matrix);
+        let (cm, ct) = (mean_point(&model.points), mean_point(&target.points));
+        let moved = sim.apply(cm);
+        assert!(dist(moved, ct) < 1e-9, "{moved:?} vs {ct:?}");
+        // (6, 12) is the box's centre; the target's, (30 - 24, 12 + 5) = (6, 17).
+        assert!(dist(ct, [6.0, 17.0]) < 1e-9, "{ct:?}");
+    }
+
+    #[test]
+    fn a_match_read_off_an_alignment_follows_the_nearest_target_points() {
+        // Eight model points on a circle, the target the same circle at sixteen points from a
+        // start three steps on: model point i is nearest target point 2 i - 3 (mod 16), and its
+        // position counts the steps from the first one's, 13, on.
+        let aligned = crate::fixtures::circle(8, 10.0);
+        let offset = 3.0 * std::f64::consts::TAU / 16.0;
+        let tp: Vec<Point> = (0..16)
+            .map(|j| {
+                let a = j as f64 * std::f64::consts::TAU / 16.0 - offset;
+                [10.0 * a.cos(), 10.0 * a.sin()]
+            })
+            .collect();
+        let mt = match_from_alignment(&aligned, &tp, 0.25);
+        assert_eq!(mt.correspondence, vec![3, 5, 7, 9, 11, 13, 15, 1]);
+        assert_eq!(mt.shift, 3);
+        assert_eq!(
+            mt.position,
+            vec![3.0, 5.0, 7.0, 9.0, 11.0, 13.0, 15.0, 17.0]
+        );
+        assert_eq!((mt.m, mt.mirrored, mt.dissimilarity), (16, false, 0.25));
+        // A model point that steps back (to the target point before its predecessor's) adds no
+        // step, and the next one's step is counted from it.
+        let mut back = aligned.clone();
+        back[3] = tp[6];
+        let mt = match_from_alignment(&back, &tp, 0.0);
+        assert_eq!(mt.correspondence, vec![3, 5, 7, 6, 11, 13, 15, 1]);
+        assert_eq!(
+            mt.position,
+            vec![3.0, 5.0, 7.0, 7.0, 12.0, 14.0, 16.0, 18.0]
+        );
+        // A step of half the target or more reads as one back: point 1 half a turn on (8 of 16).
+        let mut half = aligned.clone();
+        half[1] = tp[11];
+        let mt = match_from_alignment(&half, &tp, 0.0);
+        assert_eq!(mt.correspondence, vec![3, 11, 7, 9, 11, 13, 15, 1]);
+        assert_eq!(mt.position, vec![3.0, 3.0, 3.0, 5.0, 7.0, 9.0, 11.0, 13.0]);
+        // Positions stay within one turn of the first: a last point past the start is held at
+        // shift + m - 1.
+        let mut past = aligned.clone();
+        past[7] = tp[4];
+        let mt = match_from_alignment(&past, &tp, 0.0);
+        assert_eq!(mt.correspondence[7], 4);
+        assert_eq!(mt.position[7], 18.0);
+    }
+
     /// The support of a model placed by `sim` on a 100 x 100 square, the pairing angle `angle`.
     fn square_support(model: &[Point], sim: Similarity, angle: f64) -> usize {
         let square = [[0.0, 0.0], [100.0, 0.0], [100.0, 100.0], [0.0, 100.0]];
