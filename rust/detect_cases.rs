@@ -223,7 +223,7 @@ fn benchmark() -> Params {
 }
 
 /// What one case gives: the hidden level, success and the target's runs.
-fn read(drawn: &Drawn, occ: &str, add: bool, f: f64) -> (f64, bool, Vec<(usize, usize)>) {
+fn read(drawn: &Drawn, occ: &str, add: bool, f: f64) -> (f64, bool, Runs) {
     let occ = occluder(occ);
     let (t, level) = drawn.occluded(|p| occ(p, f), add);
     let (ok, runs, _) = detected(drawn, &t);
@@ -515,7 +515,7 @@ fn bitten(drawn: &Drawn, r: f64, at: &[usize]) -> (Vec<Point>, f64) {
 
 /// What one bite case gives: the hidden level, success, the target's runs and the lengths of
 /// the model's regions.
-fn read_bites(drawn: &Drawn, r: f64, at: &[usize]) -> (f64, bool, Vec<(usize, usize)>, Vec<usize>) {
+fn read_bites(drawn: &Drawn, r: f64, at: &[usize]) -> (f64, bool, Runs, Vec<usize>) {
     let (t, level) = bitten(drawn, r, at);
     let (ok, runs, regions) = detected(drawn, &t);
     let n = benchmark().n;
