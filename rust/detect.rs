@@ -1367,8 +1367,8 @@ mod tests {
     #[test]
     fn a_match_read_off_an_alignment_follows_the_nearest_target_points() {
         // Eight model points on a circle, the target the same circle at sixteen points from a
-        // start three steps on: model point i is nearest target point 2 i - 3 (mod 16), and its
-        // position counts the steps from the first one's, 13, on.
+        // start three steps back: model point i is nearest target point 2 i + 3 (mod 16), and
+        // its position counts the steps on from the first one's, 3.
         let aligned = crate::fixtures::circle(8, 10.0);
         let offset = 3.0 * std::f64::consts::TAU / 16.0;
         let tp: Vec<Point> = (0..16)

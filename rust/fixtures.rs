@@ -209,6 +209,25 @@ mod tests {
     }
 
     #[test]
+    fn a_polygon_is_traced_at_unit_steps_from_each_corner() {
+        let t = traced(&[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]);
+        let want = [
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+            [0.0, 1.0],
+        ];
+        assert_eq!(t, want);
+        // The same rectangle as `rectangle` draws it with one point to a unit step.
+        assert_eq!(
+            traced(&[[1.0, 2.0], [4.0, 2.0], [4.0, 5.0], [1.0, 5.0]]),
+            rectangle([1.0, 2.0], 3.0, 3.0, 3)
+        );
+    }
+
+    #[test]
     fn the_largest_piece_is_traced_around_its_holes() {
         // A ring (a hole inside), and a smaller disc beside it.
         let ring = |p: Point| {
