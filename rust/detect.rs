@@ -736,6 +736,17 @@ fn detect_ours(
 /// At 0.35 the 20 % cases lost .01 on three sets (at 0: .03 on the paper classes).
 const ADDED_REREGISTER_SHARE: f64 = 0.45;
 
+/// `Ours`: an added run that fails the corner test is tested again at its grown ends (see
+/// [`occlusion_of`]) only when it holds at least this many times T_n target points. Shorter
+/// runs that turn only at their grown ends were as often a member's own part in another pose:
+/// with one template, two of five frogs (all 70 classes, 5 members) were read occluded over a
+/// leg, runs of 2-2.4 T_n whose ends reached the toes' corners once grown (unoccluded members
+/// judged so 273 -> 275 of 350 with this bound). On the 5-member sweep (ours-13, members 2-6,
+/// levels 20-60 %, four sets of six classes) one add case fewer and one more of the 5909
+/// occluded, cut mode and unoccluded members unchanged, and ours (one template, paper classes)
+/// unchanged; on all 70 classes a rectangle added at 60 % is found in the same 121 of 350.
+const RETEST_RUNS: f64 = 3.0;
+
 /// What [`occlusion_of`] finds on one registration.
 struct Found {
     /// Each registered model point's distance to the target, over the target's sqrt(area).
@@ -781,12 +792,16 @@ fn occlusion_of(reg: &[Point], target: &Prepared, params: &Params, aligned: &[Po
     // A run that reads added is also judged at the ends it would be reported with (grown as by
     // `grown_added_runs`): where the registration bent the model onto the occluder, its
     // residuals fall back before the junction, and the run's ends sit on the occluder's edges.
+    // Only a long run ([`RETEST_RUNS`]): a large occluder is what bends the registration.
     let reach = params.grow_residual * lift * unit;
     let mut eligible: Option<Vec<bool>> = None;
     let mut has_junction = |r: (usize, usize)| {
         let angle = params.junction_angle;
         if junction_turn(tp, r) >= angle {
             return true;
+        }
+        if (run_len(r, m) as f64) < RETEST_RUNS * target_min as f64 {
+            return false;
         }
         let flags = run_mask(&[r], m);
         if !(reach > 0.0) || !reads_added(tp, &flags, reg) {

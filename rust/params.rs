@@ -126,7 +126,8 @@ pub struct Params {
     /// +3 and -2 in two cells of 150), cut mode and unoccluded members unchanged; all 70
     /// classes (5 members each): a rectangle added at 60 % 111 -> 121 of 350, an ellipse or
     /// three shapes added at 40/50 % 368/265 -> 370/267 of 700, cut unchanged, unoccluded
-    /// members 339 of 350 unchanged.
+    /// members 339 of 350 unchanged. Only runs of at least three times T_n are tested again:
+    /// with one template, shorter ones read two frogs' legs as occluded.
     pub junction_angle: f64,
     /// `Ours`: call a target occluded only when its flagged points and the model's lie on
     /// opposite sides of each other's outline, as an occlusion puts them (outside the model and
