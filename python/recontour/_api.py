@@ -118,7 +118,8 @@ class Params:
     junction_angle : float
         ``"ours"``: a target run counts only if the outline turns by at least this many radians
         near one of its ends (an occluder meets the object at a corner; 0: no test); a run that
-        reads added is also tested at its ends once grown as ``grow_residual`` grows it.
+        reads added and holds at least three times T_n points is also tested at its ends once
+        grown as ``grow_residual`` grows it.
     opposite_sides : bool
         ``"ours"``: call the target occluded only when most flagged target points and most
         flagged model points lie on opposite sides of each other's outline (added: the target's
