@@ -926,19 +926,13 @@ fn best_aligned(
             // the trimmed mean below rewards fitting the occluder as much as the object.
             return 1.0 - support.count(sim, 0) as f64 / n as f64;
         }
-        let mut d: Vec<f64> = aligned.iter().map(|&p| target.index.closest(p).1).collect();
-        let size = sim.scale * model.scale;
-        let keep = (d.len() * 3).div_ceil(5).max(1);
-        d.select_nth_unstable_by(keep - 1, f64::total_cmp);
-        // Relative to the aligned model's own size, or shrinking the model would always win.
-        d[..keep].iter().sum::<f64>() / keep as f64 / size
+        trimmed_fit(aligned, &target.index, sim.scale * model.scale)
     };
     let gated = |sim: Similarity, reflect: bool| {
         let (pts, index) = (&model.points, &target.index);
         refine_similarity_gated(pts, index, sim, reflect, ICP_ITERATIONS, ICP_GATE)
     };
-    let collapsed =
-        |sim: &Similarity| !(sim.scale * model.scale > MIN_RELATIVE_SCALE * target.scale);
+    let collapsed = |sim: &Similarity| collapses(sim, model.scale, target.scale);
     let dissimilarity = candidates.first().map_or(1.0, |c| c.0.dissimilarity);
     // Screen every candidate by its correspondence alignment, refine the most promising by ICP.
     let mut screened: Vec<(f64, (Match, bool), Similarity)> = candidates
@@ -1074,6 +1068,22 @@ fn best_aligned(
     let sim = moment_alignment(model, target);
     let aligned = sim.apply_all(&model.points);
     Ok((match_from_alignment(&aligned, tp, dissimilarity), aligned))
+}
+
+/// The paper's method's fit of an alignment ([`best_aligned`]): the mean distance to the target
+/// of the 60 % of the `aligned` model's points nearest it (an occluded part does not count), over
+/// the aligned model's sqrt(area) `size` (or shrinking the model would always win). O(n q).
+fn trimmed_fit(aligned: &[Point], index: &SegmentIndex, size: f64) -> f64 {
+    let mut d: Vec<f64> = aligned.iter().map(|&p| index.closest(p).1).collect();
+    let keep = (d.len() * 3).div_ceil(5).max(1);
+    d.select_nth_unstable_by(keep - 1, f64::total_cmp);
+    d[..keep].iter().sum::<f64>() / keep as f64 / size
+}
+
+/// Whether `sim` shrinks a model of sqrt(area) `model_scale` to [`MIN_RELATIVE_SCALE`] of the
+/// target's `target_scale` or less (or to a NaN scale): collapsed towards a point, no alignment.
+fn collapses(sim: &Similarity, model_scale: f64, target_scale: f64) -> bool {
+    !(sim.scale * model_scale > MIN_RELATIVE_SCALE * target_scale)
 }
 
 /// The model moved onto the target's centroid and scaled to its sqrt(area), unrotated.
@@ -1377,6 +1387,90 @@ mod tests {
         assert!(dist(moved, ct) < 1e-9, "{moved:?} vs {ct:?}");
         // (6, 12) is the box's centre; the target's, (30 - 24, 12 + 5) = (6, 17).
         assert!(dist(ct, [6.0, 17.0]) < 1e-9, "{ct:?}");
+    }
+
+    #[test]
+    fn the_trimmed_fit_is_the_mean_of_the_nearest_three_fifths_over_the_size() {
+        // Ten points outside the right side (x = 10) of a 10 x 10 square, 0.1 i away for
+        // i = 9, 8, ..., 0 (the order the nearest are picked from): the six nearest are i = 0..5,
+        // mean 0.25; over a size of 2, 0.125. The far four do not count however far.
+        let square = SegmentIndex::new(&crate::fixtures::rectangle([0.0, 0.0], 10.0, 10.0, 40));
+        let at = |i: usize, far: f64| [10.0 + 0.1 * i as f64 + far, 1.0 + 0.8 * i as f64];
+        let near: Vec<Point> = (0..10).rev().map(|i| at(i, 0.0)).collect();
+        assert!((trimmed_fit(&near, &square, 2.0) - 0.125).abs() < 1e-12);
+        let far: Vec<Point> = (0..10)
+            .rev()
+            .map(|i| at(i, if i > 5 { 100.0 } else { 0.0 }))
+            .collect();
+        assert!((trimmed_fit(&far, &square, 2.0) - 0.125).abs() < 1e-12);
+        assert!((trimmed_fit(&near, &square, 0.5) - 0.5).abs() < 1e-12);
+        // One point: itself.
+        assert!((trimmed_fit(&[at(3, 0.0)], &square, 1.0) - 0.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_alignment_collapses_at_a_twentieth_of_the_target_s_size() {
+        // A model of size 10 on a target of size 20 collapses at a scale of 0.1 (1 = 0.05 x 20).
+        let at = |scale: f64| {
+            let sim = Similarity {
+                scale,
+                ..Similarity::IDENTITY
+            };
+            collapses(&sim, 10.0, 20.0)
+        };
+        assert!(at(0.1) && at(0.05) && at(0.0) && at(f64::NAN));
+        assert!(!at(0.1 + 1e-12) && !at(1.0));
+    }
+
+    /// `s` turned by `angle`, scaled by `scale` and moved by `shift`.
+    fn placed(s: &[Point], angle: f64, scale: f64, shift: Point) -> Vec<Point> {
+        let (c, sn) = (angle.cos(), angle.sin());
+        s.iter()
+            .map(|p| {
+                [
+                    scale * (c * p[0] - sn * p[1]) + shift[0],
+                    scale * (sn * p[0] + c * p[1]) + shift[1],
+                ]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn every_method_aligns_a_turned_copy() {
+        // The star turned by 0.8 rad, halved and moved, its points jittered by up to 0.2 (of a
+        // radius of about 25): each method's alignment puts every model point within 1 of its
+        // image, the upright placement tried too or not, with or without arc hypotheses. (A
+        // method that refined no candidate, or let the unturned upright placement win, would
+        // leave the model turned 0.8 rad off: points up to 20 away.)
+        let s = star(300, 0.0);
+        let mut rng = crate::fixtures::Rng(5);
+        let t: Vec<Point> = placed(&s, 0.8, 0.5, [40.0, -7.0])
+            .into_iter()
+            .map(|p| [p[0] + 0.2 * rng.next(), p[1] + 0.2 * rng.next()])
+            .collect();
+        for method in [Method::Ours, Method::Paper, Method::Crude] {
+            for (upright, arcs) in [(false, 8), (true, 8), (false, 0)] {
+                let params = Params {
+                    method,
+                    upright,
+                    arc_candidates: arcs,
+                    ..Params::default()
+                };
+                let model = Prepared::new(&s, params.n, &params.radii).unwrap();
+                let target = Prepared::new(&t, params.n, &params.radii).unwrap();
+                let (_, aligned) = best_aligned(&model, &target, &params).unwrap();
+                let truth = placed(&model.points, 0.8, 0.5, [40.0, -7.0]);
+                let worst = aligned
+                    .iter()
+                    .zip(&truth)
+                    .map(|(&a, &b)| dist(a, b))
+                    .fold(0.0, f64::max);
+                assert!(
+                    worst < 1.0,
+                    "{method:?} upright {upright} arcs {arcs}: {worst}"
+                );
+            }
+        }
     }
 
     #[test]
