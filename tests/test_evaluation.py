@@ -472,6 +472,17 @@ def test_outputs(tmp_path: Path) -> None:
     assert sum(shares.values()) == pytest.approx(1.0)
     assert shares["success"] == pytest.approx(s.success("paper", "add"))
     assert "| method | mode | success | missed | shallow |" in (tmp_path / "summary.md").read_text()
+    # Every rate has its interval, around it; one member: every draw is that member.
+    for m in report["methods"].values():
+        for mode in ("add", "cut"):
+            lo, hi = m["success"][mode]["ci95"]
+            assert lo <= m["success"][mode]["overall"] <= hi
+            for lv, rate in m["success"][mode]["by_level"].items():
+                if rate is not None:
+                    assert m["success"][mode]["ci95_by_level"][lv] == [rate, rate]
+        u = m["unoccluded_correct"]
+        assert u["ci95"] == [u["overall"], u["overall"]]
+    assert "95 % intervals" in (tmp_path / "summary.md").read_text()
     # One template each: no choice to measure.
     assert all(r["templates_succeeding"] == "" for r in rows)
     assert report["methods"]["paper"]["choice_ceiling"] is None

@@ -21,6 +21,7 @@ __all__ = ["UserError", "main", "models_option"]
 _COMMAND_MODULES = (
     "recontour.demo",
     "recontour.evaluation",
+    "recontour.compare",
     "recontour.pipeline",
     "recontour.recover",
     "recontour.models",

@@ -24,11 +24,14 @@ occlusion's run ends are then decided on the pixels themselves; the paper's and 
 keep the plain carrying.
 
 Outputs in the ``out`` folder: ``cases.csv`` (one row per case and method), ``summary.json``,
-``summary.md`` (the headline table; where the occluded cases end up, :func:`outcome`; for a
-multi-template method, what a perfect choice among its templates would reach), and PNG plots:
+``summary.md`` (the headline table; its rates' 95 % intervals, resampling members with all their
+cases, :func:`recontour._stats.cluster_interval`, also in ``summary.json`` as ``ci95``; where the
+occluded cases end up, :func:`outcome`; for a multi-template method, what a perfect choice
+among its templates would reach), and PNG plots:
 ``figure10_<mode>.png`` (success vs level per class, one panel per method),
 ``success_vs_level.png`` (methods compared), ``figure11.png`` (unoccluded judged unoccluded),
-``recovery_error.png`` and ``gallery_<method>.png``.
+``recovery_error.png`` and ``gallery_<method>.png``. :mod:`recontour.compare` pairs the cases of
+two runs (or two methods of one) to judge a change.
 
 Examples
 --------
@@ -68,6 +71,7 @@ from numpy.typing import NDArray
 
 from recontour import occlusion as occ_mod
 from recontour._geometry import carry_flags, distances_to_polygon, nearest_points
+from recontour._stats import cluster_interval
 from recontour.io import read_mask, read_shape
 from recontour.occlusion import KINDS, LEVELS, MODES, Occlusion, Shape, arc_weights
 
@@ -1041,6 +1045,15 @@ def _rate(rows: Sequence[CaseResult]) -> float:
     return float(np.mean([r.success for r in rows])) if rows else math.nan
 
 
+def _interval(rows: Sequence[CaseResult]) -> list[float]:
+    """The 95 % interval of :func:`_rate`, resampling members (each member's cases together:
+    :func:`recontour._stats.cluster_interval`)."""
+    if not rows:
+        return [math.nan, math.nan]
+    keys = [(r.class_name, r.member) for r in rows]
+    return list(cluster_interval(keys, [float(r.success) for r in rows]))
+
+
 def _clean(x: Any) -> Any:
     """JSON-safe: NaN becomes None, numpy scalars become Python."""
     if isinstance(x, dict):
@@ -1082,7 +1095,9 @@ def _summarize(
             }
             success[mode] = {
                 "overall": _rate(rm),
+                "ci95": _interval(rm),
                 "by_level": {lv: _rate([r for r in rm if r.level == lv]) for lv in levels},
+                "ci95_by_level": {lv: _interval([r for r in rm if r.level == lv]) for lv in levels},
                 "by_kind": {k: _rate([r for r in rm if r.kind == k]) for k in kinds},
                 "by_class": {
                     c: {
@@ -1121,7 +1136,11 @@ def _summarize(
             "quality": quality,
             "outcomes": outcomes,
             "choice_ceiling": _choice_ceiling(occluded, clear, modes, levels),
-            "unoccluded_correct": {"overall": _rate(clear), "by_class": unocc},
+            "unoccluded_correct": {
+                "overall": _rate(clear),
+                "ci95": _interval(clear),
+                "by_class": unocc,
+            },
             "recovery": recovery,
             "seconds_per_case": _mean(r.seconds for r in mine),
             "errors": sum(1 for r in mine if r.error),
@@ -1269,6 +1288,28 @@ class Summary:
                     f(float(np.mean(ratios))) if ratios else "-",
                 ]
                 lines.append("| " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+    def interval_table(self) -> str:
+        """The 95 % intervals of :meth:`table`'s success cells and unoccluded share, in Markdown:
+        a percentile bootstrap that resamples members, each with all its cases
+        (:func:`recontour._stats.cluster_interval`)."""
+        rep = self.report
+        levels = [int(x) for x in rep["config"]["levels"]]
+        head = ["method", "mode", *[f"{lv}%" for lv in levels], "all", "unocc."]
+        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+
+        def f(x: Any) -> str:
+            if x is None or x[0] is None:
+                return "-"
+            return f"{x[0]:.2f}-{x[1]:.2f}"
+
+        for name, m in rep["methods"].items():
+            for mode in rep["config"]["modes"]:
+                s = m["success"][mode]
+                cells = [f(s["ci95_by_level"][str(lv)]) for lv in levels]
+                unocc = f(m["unoccluded_correct"]["ci95"])
+                lines.append("| " + " | ".join([name, mode, *cells, f(s["ci95"]), unocc]) + " |")
         return "\n".join(lines)
 
     def choice_table(self) -> str:
@@ -1852,6 +1893,12 @@ def _markdown(summary: Summary) -> str:
         "contour's error over the occluded contour's, mean of 20-60 %.",
         "",
         summary.table(),
+        "",
+        "95 % intervals of the success cells and of the unoccluded share (bootstrap over "
+        "members: each draw resamples the members, each with all its cases, since one member's "
+        "cases fail or pass together more often than independent ones would):",
+        "",
+        summary.interval_table(),
         "",
         "Where the occluded cases end up (share of each method's cases in a mode, all levels): "
         "missed: nothing detected; shallow: under 90 % of the true part found, but enough "
