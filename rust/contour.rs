@@ -6,7 +6,10 @@
 //!
 //! - consecutive exact repeats and the closing point (last == first) are dropped;
 //! - at least 3 distinct points remain ([`ContourError::TooFewPoints`] otherwise);
-//! - every coordinate is finite ([`ContourError::NonFiniteCoordinate`] otherwise);
+//! - every coordinate is finite ([`ContourError::NonFiniteCoordinate`] otherwise), the points
+//!   span between [`MIN_EXTENT`] and [`MAX_EXTENT`] and lie within [`MAX_OFFSET`] spans of the
+//!   origin ([`ContourError::OutOfRange`] otherwise: beyond, floating point cannot hold the
+//!   squares every area and distance takes, or tells the points apart);
 //! - the signed (shoelace) area is non-zero ([`ContourError::ZeroArea`] otherwise), and the points are
 //!   ordered so that it is positive (counter-clockwise in a y-up frame, i.e. clockwise on screen in
 //!   image coordinates). [`Contour::reversed`] records whether the input order was flipped, so
@@ -25,6 +28,18 @@ use crate::error::{ContourError, Result};
 /// A 2-D point `[x, y]`.
 pub type Point = [f64; 2];
 
+/// The widest a contour may span (its bounding box's longer side): areas and squared distances
+/// of wider ones overflow. Every method gives the same detection from 1e-140 to 1e150 times a
+/// shape (`tests/test_bad_input.py`).
+pub const MAX_EXTENT: f64 = 1e150;
+
+/// The narrowest a contour may span: areas of narrower ones underflow to zero.
+pub const MIN_EXTENT: f64 = 1e-140;
+
+/// How many spans from the origin a contour may lie: farther, its points are quantised to more
+/// than 1e-4 of its size (a double holds 16 digits).
+pub const MAX_OFFSET: f64 = 1e12;
+
 /// A validated closed contour in canonical (positive-area) orientation, without a closing point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Contour {
@@ -41,6 +56,7 @@ impl Contour {
     /// [`ContourError::ZeroArea`].
     pub fn new(points: &[Point]) -> Result<Self> {
         check_finite(points)?;
+        check_range(points)?;
         let mut pts: Vec<Point> = Vec::with_capacity(points.len());
         for &p in points {
             if pts.last() != Some(&p) {
@@ -114,6 +130,30 @@ pub fn first_non_finite(points: &[Point]) -> Option<(usize, Point)> {
         .copied()
         .enumerate()
         .find(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
+}
+
+/// [`ContourError::OutOfRange`] when the finite `points` span more than [`MAX_EXTENT`], less than
+/// [`MIN_EXTENT`] (but not nothing: a single repeated point is [`ContourError::TooFewPoints`]),
+/// or lie more than [`MAX_OFFSET`] spans from the origin.
+fn check_range(points: &[Point]) -> Result<()> {
+    if points.is_empty() {
+        return Ok(());
+    }
+    let (lo, hi) = bounding_box(points);
+    // The difference of two finite numbers may overflow: then the extent is infinite.
+    let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let offset = lo[0]
+        .abs()
+        .max(lo[1].abs())
+        .max(hi[0].abs())
+        .max(hi[1].abs());
+    let fits = extent == 0.0
+        || ((MIN_EXTENT..=MAX_EXTENT).contains(&extent) && offset <= MAX_OFFSET * extent);
+    if fits {
+        Ok(())
+    } else {
+        Err(ContourError::OutOfRange { extent, offset })
+    }
 }
 
 /// [`ContourError::NonFiniteCoordinate`] for the first non-finite point, if any.
@@ -300,6 +340,40 @@ mod tests {
         assert_eq!(
             Contour::new(&[]),
             Err(ContourError::TooFewPoints { found: 0 })
+        );
+    }
+
+    #[test]
+    fn rejects_contours_floating_point_cannot_hold() {
+        let scaled = |k: f64, at: f64| -> Vec<Point> {
+            SQUARE.iter().map(|p| [p[0] * k + at, p[1] * k]).collect()
+        };
+        // SQUARE spans 2: the limits are on the span, and on the offset in spans.
+        for (k, at) in [(5e149, 0.0), (5e-141, 0.0), (1.0, 2e12 - 2.0), (1.0, -2e12)] {
+            assert!(Contour::new(&scaled(k, at)).is_ok(), "{k} {at}");
+        }
+        for (k, at) in [(6e149, 0.0), (4e-141, 0.0), (1.0, 2e12), (1e-100, 1e-87)] {
+            let got = Contour::new(&scaled(k, at));
+            assert!(
+                matches!(got, Err(ContourError::OutOfRange { .. })),
+                "{k} {at}: {got:?}"
+            );
+        }
+        // Finite coordinates whose difference overflows.
+        let wide = [[-1e308, 0.0], [1e308, 0.0], [0.0, 1e308]];
+        let got = Contour::new(&wide);
+        assert!(
+            matches!(got, Err(ContourError::OutOfRange { extent, .. }) if extent.is_infinite())
+        );
+        // A point repeated is still too few points, whatever its coordinates.
+        assert_eq!(
+            Contour::new(&[[1e300, 1e300]; 4]),
+            Err(ContourError::TooFewPoints { found: 1 })
+        );
+        let msg = Contour::new(&scaled(1e200, 0.0)).unwrap_err().to_string();
+        assert!(
+            msg.contains("spans 2e200") && msg.contains("rescale"),
+            "{msg}"
         );
     }
 

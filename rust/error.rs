@@ -25,6 +25,20 @@ pub enum ContourError {
         /// Its y coordinate.
         y: f64,
     },
+    /// The contour is too large, too small or too far from the origin for floating point (see
+    /// [`crate::contour::MAX_EXTENT`], [`crate::contour::MIN_EXTENT`],
+    /// [`crate::contour::MAX_OFFSET`]).
+    #[error(
+        "the contour spans {extent:e} at up to {offset:e} from the origin: floating point cannot \
+         hold its areas; rescale it to span 1e-140..1e150 and translate it to within 1e12 spans \
+         of the origin (e.g. subtract its centroid)"
+    )]
+    OutOfRange {
+        /// The longer side of its bounding box (infinite when that overflows).
+        extent: f64,
+        /// The largest absolute coordinate.
+        offset: f64,
+    },
     /// The contour encloses (numerically) no area: all points on a line, or a degenerate loop.
     #[error("the contour encloses zero area (its points are collinear or it retraces itself)")]
     ZeroArea,

@@ -27,6 +27,9 @@ def test_contour_error_is_a_value_error() -> None:
         ([[0, 0], [1, 1], [2, 2], [3, 3]], "zero area"),
         ([[0, 0], [1, np.nan], [2, 0]], "non-finite"),
         ([[0, 0], [1, np.inf], [2, 0]], "non-finite"),
+        ([[0, 0], [1e200, 0], [0, 1e200]], "spans 1e200 .* floating point cannot hold"),
+        ([[0, 0], [1e-200, 0], [0, 1e-200]], "spans 1e-200 .* rescale it"),
+        ([[1e20, 0], [1e20 + 1e5, 0], [1e20, 1e5]], r"spans 1e5 at up to 1\.0+1e20 .* translate"),
         (np.empty((0, 2)), "empty"),
         ([], "empty"),
     ],
@@ -96,6 +99,23 @@ def test_bad_resample_and_laii_arguments() -> None:
         recontour.laii(GOOD, [])
     with pytest.raises(ContourError, match="threads"):
         recontour.detect_many(GOOD, [GOOD], threads=0)
+
+
+@pytest.mark.parametrize("method", ["ours", "paper", "crude"])
+def test_every_scale_floating_point_holds_gives_the_same_detection(method: str) -> None:
+    """A shape with a chord cut, spanning 1, and the same scaled to the limits of
+    ``ContourError``'s range check (1e-140 and 1e150): the same points flagged."""
+    shape = GOOD / np.ptp(GOOD, axis=0).max()
+    cut = shape.copy()
+    cut[40:80] = cut[40] + (cut[80] - cut[40]) * np.linspace(0, 1, 40)[:, None]
+    unit = recontour.detect(shape, cut, method=method)
+    assert unit.occluded
+    for scale in (1e-140, 1e150):
+        det = recontour.detect(shape * scale, cut * scale, method=method)
+        assert np.array_equal(det.target_occluded, unit.target_occluded), scale
+        assert np.all(np.isfinite(det.recovered))
+    with pytest.raises(ContourError, match="floating point cannot hold"):
+        recontour.detect(shape, cut * 1.01e150)
 
 
 def test_self_intersecting_contour_is_handled() -> None:
