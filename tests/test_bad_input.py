@@ -6,6 +6,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import recontour
 from recontour import ContourError
@@ -141,3 +143,34 @@ def test_clockwise_and_closing_point_are_the_same_contour() -> None:
     a = recontour.detect(GOOD, GOOD)
     b = recontour.detect(GOOD, closed[::-1])
     assert a.regions == b.regions == []
+
+
+_COORD = st.floats(-100, 100, allow_nan=False, width=32)
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    model=st.lists(st.tuples(_COORD, _COORD), min_size=3, max_size=30),
+    target=st.lists(st.tuples(_COORD, _COORD), min_size=3, max_size=30),
+    exponent=st.integers(-12, 12),
+    shift=st.sampled_from([0.0, 1e6]),
+    method=st.sampled_from(["ours", "paper", "crude"]),
+)
+def test_any_polygon_gives_a_detection_or_a_contour_error(
+    model: list[tuple[float, float]],
+    target: list[tuple[float, float]],
+    exponent: int,
+    shift: float,
+    method: str,
+) -> None:
+    """Arbitrary point lists (mostly self-crossing, some with repeats or collinear), at any
+    scale: a finite detection, or a ContourError; never a panic or another exception."""
+    m = np.asarray(model) * 10.0**exponent
+    t = np.asarray(target) * 10.0**exponent + shift * 10.0**exponent
+    try:
+        det = recontour.detect(m, t, method=method)
+    except ContourError:
+        return
+    assert np.all(np.isfinite(det.recovered)) and np.all(np.isfinite(det.aligned_model))
+    assert len(det.target_occluded) == len(det.target_points)
+    assert np.all(np.isfinite(recontour.recovered_contour(det, t)))
