@@ -129,6 +129,18 @@ def test_bad_inputs(images: dict[str, Path], tmp_path: Path) -> None:
         recover_shape(images["person"], templates=[square], models=pedestrian_models())
     with pytest.raises(ContourError, match="at least 3 distinct points"):
         recover_shape(images["person"], templates=[[[0.0, 0.0], [1.0, 1.0]]])
+    # A shape no detector takes is named, as target or template, before anything runs.
+    line = np.zeros((30, 30), np.uint8)
+    line[10, 3:27] = 255
+    cv2.imwrite(str(tmp_path / "line.png"), line)
+    for target, templates in [
+        (tmp_path / "line.png", []),
+        (images["person"], [square, tmp_path / "line.png"]),
+    ]:
+        with pytest.raises(ContourError, match=r"^line\.png: the contour encloses zero area"):
+            recover_shape(target, templates=templates)
+    with pytest.raises(ContourError, match=r"^template 1: the contour spans 9e200"):
+        recover_shape(images["person"], templates=[square, square * 1e200])
 
 
 def _error(capsys: pytest.CaptureFixture[str]) -> str:

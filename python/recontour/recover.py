@@ -45,6 +45,7 @@ from recontour._api import (
     detect_best,
     occluded_points,
     recovered_contour,
+    resample,
 )
 from recontour._geometry import arc_weights, cyclic_runs
 from recontour.cli import UserError, models_option
@@ -129,12 +130,20 @@ class Recovery:
 
 
 def _shape(source: str | Path | ArrayLike, name: str) -> tuple[FloatArray, str]:
-    """A contour and its label from an image path (its largest shape) or an array-like."""
+    """A contour and its label from an image path (its largest shape) or an array-like,
+    validated here so that a shape no detector can take (a one-pixel line, a contour out of
+    floating point's range) is a :class:`recontour.ContourError` naming the image or role."""
     if isinstance(source, str | Path):
         from recontour.io import read_shape
 
-        return read_shape(source), Path(source).name
-    return as_contour(source, name=name), name
+        contour, label = read_shape(source), Path(source).name
+    else:
+        contour, label = as_contour(source, name=name), name
+    try:
+        resample(contour, 8)
+    except ContourError as exc:
+        raise ContourError(f"{label}: {exc}") from None
+    return contour, label
 
 
 def recover_shape(
