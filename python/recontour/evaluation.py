@@ -1398,8 +1398,21 @@ def _plot_success(report: Mapping[str, Any], out: Path) -> Path:
         ax: Axes = axes[0, j]
         for name, m in report["methods"].items():
             y = [m["success"][mode]["by_level"][str(lv)] for lv in levels]
-            ax.plot(levels, [np.nan if v is None else v for v in y], marker="o", label=name)
-        ax.set_title(f"success vs occlusion ({mode}, mean of classes' cases)")
+            (line,) = ax.plot(
+                levels, [np.nan if v is None else v for v in y], marker="o", label=name
+            )
+            bands = m["success"][mode].get("ci95_by_level")
+            if bands:  # the 95 % interval over members, as a band
+                lo, hi = (
+                    [np.nan if bands[str(lv)][k] is None else bands[str(lv)][k] for lv in levels]
+                    for k in (0, 1)
+                )
+                ax.fill_between(levels, lo, hi, color=line.get_color(), alpha=0.15, lw=0)
+        ax.set_title(
+            f"success vs occlusion ({mode}, all classes' cases)\n"
+            "bands: 95 % intervals, resampling members",
+            fontsize=10,
+        )
         ax.set_ylim(-0.02, 1.02)
         ax.set_xlabel("occluded part of the contour (%)")
         ax.set_ylabel("successful detections")
