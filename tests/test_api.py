@@ -678,3 +678,87 @@ def test_detect_best_bad_inputs() -> None:
         recontour.shortlist([], circle, 1)
     with pytest.raises(recontour.ContourError, match=r"models\[1\]"):
         recontour.shortlist([circle, [[0, 0], [1, 1]]], circle, 1)
+
+
+def test_agreement_is_the_mean_iou_with_the_other_occluded_readings_only() -> None:
+    from recontour._api import _agreement
+
+    # The winner {1, 2} against {2, 3} (IoU 1/3); the unoccluded reading and the winner itself
+    # do not count.
+    readings = [_reading(1, 2), _reading(), _reading(2, 3)]
+    assert _agreement(readings, 0) == pytest.approx(1 / 3)
+    # One point each, the same one: IoU 1 (a union of one point is one, not rounded up).
+    assert _agreement([_reading(4), _reading(4), _reading()], 0) == 1.0
+    assert _agreement([_reading(4), _reading()], 0) == 0.0  # no other occluded reading
+
+
+def test_the_agreement_check_at_its_margins() -> None:
+    from recontour._api import _agreed
+
+    scores = np.array([0.25, 0.375, 0.5])  # exact in binary
+    readings = [_reading(1, 2, 3), _reading(), _reading(2, 3, 4)]  # IoU 2/4 = 0.5
+    # An agreement exactly at the bar holds; just above it, the unoccluded fit wins.
+    assert _agreed(readings, scores, 0, 0.5, 0.125) == 0
+    assert _agreed(readings, scores, 0, 0.5 + 1e-9, 0.125) == 1
+    # The unoccluded fit exactly at the margin still wins; just beyond it, it does not.
+    assert _agreed(readings, scores, 0, 0.6, 0.125) == 1
+    assert _agreed(readings, scores, 0, 0.6, 0.125 - 1e-9) == 0
+    # At agreement 1 every occlusion short of a perfect overlap gives way.
+    assert _agreed(readings, scores, 0, 1.0, 0.125) == 1
+
+
+def test_misfit_of_a_collapsed_model_is_one_and_of_a_small_one_is_measured() -> None:
+    circle = _circle(r=0.4)  # sqrt(area) about 0.7: below 1, still a model
+    det = recontour.detect(circle, circle)
+    assert recontour.misfit(det) == pytest.approx(0.0, abs=1e-6)
+    # Collapsed onto a target point (a distance of 0 over a size of 0 is no number at all).
+    point = np.broadcast_to(det.target_points[0], det.aligned_model.shape).copy()
+    collapsed = dataclasses.replace(det, aligned_model=point)
+    assert recontour.misfit(collapsed) == 1.0
+    assert recontour.misfit(collapsed, side="model") == 1.0
+
+
+def test_misfits_and_the_ranking_pass_their_tolerance_on() -> None:
+    from recontour._api import _best
+
+    circle = _circle()
+    models = [circle, _circle(r=46.0), _circle(r=40.0)]
+    dets = [recontour.detect(m, circle) for m in models]
+    for tolerance in (0.01, 0.3):
+        want = [recontour.misfit(d, tolerance=tolerance) for d in dets]
+        got = recontour.misfits(dets, tolerance=tolerance)
+        assert got.tolist() == pytest.approx(want)
+        _, scores, _ = _best(dets, models, [0, 1, 2], {}, tolerance=tolerance)
+        assert scores.tolist() == pytest.approx(want)
+    # The tolerance matters here: the smaller circles fit within 0.3 but not within 0.01.
+    assert recontour.misfits(dets, tolerance=0.01)[1] > recontour.misfits(dets, tolerance=0.3)[1]
+
+
+def _flagged_reading(
+    target: np.ndarray, flags: np.ndarray, aligned: np.ndarray, registered: np.ndarray | None
+) -> SimpleNamespace:
+    path = np.empty((0, 0, 2)) if registered is None else registered[None]
+    return SimpleNamespace(
+        occluded=True,
+        target_points=target,
+        target_occluded=flags,
+        aligned_model=aligned,
+        intermediate=path,
+    )
+
+
+def test_an_occlusion_reads_added_when_more_than_half_its_points_lie_outside_the_model() -> None:
+    # Four flagged points, two inside the unit square's model and two outside: exactly half
+    # is not more than half. A third outside tips it; the registered model, when there is one,
+    # is the judge rather than the aligned one.
+    target = np.array([[0.5, 0.5], [0.4, 0.6], [3.0, 3.0], [4.0, 4.0], [5.0, 5.0]])
+    unit, big = square(1.0), square(10.0)
+    half = np.array([True, True, True, True, False])
+    assert not recontour.occluder_added(_flagged_reading(target, half, unit, None))
+    more = np.array([True, True, True, True, True])
+    assert recontour.occluder_added(_flagged_reading(target, more, unit, None))
+    assert not recontour.occluder_added(_flagged_reading(target, more, big, None))
+    assert recontour.occluder_added(_flagged_reading(target, more, big, unit))
+    # Occluded with no target point flagged (the model's side only): not added.
+    none = np.zeros(5, bool)
+    assert not recontour.occluder_added(_flagged_reading(target, none, unit, None))
