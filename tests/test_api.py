@@ -762,3 +762,55 @@ def test_an_occlusion_reads_added_when_more_than_half_its_points_lie_outside_the
     # Occluded with no target point flagged (the model's side only): not added.
     none = np.zeros(5, bool)
     assert not recontour.occluder_added(_flagged_reading(target, none, unit, None))
+
+
+def _notched_box() -> list[tuple[int, int]]:
+    """A 60 x 40 box traced at unit steps from (0, 0) along the bottom, with a V cut up into it
+    between x = 20 and 40 (slopes of 2: every V point but its two corners is at least 2 from the
+    bottom line), as a cut leaves an outline."""
+    v = [(20 + k, 2 * k) for k in range(10)] + [(30 + k, 20 - 2 * k) for k in range(10)]
+    bottom = [(x, 0) for x in range(20)] + v + [(x, 0) for x in range(40, 60)]
+    rest = [(60, y) for y in range(40)] + [(x, 40) for x in range(60, 0, -1)]
+    return bottom + rest + [(0, y) for y in range(40, 0, -1)]
+
+
+def test_a_cut_s_ends_are_decided_against_the_outline_beyond_them() -> None:
+    from recontour._api import _cut_ends
+
+    pts = _notched_box()
+    contour = np.array(pts, float)
+
+    def run(*spans: tuple[tuple[int, int], tuple[int, int]]) -> np.ndarray:
+        flags = np.zeros(len(pts), bool)
+        for a, b in spans:
+            flags[pts.index(a) : pts.index(b) + 1] = True
+        return flags
+
+    truth = run(((21, 2), (39, 2)))  # the V but its corners, which lie on the bottom line
+    # Ends up to three points short inside the V (a whole window: three points either side) or
+    # one point past it onto the line: each is moved to the V's first and last point off the
+    # line.
+    cases = [((23, 6), (41, 0)), ((19, 0), (37, 6)), ((24, 8), (36, 8)), ((21, 2), (39, 2))]
+    for start, stop in cases:
+        np.testing.assert_array_equal(_cut_ends(contour, run((start, stop)), 3), truth)
+    # Two past the corner: the window's innermost point is the corner, on the line: that end
+    # is left as carried (too gentle to tell), the other is decided, whichever comes first.
+    np.testing.assert_array_equal(
+        _cut_ends(contour, run(((18, 0), (37, 6))), 3), run(((18, 0), (39, 2)))
+    )
+    np.testing.assert_array_equal(
+        _cut_ends(contour, run(((23, 6), (42, 0))), 3), run(((21, 2), (42, 0)))
+    )
+    # A run shorter than three windows (8 points) is left as it is, and a short run before a
+    # long one leaves the long one decided.
+    short = run(((23, 6), (30, 20)))
+    np.testing.assert_array_equal(_cut_ends(contour, short, 3), short)
+    np.testing.assert_array_equal(
+        _cut_ends(contour, run(((5, 0), (7, 0)), ((23, 6), (41, 0))), 3),
+        run(((5, 0), (7, 0)), ((21, 2), (39, 2))),
+    )
+    # Another run within the points that would draw the line beyond an end: that end is left.
+    two = run(((23, 6), (37, 6)), ((42, 0), (44, 0)))
+    np.testing.assert_array_equal(
+        _cut_ends(contour, two, 3), run(((21, 2), (37, 6)), ((42, 0), (44, 0)))
+    )
