@@ -814,3 +814,61 @@ def test_a_cut_s_ends_are_decided_against_the_outline_beyond_them() -> None:
     np.testing.assert_array_equal(
         _cut_ends(contour, two, 3), run(((21, 2), (37, 6)), ((42, 0), (44, 0)))
     )
+
+
+def _boxed_square() -> list[tuple[int, int]]:
+    """A 40 x 40 square with a 10 x 10 box added on its top between x = 10 and 20, traced at
+    unit steps from (0, 0), as an added occluder leaves an outline; and a 3 x 5 tab on its
+    right side, which the detection below does not flag (a part it explains as deformation)."""
+    right = [(40, y) for y in range(10)] + [(x, 10) for x in range(40, 43)]
+    right += [(43, y) for y in range(10, 15)] + [(x, 15) for x in range(43, 40, -1)]
+    pts = [(x, 0) for x in range(40)] + right + [(40, y) for y in range(15, 40)]
+    pts += [(x, 40) for x in range(40, 20, -1)] + [(20, y) for y in range(40, 50)]
+    pts += [(x, 50) for x in range(20, 10, -1)] + [(10, y) for y in range(50, 40, -1)]
+    return pts + [(x, 40) for x in range(10, 0, -1)] + [(0, y) for y in range(40, 0, -1)]
+
+
+def test_an_added_run_s_ends_are_decided_against_the_registered_model() -> None:
+    from recontour._api import _cut_ends, _refined_ends
+
+    pts = _boxed_square()
+    contour = np.array(pts, float)
+
+    def run(a: tuple[int, int], b: tuple[int, int]) -> np.ndarray:
+        flags = np.zeros(len(pts), bool)
+        flags[pts.index(a) : pts.index(b) + 1] = True
+        return flags
+
+    # The detection: every fourth point resampled (one spacing: 4 contour points), the box's
+    # points flagged, the registered model the square.
+    square_model = square(40.0)
+
+    def reading(model: np.ndarray, flags: np.ndarray, path: bool = True) -> SimpleNamespace:
+        return SimpleNamespace(
+            occluded=True,
+            target_points=contour[::4],
+            target_occluded=flags[::4],
+            aligned_model=model,
+            intermediate=model[None] if path else np.empty((0, 0, 2)),
+        )
+
+    det = reading(square_model, run((20, 41), (10, 41)))
+    truth = run((20, 41), (10, 41))  # off the square: the box but its two corners
+    # Ends up to three points short, or two or three past the corners onto the square, are
+    # moved to the box's first and last point off the model (farther than END_TOLERANCE x
+    # sqrt(area), 0.41 px here); only the ends: the tab, off the model too, stays unflagged.
+    for a, b in [((20, 43), (10, 44)), ((22, 40), (7, 40)), ((20, 41), (10, 41))]:
+        refined = _refined_ends(det, contour, run(a, b), recontour.END_TOLERANCE)
+        np.testing.assert_array_equal(refined, truth)
+    # Without a registered model the flags stay as carried; with nothing, or everything,
+    # flagged too; and a reading whose flags lie inside its model is a cut's (_cut_ends).
+    carried = run((20, 43), (10, 44))
+    bare = reading(square_model, carried, path=False)
+    np.testing.assert_array_equal(_refined_ends(bare, contour, carried, 0.01), carried)
+    for flags in (np.zeros(len(pts), bool), np.ones(len(pts), bool)):
+        np.testing.assert_array_equal(_refined_ends(det, contour, flags, 0.01), flags)
+    big = square(60.0) - 10.0  # holds the box: the flagged points lie inside it
+    cut = reading(big, carried)
+    np.testing.assert_array_equal(
+        _refined_ends(cut, contour, carried, 0.01), _cut_ends(contour, carried, 4)
+    )
