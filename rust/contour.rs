@@ -52,11 +52,12 @@ impl Contour {
     /// Validates and normalises `points` (see the module documentation).
     ///
     /// # Errors
-    /// [`ContourError::NonFiniteCoordinate`], [`ContourError::TooFewPoints`] or
-    /// [`ContourError::ZeroArea`].
+    /// [`ContourError::NonFiniteCoordinate`], [`ContourError::OutOfRange`],
+    /// [`ContourError::TooFewPoints`] or [`ContourError::ZeroArea`].
     pub fn new(points: &[Point]) -> Result<Self> {
         check_finite(points)?;
-        check_range(points)?;
+        // Dropping repeats and the closing point below leaves the bounding box as it is.
+        let extent = checked_extent(points)?;
         let mut pts: Vec<Point> = Vec::with_capacity(points.len());
         for &p in points {
             if pts.last() != Some(&p) {
@@ -70,8 +71,6 @@ impl Contour {
             return Err(ContourError::TooFewPoints { found: pts.len() });
         }
         let area = signed_area(&pts);
-        let (lo, hi) = bounding_box(&pts);
-        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
         // Relative to the bounding box: a sliver thinner than 1e-12 of its length is no area.
         if !(area.abs() > 1e-12 * extent * extent) {
             return Err(ContourError::ZeroArea);
@@ -132,12 +131,13 @@ pub fn first_non_finite(points: &[Point]) -> Option<(usize, Point)> {
         .find(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
 }
 
-/// [`ContourError::OutOfRange`] when the finite `points` span more than [`MAX_EXTENT`], less than
+/// The longer side of the finite `points`' bounding box (0 for none), or
+/// [`ContourError::OutOfRange`] when they span more than [`MAX_EXTENT`], less than
 /// [`MIN_EXTENT`] (but not nothing: a single repeated point is [`ContourError::TooFewPoints`]),
 /// or lie more than [`MAX_OFFSET`] spans from the origin.
-fn check_range(points: &[Point]) -> Result<()> {
+fn checked_extent(points: &[Point]) -> Result<f64> {
     if points.is_empty() {
-        return Ok(());
+        return Ok(0.0);
     }
     let (lo, hi) = bounding_box(points);
     // The difference of two finite numbers may overflow: then the extent is infinite.
@@ -150,7 +150,7 @@ fn check_range(points: &[Point]) -> Result<()> {
     let fits = extent == 0.0
         || ((MIN_EXTENT..=MAX_EXTENT).contains(&extent) && offset <= MAX_OFFSET * extent);
     if fits {
-        Ok(())
+        Ok(extent)
     } else {
         Err(ContourError::OutOfRange { extent, offset })
     }
