@@ -17,6 +17,7 @@ import math
 from collections.abc import Hashable, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 #: Bootstrap draws of :func:`cluster_interval`.
 DRAWS = 2000
@@ -27,7 +28,7 @@ COVERAGE = 0.95
 
 def cluster_interval(
     clusters: Sequence[Hashable],
-    values: Sequence[float],
+    values: ArrayLike,
     *,
     draws: int = DRAWS,
     seed: int = 0,

@@ -155,11 +155,8 @@ class Comparison:
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready (NaN as None)."""
-        out = asdict(self)
-        for c in out["cells"]:
-            c["interval"] = [None if np.isnan(x) else x for x in c["interval"]]
-        return out
+        """JSON-ready (every cell holds at least one case: no NaN)."""
+        return asdict(self)
 
 
 def _cases_file(run: str | Path) -> Path:
@@ -191,10 +188,9 @@ def _successes(rows: Sequence[Mapping[str, str]], method: str, where: Path) -> d
 
 
 def _cell(mode: str, level: int | None, pairs: list[tuple[Case, bool, bool]]) -> CellComparison:
-    a = np.array([x for _, x, _ in pairs], dtype=np.float64)
-    b = np.array([y for _, _, y in pairs], dtype=np.float64)
-    gained = int(np.sum((b == 1) & (a == 0)))
-    lost = int(np.sum((a == 1) & (b == 0)))
+    a = np.array([x for _, x, _ in pairs], dtype=np.bool_)
+    b = np.array([y for _, _, y in pairs], dtype=np.bool_)
+    gained, lost = int(np.sum(b & ~a)), int(np.sum(a & ~b))
     members = [(key[0], key[1]) for key, _, _ in pairs]
     return CellComparison(
         mode=mode,
@@ -205,7 +201,7 @@ def _cell(mode: str, level: int | None, pairs: list[tuple[Case, bool, bool]]) ->
         gained=gained,
         lost=lost,
         difference=float(b.mean() - a.mean()),
-        interval=cluster_interval(members, (b - a).tolist()),
+        interval=cluster_interval(members, b.astype(np.float64) - a),
         p_value=sign_test(gained, lost),
     )
 
@@ -247,15 +243,16 @@ def compare_runs(
     """
     first = _cases_file(baseline)
     second = first if candidate is None else _cases_file(candidate)
+    same = second.resolve() == first.resolve()
     rows_a = _read(first)
-    rows_b = rows_a if second == first else _read(second)
+    rows_b = rows_a if same else _read(second)
     if method is None:
         known = sorted({r["method"] for r in rows_a})
         if len(known) != 1:
             raise ValueError(f"{first} has methods {', '.join(known)}: name one (method=...)")
         method = known[0]
     other = method if candidate_method is None else candidate_method
-    if second.resolve() == first.resolve() and other == method:
+    if same and other == method:
         raise ValueError(
             f"both sides are method {method!r} of {first}: give a second run or a second method"
         )

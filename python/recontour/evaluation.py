@@ -1047,9 +1047,7 @@ def _rate(rows: Sequence[CaseResult]) -> float:
 
 def _interval(rows: Sequence[CaseResult]) -> list[float]:
     """The 95 % interval of :func:`_rate`, resampling members (each member's cases together:
-    :func:`recontour._stats.cluster_interval`)."""
-    if not rows:
-        return [math.nan, math.nan]
+    :func:`recontour._stats.cluster_interval`; NaN for no rows)."""
     keys = [(r.class_name, r.member) for r in rows]
     return list(cluster_interval(keys, [float(r.success) for r in rows]))
 
