@@ -1422,19 +1422,6 @@ mod tests {
         assert!(!at(0.1 + 1e-12) && !at(1.0));
     }
 
-    /// `s` turned by `angle`, scaled by `scale` and moved by `shift`.
-    fn placed(s: &[Point], angle: f64, scale: f64, shift: Point) -> Vec<Point> {
-        let (c, sn) = (angle.cos(), angle.sin());
-        s.iter()
-            .map(|p| {
-                [
-                    scale * (c * p[0] - sn * p[1]) + shift[0],
-                    scale * (sn * p[0] + c * p[1]) + shift[1],
-                ]
-            })
-            .collect()
-    }
-
     #[test]
     fn every_method_aligns_a_turned_copy() {
         // The star turned by 0.8 rad, halved and moved, its points jittered by up to 0.2 (of a
@@ -1443,8 +1430,15 @@ mod tests {
         // method that refined no candidate, or let the unturned upright placement win, would
         // leave the model turned 0.8 rad off: points up to 20 away.)
         let s = star(300, 0.0);
+        let (c, sn) = (0.8f64.cos(), 0.8f64.sin());
+        let turn = Similarity {
+            scale: 0.5,
+            matrix: [[c, -sn], [sn, c]],
+            translation: [40.0, -7.0],
+        };
         let mut rng = crate::fixtures::Rng(5);
-        let t: Vec<Point> = placed(&s, 0.8, 0.5, [40.0, -7.0])
+        let t: Vec<Point> = turn
+            .apply_all(&s)
             .into_iter()
             .map(|p| [p[0] + 0.2 * rng.next(), p[1] + 0.2 * rng.next()])
             .collect();
@@ -1459,7 +1453,7 @@ mod tests {
                 let model = Prepared::new(&s, params.n, &params.radii).unwrap();
                 let target = Prepared::new(&t, params.n, &params.radii).unwrap();
                 let (_, aligned) = best_aligned(&model, &target, &params).unwrap();
-                let truth = placed(&model.points, 0.8, 0.5, [40.0, -7.0]);
+                let truth = turn.apply_all(&model.points);
                 let worst = aligned
                     .iter()
                     .zip(&truth)

@@ -764,6 +764,16 @@ def test_an_occlusion_reads_added_when_more_than_half_its_points_lie_outside_the
     assert not recontour.occluder_added(_flagged_reading(target, none, unit, None))
 
 
+def _spans(
+    pts: list[tuple[int, int]], *spans: tuple[tuple[int, int], tuple[int, int]]
+) -> np.ndarray:
+    """Flags on the traced points ``pts``: each span from its first point to its last."""
+    flags = np.zeros(len(pts), bool)
+    for a, b in spans:
+        flags[pts.index(a) : pts.index(b) + 1] = True
+    return flags
+
+
 def _notched_box() -> list[tuple[int, int]]:
     """A 60 x 40 box traced at unit steps from (0, 0) along the bottom, with a V cut up into it
     between x = 20 and 40 (slopes of 2: every V point but its two corners is at least 2 from the
@@ -781,10 +791,7 @@ def test_a_cut_s_ends_are_decided_against_the_outline_beyond_them() -> None:
     contour = np.array(pts, float)
 
     def run(*spans: tuple[tuple[int, int], tuple[int, int]]) -> np.ndarray:
-        flags = np.zeros(len(pts), bool)
-        for a, b in spans:
-            flags[pts.index(a) : pts.index(b) + 1] = True
-        return flags
+        return _spans(pts, *spans)
 
     truth = run(((21, 2), (39, 2)))  # the V but its corners, which lie on the bottom line
     # Ends up to three points short inside the V (a whole window: three points either side) or
@@ -835,9 +842,7 @@ def test_an_added_run_s_ends_are_decided_against_the_registered_model() -> None:
     contour = np.array(pts, float)
 
     def run(a: tuple[int, int], b: tuple[int, int]) -> np.ndarray:
-        flags = np.zeros(len(pts), bool)
-        flags[pts.index(a) : pts.index(b) + 1] = True
-        return flags
+        return _spans(pts, (a, b))
 
     # The detection: every fourth point resampled (one spacing: 4 contour points), the box's
     # points flagged, the registered model the square.
