@@ -46,7 +46,7 @@ def test_people_found_and_kept(scene, results) -> None:  # type: ignore[no-untyp
     s = score(scene, results)
     assert s.people == 2
     assert s.people_found == 2
-    assert s.id_switches <= 2
+    assert s.id_switches == 0  # through the pole and through their crossing (a merge)
 
 
 def test_occlusion_found_when_and_where_the_pole_covers(scene, results) -> None:  # type: ignore[no-untyped-def]

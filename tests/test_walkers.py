@@ -9,7 +9,8 @@ import cv2
 import numpy as np
 import pytest
 
-from recontour.walkers import Walker, figure_parts, make_scene
+from recontour.pipeline import FrameResult, Target
+from recontour.walkers import PersonTruth, Scene, Walker, figure_parts, make_scene, score
 
 
 @pytest.fixture(scope="module")
@@ -86,3 +87,44 @@ def test_writers(tmp_path: Path) -> None:
     rows = [json.loads(line) for line in truth.read_text().splitlines()]
     assert [r["frame"] for r in rows] == list(range(10))
     assert {"id", "view", "bbox", "hidden", "occluders", "contour"} <= set(rows[5]["people"][0])
+
+
+def _box(x: int, w: int) -> np.ndarray:
+    m = np.zeros((40, 60), bool)
+    m[10:30, x : x + w] = True
+    return m
+
+
+def _region(mask: np.ndarray, id_: int, merged: tuple[int, ...] = ()) -> Target:
+    ys, xs = np.nonzero(mask)
+    x0, x1, y0, y1 = xs.min(), xs.max() + 1, ys.min(), ys.max() + 1
+    c = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float)
+    return Target(
+        id_, (x0, y0, x1 - x0, y1 - y0), "m", 0.0, False, [], c, c, np.zeros(4, bool), merged
+    )
+
+
+@pytest.mark.parametrize(
+    ("merged", "after", "switches"),
+    [
+        ((1,), (0, 1), 0),  # B hidden in A's region, listed in it: both keep their tracks
+        ((), (0, 1), 2),  # not listed: B's detection is A's track, then B's again
+        ((1,), (1, 0), 2),  # listed, but the tracks come out swapped: two real switches
+    ],
+)
+def test_identity_switches_follow_merged_regions(merged, after, switches) -> None:  # type: ignore[no-untyped-def]
+    # Two people side by side; in frame 1 one region holds both, reported under A's track (0),
+    # B (the larger share of it) listed or not in its merged_ids; in frame 2 they part again.
+    a, b = _box(5, 15), _box(30, 25)
+    people = [PersonTruth(0, "left", a, a), PersonTruth(1, "right", b, b)]
+    empty = np.zeros((40, 60, 3), np.uint8)
+    scene = Scene([empty] * 3, empty, [people] * 3, [])
+    frames = [
+        [_region(a, 0), _region(b, 1)],
+        [_region(a | b | _box(5, 50), 0, merged)],
+        [_region(a, after[0]), _region(b, after[1])],
+    ]
+    results = [FrameResult(i, t, empty[..., 0], empty) for i, t in enumerate(frames)]
+    s = score(scene, results)
+    assert s.id_switches == switches
+    assert s.people_found == 2

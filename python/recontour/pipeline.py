@@ -175,7 +175,8 @@ class TrackConfig:
         cuts a person 35-40 px wide into pieces, of which only the largest was tracked. Measured
         against 0 on the demo scene: pole found in 17 -> 19 of 21 frames, flagged points at the
         pole 0.25 -> 0.30, hidden contour 14.8 -> 11.4 px from the recovered contour (from the
-        visible contour: 12.4 -> 9.1 px, now with the bridges), identity switches 4 -> 3, false
+        visible contour: 12.4 -> 9.1 px, now with the bridges), identity switches 1 -> 0 (4 -> 3
+        when a person hidden in a merged region was counted as switching to its track), false
         alarms 18 of 132 either way; the pipeline test's scene 8 -> 9 of 12, 0.23 -> 0.32,
         16.1 -> 10.2 px (12.3 -> 7.7), switches 1 -> 0. At 0.8: pole 7 of 12 and 17 of 21, no
         better than 0. Bridging every short gap, straight or not, found the pole as often and

@@ -599,7 +599,9 @@ class SceneScore:
     people_found : int
         People covered by a person detection in at least half the frames they are in.
     id_switches : int
-        Times a person's detection changed track id from one frame to the next.
+        Times the track of a person's detection changed from one frame to the next. A region
+        of several people is reported once, under one track, with the others in its
+        ``merged_ids``: a person whose track is among the region's keeps it (no switch).
     pole_frames : int
         Person-frames in which a pole hides at least ``min_hidden`` of the person, nothing else
         hides any of it, and the person is detected.
@@ -684,9 +686,12 @@ def score(
             overlaps.sort(key=lambda o: -o[0])
             person = overlaps[0][1]
             covered[person.id] = covered.get(person.id, 0) + 1
-            if person.id in last_id and last_id[person.id] != target.id:
-                out.id_switches += 1
-            last_id[person.id] = target.id
+            # a merged region is reported under one track, the others in its merged_ids: a
+            # person whose track is among the region's keeps it
+            kept = last_id.get(person.id)
+            if kept not in (target.id, *target.merged_ids):
+                out.id_switches += int(kept is not None)
+                last_id[person.id] = target.id
             alone = len([o for o in overlaps if o[0] > 0.05 * person.visible.sum()]) == 1
             if person.hidden_fraction == 0.0 and alone:
                 out.clear_frames += 1
