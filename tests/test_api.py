@@ -67,6 +67,18 @@ def test_laii_rows_follow_the_input_order_and_are_scale_invariant() -> None:
     np.testing.assert_allclose(recontour.laii(3.0 * c[::-1] + 7.0, [0.1, 0.2]), v[::-1], atol=1e-9)
 
 
+def test_laii_radii_are_relative_to_the_square_root_of_the_area_unless_absolute() -> None:
+    c = fourier_shape(200)
+    unit = np.sqrt(abs(signed_area(c)))
+    relative = recontour.laii(c, [0.1, 0.3])
+    np.testing.assert_allclose(
+        relative, recontour.laii(c, [0.1 * unit, 0.3 * unit], relative=False)
+    )
+    absolute = recontour.laii(c, [0.1, 0.3], relative=False)  # discs far smaller than the shape
+    np.testing.assert_allclose(absolute, 0.5, atol=0.05)
+    assert np.abs(relative - 0.5).max() > 0.1
+
+
 def test_resample_keeps_closure_and_spacing() -> None:
     r = recontour.resample(square(4.0), 8)
     assert r.shape == (8, 2)
@@ -148,6 +160,36 @@ def test_detect_many_matches_detect_in_order() -> None:
     per_pair = recontour.detect_many([pair.model] * 3, targets, threads=1)
     assert [d.regions for d in per_pair] == [d.regions for d in many]
     assert recontour.detect_many(pair.model, []) == []
+
+
+def test_match_and_detect_many_take_params_and_overrides() -> None:
+    pair = demo_pair()
+    for options in ({"n": 64}, {"params": recontour.Params(n=64)}):
+        m = recontour.match(pair.model, pair.target, **options)  # type: ignore[arg-type]
+        assert m.correspondence.shape == (64,)
+        np.testing.assert_allclose(m.model_points, recontour.resample(pair.model, 64))
+        assert m.target_points.shape == (64, 2)
+        (d,) = recontour.detect_many(pair.model, [pair.target], **options)  # type: ignore[arg-type]
+        assert d.model_points.shape == (64, 2)
+        assert recontour.shortlist([pair.model], pair.target, 1, **options) == [0]  # type: ignore[arg-type]
+    for call in (recontour.match, recontour.detect_many, recontour.shortlist):
+        args = {
+            recontour.match: (pair.model, pair.target),
+            recontour.detect_many: (pair.model, [pair.target]),
+            recontour.shortlist: ([pair.model], pair.target, 1),
+        }[call]
+        with pytest.raises(recontour.ContourError, match="`n`"):
+            call(*args, n=2)  # type: ignore[operator]
+        with pytest.raises(recontour.ContourError, match="`n`"):
+            call(*args, params=recontour.Params(n=2))  # type: ignore[operator]
+
+
+def test_detect_many_takes_one_pedestrian_model_for_every_target() -> None:
+    model = recontour.pedestrian_models()[0]
+    pair = demo_pair()
+    targets = [pair.target, model.points]
+    many = recontour.detect_many(model, targets)
+    assert [d.regions for d in many] == [recontour.detect(model, t).regions for t in targets]
 
 
 def test_detect_each_describes_the_target_once_with_the_same_detections() -> None:

@@ -103,6 +103,49 @@ def test_bad_resample_and_laii_arguments() -> None:
         recontour.detect_many(GOOD, [GOOD], threads=0)
 
 
+WRONG = np.zeros((10, 3))
+
+
+@pytest.mark.parametrize(
+    ("call", "name"),
+    [
+        (lambda: recontour.detect(WRONG, GOOD), "model"),
+        (lambda: recontour.detect(GOOD, WRONG), "target"),
+        (lambda: recontour.match(WRONG, GOOD), "model"),
+        (lambda: recontour.match(GOOD, WRONG), "target"),
+        (lambda: recontour.detect_many(WRONG, [GOOD]), "model"),
+        (lambda: recontour.detect_many([GOOD, WRONG], [GOOD, GOOD]), r"models\[1\]"),
+        (lambda: recontour.detect_many(GOOD, [GOOD, GOOD, WRONG]), r"targets\[2\]"),
+        (lambda: recontour.shortlist([GOOD, WRONG], GOOD, 1), r"models\[1\]"),
+        (lambda: recontour.shortlist([GOOD], WRONG, 1), "target"),
+        (lambda: recontour.detect_best([GOOD, WRONG], GOOD), r"models\[1\]"),
+    ],
+)
+def test_a_malformed_argument_is_named(call: Any, name: str) -> None:
+    with pytest.raises(TypeError, match=f"^{name} must have shape"):
+        call()
+
+
+@pytest.mark.parametrize("models", [GOOD, GOOD.tolist()])
+def test_one_contour_where_several_are_expected_says_so(models: Any) -> None:
+    for call in (
+        lambda: recontour.shortlist(models, GOOD, 1),
+        lambda: recontour.detect_best(models, GOOD),
+    ):
+        with pytest.raises(ContourError, match=r"for one model use detect\(\)"):
+            call()
+    with pytest.raises(ContourError, match="models is empty"):
+        recontour.shortlist([], GOOD, 1)
+
+
+def test_resample_takes_three_points_and_no_fewer() -> None:
+    assert recontour.resample(GOOD, 3).shape == (3, 2)
+    with pytest.raises(ContourError, match="n must be at least 3, got 2"):
+        recontour.resample(GOOD, 2)
+    with pytest.raises(TypeError, match="n must be an int, got float"):
+        recontour.resample(GOOD, 3.0)  # type: ignore[arg-type]
+
+
 @pytest.mark.parametrize("method", ["ours", "paper", "crude"])
 def test_every_scale_floating_point_holds_gives_the_same_detection(method: str) -> None:
     """A shape with a chord cut, spanning 1, and the same scaled to the limits of
