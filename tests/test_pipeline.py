@@ -317,3 +317,60 @@ def test_bad_sources(tmp_path: Path) -> None:
     blocker.write_text("x")
     with pytest.raises(UserError, match="cannot"):
         run([np.zeros((20, 20), np.uint8)], blocker, progress=False)
+
+
+def test_frames_ahead_keep_their_order_and_their_thread() -> None:
+    import threading
+
+    from recontour.pipeline import _ahead
+
+    threads: set[int] = set()
+
+    def work(i: int) -> int:
+        threads.add(threading.get_ident())
+        return i * i
+
+    assert list(_ahead(range(50), work, 2)) == [i * i for i in range(50)]
+    assert len(threads) == 1 and threading.get_ident() not in threads
+    assert list(_ahead([], work, 2)) == []
+
+
+def test_frames_ahead_raise_where_the_source_fails_and_stop_when_closed() -> None:
+    import threading
+
+    from recontour.pipeline import _ahead
+
+    def source():  # type: ignore[no-untyped-def]
+        yield 1
+        yield 2
+        raise SourceError("broken at the third frame")
+
+    got = []
+    with pytest.raises(SourceError, match="third frame"):
+        for value in _ahead(source(), lambda i: i, 1):
+            got.append(value)
+    assert got == [1, 2]
+
+    closed = threading.Event()
+
+    def endless():  # type: ignore[no-untyped-def]
+        try:
+            i = 0
+            while True:
+                yield i
+                i += 1
+        finally:
+            closed.set()
+
+    it = _ahead(endless(), lambda i: i, 2)
+    assert [next(it) for _ in range(3)] == [0, 1, 2]
+    it.close()  # type: ignore[attr-defined]
+    assert closed.wait(5.0)
+    assert not any(t.name == "recontour-frames" for t in threading.enumerate())
+
+
+def test_a_bad_video_is_still_refused_before_the_first_frame(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.mp4"
+    bad.write_bytes(b"not a video")
+    with pytest.raises(SourceError, match=r"cannot open|no video frames"):
+        next(track(bad))

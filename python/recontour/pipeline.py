@@ -7,6 +7,8 @@ Per frame:
    ``detect_shadows`` exposed); shadow pixels (127) are background. A morphological opening
    (``open_size``) removes specks, a closing (``close_size``) joins a body split by thin gaps,
    and holes are filled. With ``--masks`` the masks are read instead (non-zero = foreground).
+   Decoding and this step run up to :data:`PREFETCH` frames ahead, in a thread of their own,
+   while the frame before is tracked.
 2. **Regions.** Connected components; those smaller than ``min_area`` pixels are dropped.
    First, the pieces into which a pole (any occluder with straight, parallel edges) has cut a
    tracked person are joined by bridges across it (:func:`join_fragments`, ``join_gap``); the
@@ -40,8 +42,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import queue
+import threading
 import time
-from collections.abc import Generator, Iterable, Iterator, Sequence
+from collections.abc import Callable, Generator, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
@@ -891,6 +895,66 @@ def _detect_all(models: Sequence[Any], targets: Sequence[FloatArray], params: An
     return recontour.detect_many(list(models), list(targets), params=params, allow_mirror=False)
 
 
+#: Frames decoded and separated from the background ahead of the one being tracked (in a thread of
+#: their own, see :func:`_ahead`).
+PREFETCH = 2
+
+
+def _ahead(items: Iterable[Any], work: Callable[[Any], Any], depth: int) -> Iterator[Any]:
+    """``work(item)`` for each of ``items``, in order, computed in a thread of its own up to
+    ``depth`` items ahead of the consumer: decoding and background subtraction (OpenCV, which
+    releases the GIL) overlap the tracking of the frame before. ``items`` and ``work`` run in
+    that thread only, one item after another, so a stateful ``work`` (MOG2) sees the frames in
+    order. An exception there is raised here, at the item it happened at. Closing the iterator
+    stops the thread (it is a daemon, so it never holds up the interpreter's exit). With
+    ``depth`` 0, each item is worked on here, as it is asked for.
+
+    Measured on vtest.mp4 (the whole of it, in one process, three runs each, alternating):
+    41 fps with ``depth`` 0 and 50 fps with 2 (medians), the same detections."""
+    if depth <= 0:
+        yield from map(work, items)
+        return
+    done = object()
+    results: queue.Queue[Any] = queue.Queue(maxsize=depth)
+    stop = threading.Event()
+
+    def put(value: Any) -> bool:
+        while not stop.is_set():
+            try:
+                results.put(value, timeout=0.1)
+                return True
+            except queue.Full:
+                continue
+        return False
+
+    def produce() -> None:
+        try:
+            for item in items:
+                if not put((work(item), None)):
+                    return
+            put((done, None))
+        except BaseException as exc:  # handed to the consumer, raised there
+            put((None, exc))
+        finally:
+            close = getattr(items, "close", None)
+            if close is not None:
+                close()  # a video source releases its capture
+
+    worker = threading.Thread(target=produce, name="recontour-frames", daemon=True)
+    worker.start()
+    try:
+        while True:
+            value, exc = results.get()
+            if exc is not None:
+                raise exc
+            if value is done:
+                return
+            yield value
+    finally:
+        stop.set()
+        worker.join(timeout=5.0)
+
+
 def track(
     source: str | Path | Iterable[Image],
     *,
@@ -944,20 +1008,22 @@ def track(
         history=cfg.history, varThreshold=cfg.var_threshold, detectShadows=cfg.detect_shadows
     )
     tracker = Tracker(cfg)
-    frames = read_source(source, masks=masks)
-    for index, frame in enumerate(frames):
+
+    def separated(frame: Image) -> tuple[Image, Image]:
         frame = np.asarray(frame)
         is_mask = frame.ndim == 2 if masks is None else masks
         if is_mask:
             grey = frame if frame.ndim == 2 else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
             foreground = clean_mask(np.where(grey != 0, 255, 0).astype(np.uint8), cfg)
             image = cv2.cvtColor(np.where(grey != 0, 160, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
-        else:
-            if frame.ndim == 2:
-                frame = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
-            raw = subtractor.apply(frame, learningRate=cfg.learning_rate)
-            foreground = clean_mask(raw, cfg)
-            image = frame
+            return foreground, image
+        if frame.ndim == 2:
+            frame = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
+        raw = subtractor.apply(frame, learningRate=cfg.learning_rate)
+        return clean_mask(raw, cfg), frame
+
+    separations = _ahead(read_source(source, masks=masks), separated, PREFETCH)
+    for index, (foreground, image) in enumerate(separations):
         joined, bridges = foreground, None
         if cfg.join_gap > 0:
             known = [t for t in tracker.tracks if t.areas]
