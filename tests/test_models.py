@@ -160,6 +160,35 @@ def test_not_a_person() -> None:
     assert d < threshold
 
 
+def test_rank_models_adds_the_upright_shape_residual() -> None:
+    from recontour.models import SHAPE_WEIGHT, _model_set, _shape_residuals, rank_models
+
+    models = pedestrian_models()
+    person = models[3].points
+    matches = _model_set(models, None).match_all(np.ascontiguousarray(person * 120 + 7))
+    residuals = _shape_residuals(matches)
+    assert residuals.shape == (6,)
+    # a model against itself, moved and scaled: no residual; on its side: a large one
+    assert residuals[3] < 1e-9
+    turned = _shape_residuals(
+        _model_set(models, None).match_all(np.ascontiguousarray(person[:, ::-1] * 120))
+    )
+    assert turned[3] > 0.1
+    # matches of different sizes, one by one: each its own value
+    import recontour
+
+    m50 = recontour.match(models[0].points, person * 120 + 7, n=50, allow_mirror=False)
+    small = {k: getattr(m50, k) for k in ("model_points", "target_points", "correspondence")}
+    mixed = _shape_residuals([matches[0], small])
+    np.testing.assert_allclose(mixed, [residuals[0], _shape_residuals([small])[0]])
+    assert abs(mixed[1] - residuals[0]) > 1e-6
+    ranked = dict((m.name, d) for m, d in rank_models(person * 120 + 7, models))
+    plain = dict((m.name, d) for m, d in rank_models(person * 120 + 7, models, shape_weight=0))
+    for i, m in enumerate(models):
+        assert ranked[m.name] == pytest.approx(plain[m.name] + SHAPE_WEIGHT * residuals[i])
+    assert _shape_residuals([]).shape == (0,)
+
+
 @needs_data
 def test_selection_on_held_out_real_silhouettes() -> None:
     """side-coat.gif (a person facing left) and opengait probe3 (people walking towards the

@@ -54,7 +54,6 @@ import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import SimpleNamespace
 from typing import Any
 
 import cv2
@@ -943,17 +942,33 @@ def _mirror_aligned(points: FloatArray) -> FloatArray:
 SHAPE_WEIGHT: float = 0.2
 
 
-def _shape_residual(match: Any) -> float:
-    """RMS distance, in model heights, between the model's points and their LAII correspondents
-    on the target after the best translation and scale (no rotation, no reflection)."""
-    model = np.asarray(match.model_points, dtype=np.float64)
-    target = np.asarray(match.target_points, dtype=np.float64)[np.asarray(match.correspondence)]
-    mc = model - model.mean(axis=0)
-    tc = target - target.mean(axis=0)
-    denom = float(np.sum(tc * tc))
-    scale = float(np.sum(tc * mc)) / denom if denom > 0 else 0.0
-    height = float(np.ptp(model[:, 1])) or 1.0
-    return float(np.sqrt(np.mean(np.sum((scale * tc - mc) ** 2, axis=1)))) / height
+def _shape_residuals(matches: Sequence[Mapping[str, Any]]) -> FloatArray:
+    """Per match (``ModelSet.match_all``'s dicts, one model's each), the RMS distance, in model
+    heights, between the model's points and their LAII correspondents on the target after the
+    best translation and scale (no rotation, no reflection). One array operation over matches
+    of the same size (a model set's are: its models and the target are resampled alike)."""
+    if not matches:
+        return np.zeros(0)
+    sizes = {np.shape(m["model_points"]) for m in matches}
+    if len(sizes) > 1:
+        return np.concatenate([_shape_residuals([m]) for m in matches])
+    model = np.stack([np.asarray(m["model_points"], dtype=np.float64) for m in matches])
+    target = np.stack(
+        [
+            np.asarray(m["target_points"], dtype=np.float64)[np.asarray(m["correspondence"])]
+            for m in matches
+        ]
+    )
+    mc = model - model.mean(axis=1, keepdims=True)
+    tc = target - target.mean(axis=1, keepdims=True)
+    denom = np.sum(tc * tc, axis=(1, 2))
+    scale = np.divide(
+        np.sum(tc * mc, axis=(1, 2)), denom, out=np.zeros_like(denom), where=denom > 0
+    )
+    height = np.ptp(model[:, :, 1], axis=1)
+    height[height == 0] = 1.0
+    rms = np.sqrt(np.mean(np.sum((scale[:, None, None] * tc - mc) ** 2, axis=2), axis=1))
+    return np.asarray(rms / height, dtype=np.float64)
 
 
 def rank_models(
@@ -999,13 +1014,11 @@ def rank_models(
     chosen = pedestrian_models() if models is None else models
     if not chosen:
         raise ValueError("no models to select from")
-    scored = []
     matches = _model_set(chosen, params).match_all(recontour.as_contour(pts, name="target"))
-    for m, found in zip(chosen, matches, strict=True):
-        score = float(found["dissimilarity"])
-        if shape_weight:
-            score += shape_weight * _shape_residual(SimpleNamespace(**found))
-        scored.append((m, score))
+    scores = np.array([float(found["dissimilarity"]) for found in matches])
+    if shape_weight:
+        scores += shape_weight * _shape_residuals(matches)
+    scored = [(m, float(score)) for m, score in zip(chosen, scores, strict=True)]
     return sorted(scored, key=lambda md: md[1])
 
 
