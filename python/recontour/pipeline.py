@@ -449,10 +449,32 @@ def foreground_regions(mask: Image, *, min_area: int) -> list[Region]:
     list of Region
         With their outer contour (x, y), largest first.
     """
-    binary = (mask != 0).astype(np.uint8)
+    return _regions(_components(mask), min_area)
+
+
+@dataclass(frozen=True, eq=False)
+class _Components:
+    """A binary mask's 8-connected components (``cv2.connectedComponentsWithStats``), found once
+    per frame for both :func:`join_fragments` and :func:`foreground_regions`."""
+
+    binary: NDArray[np.uint8]
+    count: int
+    labels: NDArray[np.int32]
+    stats: NDArray[np.int32]
+    centroids: FloatArray
+
+
+def _components(mask: Image) -> _Components:
+    binary = (np.asarray(mask) != 0).astype(np.uint8)
     count, labels, stats, centroids = cv2.connectedComponentsWithStats(binary, connectivity=8)
+    return _Components(binary, int(count), labels, stats, centroids)
+
+
+def _regions(comps: _Components, min_area: int) -> list[Region]:
+    """:func:`foreground_regions` of the mask ``comps`` was found in."""
+    labels, stats, centroids = comps.labels, comps.stats, comps.centroids
     out = []
-    for i in range(1, count):
+    for i in range(1, comps.count):
         x, y, w, h, area = (int(v) for v in stats[i])
         if area < min_area:
             continue
@@ -575,11 +597,25 @@ def join_fragments(
     >>> int(bridges.sum()), bool((joined[10:110, 20:60] == 255).all())
     (1000, True)
     """
-    binary = (np.asarray(mask) != 0).astype(np.uint8)
+    return _join(_components(mask), boxes, sizes, areas, gaps, min_area=min_area)
+
+
+def _join(
+    found: _Components,
+    boxes: Sequence[tuple[float, float, float, float]],
+    sizes: Sequence[tuple[float, float]],
+    areas: Sequence[float],
+    gaps: Sequence[float],
+    *,
+    min_area: int,
+) -> tuple[Image, NDArray[np.bool_]]:
+    """:func:`join_fragments` of the mask ``found`` holds the components of."""
+    binary, labels, stats = found.binary, found.labels, found.stats
     filled = np.zeros(binary.shape, np.bool_)
-    count, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
     comps = {
-        i: tuple(float(v) for v in stats[i, :4]) for i in range(1, count) if stats[i, 4] >= min_area
+        i: tuple(float(v) for v in stats[i, :4])
+        for i in range(1, found.count)
+        if stats[i, 4] >= min_area
     }
     if len(comps) < 2:
         return np.where(binary != 0, 255, 0).astype(np.uint8), filled
@@ -1009,33 +1045,36 @@ def track(
     )
     tracker = Tracker(cfg)
 
-    def separated(frame: Image) -> tuple[Image, Image]:
+    def separated(frame: Image) -> tuple[Image, Image, _Components]:
         frame = np.asarray(frame)
         is_mask = frame.ndim == 2 if masks is None else masks
         if is_mask:
             grey = frame if frame.ndim == 2 else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
             foreground = clean_mask(np.where(grey != 0, 255, 0).astype(np.uint8), cfg)
             image = cv2.cvtColor(np.where(grey != 0, 160, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
-            return foreground, image
-        if frame.ndim == 2:
-            frame = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
-        raw = subtractor.apply(frame, learningRate=cfg.learning_rate)
-        return clean_mask(raw, cfg), frame
+        else:
+            if frame.ndim == 2:
+                frame = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
+            raw = subtractor.apply(frame, learningRate=cfg.learning_rate)
+            foreground, image = clean_mask(raw, cfg), frame
+        return foreground, image, _components(foreground)
 
     separations = _ahead(read_source(source, masks=masks), separated, PREFETCH)
-    for index, (foreground, image) in enumerate(separations):
-        joined, bridges = foreground, None
+    for index, (foreground, image, components) in enumerate(separations):
+        bridges = None
         if cfg.join_gap > 0:
             known = [t for t in tracker.tracks if t.areas]
-            joined, bridges = join_fragments(
-                foreground,
+            joined, bridges = _join(
+                components,
                 [t.expected_bbox(cfg.area_window) for t in known],
                 [t.largest_size(3 * cfg.area_window, JOIN_SLACK) for t in known],
                 [max(t.areas[-3 * cfg.area_window :]) * JOIN_AREA for t in known],
                 [cfg.join_gap * math.sqrt(t.median_area(cfg.area_window)) for t in known],
                 min_area=cfg.join_min_area,
             )
-        regions = foreground_regions(joined, min_area=cfg.min_area)
+            if bridges.any():
+                components = _components(joined)
+        regions = _regions(components, cfg.min_area)
         assigned = tracker.associate(regions)
         targets: list[Target] = []
         pending: list[tuple[Region, list[_Track], Any, float, str | None, list[Any]]] = []
