@@ -84,6 +84,26 @@ def test_rule_edge_cases() -> None:
         ev.score_flags([True], [True, False], [1.0, 1.0])
 
 
+def test_rule_slack_is_relative_to_the_lengths_with_a_floor_of_one() -> None:
+    # Sums over thousands of points round: 1e-9 of the larger length is forgiven, no more.
+    assert ev.success_rule(0.9e6 - 5e-4, 0.9e6, 1e6)
+    assert not ev.success_rule(0.9e6 - 5e-3, 0.9e6, 1e6)
+    assert ev.success_rule(0.9 - 0.5e-9, 0.9, 1.0)
+    assert not ev.success_rule(0.9 - 2e-9, 0.9, 1.0)
+
+
+@pytest.mark.parametrize("unit", [1.0, 0.01])
+def test_scores_of_short_lengths_and_of_zero_one_flags(unit: float) -> None:
+    # Lengths under one pixel still have a precision and a recall; 0/1 integers are flags.
+    w = np.full(4, unit)
+    s = ev.score_flags([1, 1, 0, 0], [1, 0, 1, 0], w)
+    assert s == ev.score_flags([True, True, False, False], [True, False, True, False], w)
+    assert (s.true_length, s.detected_length, s.overlap) == pytest.approx(
+        (2 * unit, 2 * unit, unit)
+    )
+    assert (s.precision, s.recall) == pytest.approx((0.5, 0.5))
+
+
 def _row(**kw: Any) -> ev.CaseResult:
     base: dict[str, Any] = dict(
         class_name="c", member=2, kind="rectangle", mode="add", level=30, achieved=0.3,
@@ -171,6 +191,69 @@ def test_score_case_measures_the_undetected_true_points_that_barely_show(finds: 
         assert row.recall < 0.9 and ev.outcome(row) == "shallow"
     else:
         assert row.shallow_missed == 0.0 and ev.outcome(row) == "success"
+
+
+def test_outcome_of_an_occluded_reading_that_flags_nothing_is_missed() -> None:
+    assert ev.outcome(_row(occluded=True, detected_fraction=0.0, recall=0.0)) == "missed"
+    assert ev.outcome(_row(occluded=False, detected_fraction=0.05, recall=0.1)) == "missed"
+    assert ev.outcome(_row(occluded=True, detected_fraction=1e-6, recall=0.0)) == "short"
+
+
+def test_choice_ceiling_per_mode_and_level() -> None:
+    # add: one case at 20 % some template passes, one at 30 % none does; cut: both at 20 % pass
+    rows = [
+        _row(mode="add", level=20, templates_succeeding=0.5),
+        _row(mode="add", level=30, templates_succeeding=0.0),
+        _row(mode="cut", level=20, templates_succeeding=1 / 13),
+        _row(mode="cut", level=20, templates_succeeding=0.2),
+    ]
+    clear = [
+        _row(mode="none", kind="none", level=0, templates_succeeding=1.0),
+        _row(mode="none", kind="none", level=0, templates_succeeding=0.0),
+    ]
+    c = ev._choice_ceiling(rows, clear, ["add", "cut"], [20, 30])
+    assert c is not None
+    assert c["success"]["add"] == {"overall": 0.5, "by_level": {20: 1.0, 30: 0.0}}
+    assert c["success"]["cut"]["overall"] == 1.0
+    assert c["success"]["cut"]["by_level"][20] == 1.0
+    assert math.isnan(c["success"]["cut"]["by_level"][30])
+    assert c["unoccluded_correct"] == 0.5
+    assert ev._choice_ceiling([_row()], [], ["add"], [30]) is None  # one template: no ceiling
+
+
+def _goal_inputs(
+    add: dict[int, float], cut: dict[int, float], ratio: dict[int, float], unocc: float
+) -> tuple[Any, ...]:
+    success = {"add": {"by_level": add}, "cut": {"by_level": cut}}
+    recovery = {m: {lv: {"ratio": r} for lv, r in ratio.items()} for m in ("add", "cut")}
+    levels = sorted(add)
+    return success, {"a": 1.0, "b": unocc}, recovery, ["add", "cut"], levels
+
+
+def test_goals_are_met_at_their_bounds_and_missed_past_them() -> None:
+    levels = [10, 20, 30, 60, 70, 80]
+    ok = {10: 0.0, 20: 0.7, 30: 0.9, 60: 0.9, 70: 0.9, 80: 0.0}  # 10 and 80 % count for nothing
+    ratio = {10: 5.0, 20: 1 / 3, 30: 1 / 3, 60: 1 / 3, 70: 5.0, 80: 5.0}  # 20-60 % only
+    met = ev._goals(*_goal_inputs(ok, ok, ratio, 0.95))
+    assert met == {
+        "success_30_70": True,
+        "success_20": True,
+        "unoccluded_per_class": True,
+        "recovery_ratio_20_60": True,
+    }
+    for lv, goal in ((30, "success_30_70"), (70, "success_30_70"), (20, "success_20")):
+        low = dict(ok)
+        low[lv] -= 1e-6
+        assert ev._goals(*_goal_inputs(ok, low, ratio, 0.95))[goal] is False, lv
+    for lv in (20, 60):
+        high = dict(ratio)
+        high[lv] += 1e-6
+        assert ev._goals(*_goal_inputs(ok, ok, high, 0.95))["recovery_ratio_20_60"] is False, lv
+    assert ev._goals(*_goal_inputs(ok, ok, ratio, 0.95 - 1e-6))["unoccluded_per_class"] is False
+    # levels without a goal, or NaN rates: no verdict
+    nan = {lv: math.nan for lv in levels}
+    assert set(ev._goals(*_goal_inputs(nan, nan, nan, math.nan)).values()) == {None, True}
+    assert levels == sorted(ok)
 
 
 def test_outcome_shares_cover_every_case_once() -> None:
@@ -261,6 +344,22 @@ def test_an_unchanged_contour_scores_as_the_occluded_one_whatever_its_start_or_d
     for same in (other[::-1], np.roll(other, 77, axis=0), np.roll(other[::-1], 5, axis=0)):
         assert ev._distance_via_field(same, fieldmap, contour) == pytest.approx(base, rel=1e-12)
     assert math.isnan(ev._distance_via_field(other[:2], fieldmap, contour))
+
+
+def test_distances_weigh_points_by_length_and_take_triangles() -> None:
+    contour = _pixel_square(15, 44).astype(np.float64)
+    fieldmap = ev._Field(contour.astype(np.intp), (60, 60))
+    box = np.array([[5.0, 5.0], [15.0, 5.0], [44.0, 5.0], [54.0, 5.0], [54.0, 54.0], [5.0, 54.0]])
+    base = ev._distance_via_field(box, fieldmap, contour)
+    # 28 more points where the top edge runs 10 px from the square's stand for no more length
+    top = np.stack([np.arange(16.0, 44.0), np.full(28, 5.0)], 1)
+    dense = np.vstack([box[:2], top, box[2:]])
+    assert ev._distance_via_field(dense, fieldmap, contour) == pytest.approx(base, rel=1e-9)
+    assert ev._distance_via_field(contour[::-1], fieldmap, contour) == pytest.approx(0.0)
+    tri = np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])
+    assert ev.contour_distance(tri, tri) == pytest.approx(0.0, abs=1e-9)
+    assert np.isfinite(ev._distance_via_field(tri + 20.0, fieldmap, contour))
+    assert math.isnan(ev.contour_distance(tri, np.array([[0.0, 0.0], [1.0, np.nan], [2.0, 0.0]])))
 
 
 @needs_data

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from _data import MPEG7 as DATA
 from _data import needs_mpeg7 as needs_data
@@ -101,6 +103,35 @@ def test_near_matches_brute_force() -> None:
         np.testing.assert_array_equal(
             occ.near(points, contour, tolerance=tol), _brute_near(points, contour, tol)
         )
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.floats(0.5, 3.5),
+    st.tuples(st.integers(-500, 500), st.integers(-500, 500)),
+)
+def test_near_matches_brute_force_anywhere(seed: int, tol: float, shift: tuple[int, int]) -> None:
+    # any pixels (not only a traced outline), anywhere on the plane, any tolerance: every
+    # offset within it and none beyond (diagonals included), whichever set spans more
+    rng = np.random.default_rng(seed)
+    contour = rng.integers(0, 12, size=(rng.integers(1, 30), 2)) + np.array(shift)
+    points = rng.integers(-4, 16, size=(200, 2)) + np.array(shift) + rng.integers(-3, 4, 2)
+    got = occ.near(points.astype(np.float64), contour, tolerance=tol)
+    np.testing.assert_array_equal(got, _brute_near(points, contour, tol))
+    assert occ.near(np.empty((0, 2)), contour).shape == (0,)
+    assert not occ.near(points, np.empty((0, 2))).any()
+
+
+def test_main_share_is_the_largest_piece_s_share_of_the_occluded_pixels() -> None:
+    original = _square(20, 29)  # 10 x 10 px
+    occluded = original.copy()
+    occluded[60:65, 60:65] = 1  # and a 5 x 5 piece apart
+    truth = occ.ground_truth(original, occluded)
+    assert truth is not None
+    assert truth.main_share == pytest.approx(100 / 125, abs=0.01)
+    assert truth.target.min(0).tolist() == [20, 20] and truth.target.max(0).tolist() == [29, 29]
+    assert not truth.target_occluded.any() and truth.hidden_fraction == 0.0
 
 
 def test_arc_weights_sum_to_the_perimeter() -> None:
