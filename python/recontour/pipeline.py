@@ -7,8 +7,8 @@ Per frame:
    ``detect_shadows`` exposed); shadow pixels (127) are background. A morphological opening
    (``open_size``) removes specks, a closing (``close_size``) joins a body split by thin gaps,
    and holes are filled. With ``--masks`` the masks are read instead (non-zero = foreground).
-   Decoding and this step run up to :data:`PREFETCH` frames ahead, in a thread of their own,
-   while the frame before is tracked.
+   Decoding and this step run ahead (:data:`PREFETCH`), in a thread of their own, while the
+   frame before is tracked.
 2. **Regions.** Connected components; those smaller than ``min_area`` pixels are dropped.
    First, the pieces into which a pole (any occluder with straight, parallel edges) has cut a
    tracked person are joined by bridges across it (:func:`join_fragments`, ``join_gap``); the
@@ -931,19 +931,19 @@ def _detect_all(models: Sequence[Any], targets: Sequence[FloatArray], params: An
     return recontour.detect_many(list(models), list(targets), params=params, allow_mirror=False)
 
 
-#: Frames decoded and separated from the background ahead of the one being tracked (in a thread of
-#: their own, see :func:`_ahead`).
+#: Frames decoded and separated from the background that wait for the one being tracked (a
+#: thread of their own works on one more, see :func:`_ahead`; 0: none, all in one thread).
 PREFETCH = 2
 
 
 def _ahead(items: Iterable[Any], work: Callable[[Any], Any], depth: int) -> Iterator[Any]:
-    """``work(item)`` for each of ``items``, in order, computed in a thread of its own up to
-    ``depth`` items ahead of the consumer: decoding and background subtraction (OpenCV, which
-    releases the GIL) overlap the tracking of the frame before. ``items`` and ``work`` run in
-    that thread only, one item after another, so a stateful ``work`` (MOG2) sees the frames in
-    order. An exception there is raised here, at the item it happened at. Closing the iterator
-    stops the thread (it is a daemon, so it never holds up the interpreter's exit). With
-    ``depth`` 0, each item is worked on here, as it is asked for.
+    """``work(item)`` for each of ``items``, in order, computed in a thread of its own ahead of
+    the consumer (``depth`` results waiting, one more in hand): decoding and background
+    subtraction (OpenCV, which releases the GIL) overlap the tracking of the frame before.
+    ``items`` and ``work`` run in that thread only, one item after another, so a stateful
+    ``work`` (MOG2) sees the frames in order. An exception there is raised here, at the item it
+    happened at. Closing the iterator stops the thread (it is a daemon, so it never holds up
+    the interpreter's exit). With ``depth`` 0, each item is worked on here, as it is asked for.
 
     Measured on vtest.mp4 (the whole of it, in one process, three runs each, alternating):
     41 fps with ``depth`` 0 and 50 fps with 2 (medians), the same detections."""
