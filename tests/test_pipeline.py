@@ -374,3 +374,36 @@ def test_a_bad_video_is_still_refused_before_the_first_frame(tmp_path: Path) -> 
     bad.write_bytes(b"not a video")
     with pytest.raises(SourceError, match=r"cannot open|no video frames"):
         next(track(bad))
+
+
+def test_bridges_are_the_background_runs_between_two_pieces_up_to_the_gap() -> None:
+    from recontour.pipeline import _bridges
+
+    labels = np.array(
+        [
+            [2, 2, 0, 0, 0, 1, 1],  # a gap of 3 between 2 and 1: keyed (1, 2), from its first pixel
+            [1, 0, 1, 0, 0, 0, 0],  # one piece on both sides: no bridge
+            [1, 2, 0, 0, 0, 0, 3],  # touching pieces: nothing between them; 2 and 3 are 4 apart
+            [0, 0, 3, 0, 4, 0, 0],  # a gap of one pixel
+        ],
+        np.int32,
+    )
+    assert _bridges(labels, 3) == {(1, 2): [(0, 2, 5)], (3, 4): [(3, 3, 4)]}
+    assert _bridges(labels, 4) == {(1, 2): [(0, 2, 5)], (2, 3): [(2, 2, 6)], (3, 4): [(3, 3, 4)]}
+    assert _bridges(labels, 2) == {(3, 4): [(3, 3, 4)]}
+    assert _bridges(labels, 0) == {}
+
+
+def test_straight_bridges_need_three_rows_even_lengths_and_straight_ends() -> None:
+    from recontour.pipeline import JOIN_STRAIGHT, JOIN_WIDTH, _straight
+
+    pole = [(r, 10, 20) for r in range(5)]
+    assert _straight(pole)
+    assert _straight(pole[:3]) and not _straight(pole[:2])
+    leaning = [(r, 10 + r, 20 + r) for r in range(5)]  # a slanted pole is straight too
+    assert _straight(leaning)
+    wider = [(r, 10, 20 + (r == 4) * (int(JOIN_WIDTH) + 1)) for r in range(5)]
+    assert not _straight(wider)
+    bent = int(JOIN_STRAIGHT * 4) + 2
+    ragged = [(r, 10 + (r % 2) * bent, 20 + (r % 2) * bent) for r in range(6)]
+    assert not _straight(ragged)
