@@ -337,6 +337,7 @@ def test_frames_ahead_keep_their_order_and_their_thread() -> None:
 
 def test_frames_ahead_raise_where_the_source_fails_and_stop_when_closed() -> None:
     import threading
+    import time
 
     from recontour.pipeline import _ahead
 
@@ -364,8 +365,9 @@ def test_frames_ahead_raise_where_the_source_fails_and_stop_when_closed() -> Non
 
     it = _ahead(endless(), lambda i: i, 2)
     assert [next(it) for _ in range(3)] == [0, 1, 2]
+    time.sleep(0.3)  # the queue full, the worker waiting to put one more
     it.close()  # type: ignore[attr-defined]
-    assert closed.wait(5.0)
+    assert closed.wait(2.0)
     assert not any(t.name == "recontour-frames" for t in threading.enumerate())
 
 
@@ -407,3 +409,158 @@ def test_straight_bridges_need_three_rows_even_lengths_and_straight_ends() -> No
     bent = int(JOIN_STRAIGHT * 4) + 2
     ragged = [(r, 10 + (r % 2) * bent, 20 + (r % 2) * bent) for r in range(6)]
     assert not _straight(ragged)
+
+
+def test_box_overlaps_and_gaps() -> None:
+    from recontour.pipeline import _gap, _inside, _iou, _union
+
+    a = (0.0, 0.0, 10.0, 10.0)
+    assert _iou(a, a) == 1.0
+    assert _iou(a, (5.0, 0.0, 10.0, 10.0)) == pytest.approx(50 / 150)  # half along x
+    assert _iou(a, (0.0, 5.0, 10.0, 10.0)) == pytest.approx(50 / 150)  # half along y
+    assert _iou(a, (2.0, 2.0, 4.0, 6.0)) == pytest.approx(24 / 100)  # nested
+    assert _iou((0.0, 0.0, 4.0, 2.0), (0.0, 0.0, 2.0, 4.0)) == pytest.approx(4 / 12)
+    for apart in ((20.0, 0.0, 10.0, 10.0), (0.0, 20.0, 10.0, 10.0), (10.0, 0.0, 5.0, 5.0)):
+        assert _iou(a, apart) == 0.0 and _inside(a, apart) == 0.0
+    assert _iou((0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)) == 0.0
+    assert _inside((2.0, 2.0, 1.0, 1.0), a) == 1.0
+    assert _inside(a, (5.0, 5.0, 10.0, 10.0)) == pytest.approx(0.25)
+    assert _inside(a, (5.0, 0.0, 2.0, 10.0)) == pytest.approx(0.2)
+    assert _inside((0.0, 0.0, 0.0, 5.0), a) == 0.0  # no area: nothing of it inside
+    assert _inside((0.0, 0.0, 5.0, 0.0), a) == 0.0
+    assert _iou((0.0, 0.0, 0.5, 0.5), (0.0, 0.0, 0.5, 0.5)) == 1.0  # sub-pixel boxes too
+    # gaps: the larger of the two axes', 0 where the boxes overlap; boxes not square
+    b = (0.0, 0.0, 4.0, 8.0)
+    assert _gap(b, (10.0, 0.0, 2.0, 2.0)) == 6.0  # right of it
+    assert _gap((10.0, 0.0, 2.0, 2.0), b) == 6.0  # left
+    assert _gap(b, (0.0, 11.0, 2.0, 3.0)) == 3.0  # below
+    assert _gap((0.0, 11.0, 2.0, 3.0), b) == 3.0  # above
+    assert _gap(b, (7.0, 20.0, 1.0, 1.0)) == 12.0  # both ways: the larger
+    assert _gap(b, (1.0, 1.0, 1.0, 1.0)) == 0.0
+    assert _gap(b, (4.0, 3.0, 1.0, 1.0)) == 0.0  # touching
+    assert _gap((2.0, 5.0, 4.0, 8.0), (10.0, 5.0, 2.0, 2.0)) == 4.0  # not at the origin
+    assert _union((0.0, 2.0, 3.0, 10.0), (4.0, 0.0, 2.0, 5.0)) == (0.0, 0.0, 6.0, 12.0)
+    assert _union((4.0, 0.0, 2.0, 5.0), (0.0, 2.0, 3.0, 10.0)) == (0.0, 0.0, 6.0, 12.0)
+
+
+def test_joined_pieces_fit_a_person_upright_bounds_included() -> None:
+    from recontour.pipeline import JOIN_ASPECT, _fits
+
+    size = (30.0, 50.0)
+    assert _fits((0, 0, 30.0, 50.0), size)
+    assert _fits((0, 0, JOIN_ASPECT * 40.0, 40.0), size)
+    assert not _fits((0, 0, 30.5, 50.0), size) and not _fits((0, 0, 20.0, 50.5), size)
+    assert not _fits((0, 0, JOIN_ASPECT * 40.0 + 0.1, 40.0), size)
+
+
+def test_a_region_is_bridged_only_by_a_bridge_inside_its_outline() -> None:
+    from recontour.pipeline import Region, _bridged
+
+    # a triangle whose box's far corner lies outside it
+    contour = np.array([[10.0, 10.0], [40.0, 10.0], [10.0, 40.0]])
+    region = Region(1, (10, 10, 31, 31), 450, (20.0, 20.0), contour)
+    bridges = np.zeros((60, 60), bool)
+    assert not _bridged(region, bridges)
+    bridges[36:39, 36:39] = True  # in the box, outside the triangle
+    assert not _bridged(region, bridges)
+    bridges[50:53, 50:53] = True  # outside the box
+    assert not _bridged(region, bridges)
+    bridges[14:16, 14:16] = True  # inside
+    assert _bridged(region, bridges)
+    inside_only = np.zeros((60, 60), bool)
+    inside_only[30, 12] = True  # near the left edge, low in the box
+    assert _bridged(region, inside_only)
+
+
+def test_frames_ahead_in_a_daemon_thread_or_none_and_never_short() -> None:
+    import threading
+    import time
+
+    from recontour.pipeline import _ahead
+
+    def where(i: int) -> int:
+        return threading.get_ident()
+
+    here = threading.get_ident()
+    assert set(_ahead(range(5), where, 0)) == {here}  # depth 0: no thread
+    ahead = _ahead(range(5), where, 1)
+    first = next(ahead)
+    worker = [t for t in threading.enumerate() if t.name == "recontour-frames"]
+    assert first != here and len(worker) == 1 and worker[0].daemon
+    assert set(ahead) == {first}
+    # None is a result like any other, and a consumer slower than the worker misses nothing
+    assert list(_ahead([None, None, 3], lambda v: v, 2)) == [None, None, 3]
+    got = []
+    for value in _ahead(range(4), lambda v: v, 1):
+        time.sleep(0.25)
+        got.append(value)
+    assert got == [0, 1, 2, 3]
+
+
+def test_join_fragments_at_its_margins() -> None:
+    box, size, area = (40.0, 20.0, 40.0, 100.0), (52.0, 130.0), 4000.0
+    # one piece: nothing to join, the mask given back as 0/255
+    single = np.zeros((140, 200), np.uint8)
+    single[20:120, 40:80] = 1
+    joined, bridges = join_fragments(single, [box], [size], [area], [20], min_area=20)
+    assert not bridges.any() and ((joined == 255) == (single == 1)).all()
+    assert set(np.unique(joined)) == {0, 255} and joined.dtype == np.uint8
+    # the pieces' pixels may add up to exactly the person's area; the gap may be exactly the bound
+    cut = _cut_person(slice(55, 67))  # two pieces of 15 and 13 columns, 12 px apart
+    pixels = int((cut != 0).sum())
+    joined, exact = join_fragments(cut, [box], [size], [float(pixels)], [12], min_area=20)
+    assert exact.sum() == 100 * 12 and joined.dtype == np.uint8
+    _, fewer = join_fragments(cut, [box], [size], [pixels - 1.0], [20], min_area=20)
+    _, narrow = join_fragments(cut, [box], [size], [area], [11], min_area=20)
+    assert not fewer.any() and not narrow.any()
+    # a one-pixel pole is bridged with a gap of 1
+    thin = _cut_person(slice(60, 61))
+    _, one = join_fragments(thin, [box], [size], [area], [1], min_area=20)
+    assert one.sum() == 100
+    # a person whose box overlaps no piece, or whose piece has nothing near to join, is
+    # skipped, not the end of the list
+    alone = cut.copy()
+    alone[125:135, 150:160] = 255
+    for first in ((150.0, 0.0, 5.0, 5.0), (150.0, 125.0, 10.0, 10.0)):
+        boxes = [first, box]
+        _, later = join_fragments(alone, boxes, [size] * 2, [area] * 2, [20] * 2, min_area=20)
+        assert later.sum() == 100 * 12
+    # the main piece is the one with the most pixels inside the box, not the tallest or widest
+    pieces = np.zeros((140, 200), np.uint8)
+    pieces[20:120, 40:50] = 255  # 10 x 100 px
+    pieces[20:50, 54:80] = 255  # 26 x 30 px
+    pieces[60:64, 100:104] = 255  # apart: no one's
+    around = (40.0, 20.0, 40.0, 100.0)
+    _, b = join_fragments(pieces, [around], [size], [area], [6], min_area=10)
+    assert b[20:50, 50:54].all() and b.sum() == 30 * 4
+
+
+def test_join_fragments_joins_the_nearest_piece_first_and_counts_every_piece() -> None:
+    size = (60.0, 130.0)
+    # three pieces in a row, each 10 columns wide, 4 px apart: the area lets two join, not three
+    three = np.zeros((140, 200), np.uint8)
+    for x0 in (40, 54, 68):
+        three[20:120, x0 : x0 + 10] = 255
+    box = (40.0, 20.0, 10.0, 100.0)  # over the first
+    _, two = join_fragments(three, [box], [size], [2000.0], [20], min_area=20)
+    assert two[20:120, 50:54].all() and not two[:, 64:68].any()
+    _, all3 = join_fragments(three, [box], [size], [3000.0], [20], min_area=20)
+    assert all3[20:120, 50:54].all() and all3[20:120, 64:68].all()
+    # from the middle piece: the one to its right is nearer (2 px) than the one to its left (4)
+    uneven = np.zeros((140, 200), np.uint8)
+    for x0 in (40, 54, 66):
+        uneven[20:120, x0 : x0 + 10] = 255
+    uneven[:, 64:66] = 0
+    _, near = join_fragments(
+        uneven, [(54.0, 20.0, 10.0, 100.0)], [size], [2000.0], [20], min_area=20
+    )
+    assert near[20:120, 64:66].all() and not near[:, 50:54].any()
+    # two people, each cut by a pole, whose joined boxes overlap: both keep their bridges
+    pair = np.zeros((140, 200), np.uint8)
+    pair[20:100, 30:46] = pair[20:40, 52:70] = 255  # one: an L of two pieces
+    pair[50:120, 56:66] = pair[50:120, 72:90] = 255  # the other, its box over the L's corner
+    boxes = [(56.0, 50.0, 10.0, 70.0), (30.0, 20.0, 16.0, 80.0)]
+    sizes = [(40.0, 130.0), (46.0, 130.0)]
+    _, both = join_fragments(pair, boxes, sizes, [4000.0] * 2, [8] * 2, min_area=20)
+    assert both[50:120, 66:72].all() and both[20:40, 46:52].all()
+    assert both.sum() == 70 * 6 + 20 * 6
