@@ -363,12 +363,18 @@ def test_frames_ahead_raise_where_the_source_fails_and_stop_when_closed() -> Non
         finally:
             closed.set()
 
-    it = _ahead(endless(), lambda i: i, 2)
+    workers: set[int] = set()
+
+    def noted(i: int) -> int:
+        workers.add(threading.get_ident())
+        return i
+
+    it = _ahead(endless(), noted, 2)
     assert [next(it) for _ in range(3)] == [0, 1, 2]
     time.sleep(0.3)  # the queue full, the worker waiting to put one more
     it.close()  # type: ignore[attr-defined]
     assert closed.wait(2.0)
-    assert not any(t.name == "recontour-frames" for t in threading.enumerate())
+    assert len(workers) == 1 and not workers & {t.ident for t in threading.enumerate()}
 
 
 def test_a_bad_video_is_still_refused_before_the_first_frame(tmp_path: Path) -> None:
@@ -485,8 +491,8 @@ def test_frames_ahead_in_a_daemon_thread_or_none_and_never_short() -> None:
     assert set(_ahead(range(5), where, 0)) == {here}  # depth 0: no thread
     ahead = _ahead(range(5), where, 1)
     first = next(ahead)
-    worker = [t for t in threading.enumerate() if t.name == "recontour-frames"]
-    assert first != here and len(worker) == 1 and worker[0].daemon
+    (worker,) = [t for t in threading.enumerate() if t.ident == first]
+    assert first != here and worker.name == "recontour-frames" and worker.daemon
     assert set(ahead) == {first}
     # None is a result like any other, and a consumer slower than the worker misses nothing
     assert list(_ahead([None, None, 3], lambda v: v, 2)) == [None, None, 3]
