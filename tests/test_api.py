@@ -172,12 +172,12 @@ def test_match_and_detect_many_take_params_and_overrides() -> None:
         (d,) = recontour.detect_many(pair.model, [pair.target], **options)  # type: ignore[arg-type]
         assert d.model_points.shape == (64, 2)
         assert recontour.shortlist([pair.model], pair.target, 1, **options) == [0]  # type: ignore[arg-type]
-    for call in (recontour.match, recontour.detect_many, recontour.shortlist):
-        args = {
-            recontour.match: (pair.model, pair.target),
-            recontour.detect_many: (pair.model, [pair.target]),
-            recontour.shortlist: ([pair.model], pair.target, 1),
-        }[call]
+    calls = [
+        (recontour.match, (pair.model, pair.target)),
+        (recontour.detect_many, (pair.model, [pair.target])),
+        (recontour.shortlist, ([pair.model], pair.target, 1)),
+    ]
+    for call, args in calls:
         with pytest.raises(recontour.ContourError, match="`n`"):
             call(*args, n=2)  # type: ignore[operator]
         with pytest.raises(recontour.ContourError, match="`n`"):

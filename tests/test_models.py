@@ -8,18 +8,23 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import recontour
 from _data import ROOT as DATA
 from recontour import cli
 from recontour.models import (
     MODEL_NAMES,
+    SHAPE_WEIGHT,
     PedestrianModel,
     Silhouette,
+    _model_set,
+    _shape_residuals,
     build_models,
     classify,
     load_models,
     load_silhouettes,
     pedestrian_models,
     plot_models,
+    rank_models,
     save_models,
     select_model,
     shipped_not_a_person,
@@ -161,8 +166,6 @@ def test_not_a_person() -> None:
 
 
 def test_rank_models_adds_the_upright_shape_residual() -> None:
-    from recontour.models import SHAPE_WEIGHT, _model_set, _shape_residuals, rank_models
-
     models = pedestrian_models()
     person = models[3].points
     matches = _model_set(models, None).match_all(np.ascontiguousarray(person * 120 + 7))
@@ -175,8 +178,6 @@ def test_rank_models_adds_the_upright_shape_residual() -> None:
     )
     assert turned[3] > 0.1
     # matches of different sizes, one by one: each its own value
-    import recontour
-
     m50 = recontour.match(models[0].points, person * 120 + 7, n=50, allow_mirror=False)
     small = {k: getattr(m50, k) for k in ("model_points", "target_points", "correspondence")}
     mixed = _shape_residuals([matches[0], small])

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -11,10 +13,23 @@ import pytest
 from recontour.cli import UserError
 from recontour.models import PedestrianModel, pedestrian_models
 from recontour.pipeline import (
+    JOIN_ASPECT,
+    JOIN_STRAIGHT,
+    JOIN_WIDTH,
+    Region,
     SourceError,
     TrackConfig,
     Tracker,
+    _ahead,
+    _bridged,
+    _bridges,
     _confirmed,
+    _fits,
+    _gap,
+    _inside,
+    _iou,
+    _straight,
+    _union,
     clean_mask,
     foreground_regions,
     join_fragments,
@@ -320,10 +335,6 @@ def test_bad_sources(tmp_path: Path) -> None:
 
 
 def test_frames_ahead_keep_their_order_and_their_thread() -> None:
-    import threading
-
-    from recontour.pipeline import _ahead
-
     threads: set[int] = set()
 
     def work(i: int) -> int:
@@ -336,11 +347,6 @@ def test_frames_ahead_keep_their_order_and_their_thread() -> None:
 
 
 def test_frames_ahead_raise_where_the_source_fails_and_stop_when_closed() -> None:
-    import threading
-    import time
-
-    from recontour.pipeline import _ahead
-
     def source():  # type: ignore[no-untyped-def]
         yield 1
         yield 2
@@ -377,6 +383,26 @@ def test_frames_ahead_raise_where_the_source_fails_and_stop_when_closed() -> Non
     assert len(workers) == 1 and not workers & {t.ident for t in threading.enumerate()}
 
 
+def test_frames_ahead_in_a_daemon_thread_or_none_and_never_short() -> None:
+    def where(i: int) -> int:
+        return threading.get_ident()
+
+    here = threading.get_ident()
+    assert set(_ahead(range(5), where, 0)) == {here}  # depth 0: no thread
+    ahead = _ahead(range(5), where, 1)
+    first = next(ahead)
+    (worker,) = [t for t in threading.enumerate() if t.ident == first]
+    assert first != here and worker.name == "recontour-frames" and worker.daemon
+    assert set(ahead) == {first}
+    # None is a result like any other, and a consumer slower than the worker misses nothing
+    assert list(_ahead([None, None, 3], lambda v: v, 2)) == [None, None, 3]
+    got = []
+    for value in _ahead(range(4), lambda v: v, 1):
+        time.sleep(0.25)
+        got.append(value)
+    assert got == [0, 1, 2, 3]
+
+
 def test_a_bad_video_is_still_refused_before_the_first_frame(tmp_path: Path) -> None:
     bad = tmp_path / "bad.mp4"
     bad.write_bytes(b"not a video")
@@ -385,8 +411,6 @@ def test_a_bad_video_is_still_refused_before_the_first_frame(tmp_path: Path) -> 
 
 
 def test_bridges_are_the_background_runs_between_two_pieces_up_to_the_gap() -> None:
-    from recontour.pipeline import _bridges
-
     labels = np.array(
         [
             [2, 2, 0, 0, 0, 1, 1],  # a gap of 3 between 2 and 1: keyed (1, 2), from its first pixel
@@ -403,8 +427,6 @@ def test_bridges_are_the_background_runs_between_two_pieces_up_to_the_gap() -> N
 
 
 def test_straight_bridges_need_three_rows_even_lengths_and_straight_ends() -> None:
-    from recontour.pipeline import JOIN_STRAIGHT, JOIN_WIDTH, _straight
-
     pole = [(r, 10, 20) for r in range(5)]
     assert _straight(pole)
     assert _straight(pole[:3]) and not _straight(pole[:2])
@@ -418,8 +440,6 @@ def test_straight_bridges_need_three_rows_even_lengths_and_straight_ends() -> No
 
 
 def test_box_overlaps_and_gaps() -> None:
-    from recontour.pipeline import _gap, _inside, _iou, _union
-
     a = (0.0, 0.0, 10.0, 10.0)
     assert _iou(a, a) == 1.0
     assert _iou(a, (5.0, 0.0, 10.0, 10.0)) == pytest.approx(50 / 150)  # half along x
@@ -450,8 +470,6 @@ def test_box_overlaps_and_gaps() -> None:
 
 
 def test_joined_pieces_fit_a_person_upright_bounds_included() -> None:
-    from recontour.pipeline import JOIN_ASPECT, _fits
-
     size = (30.0, 50.0)
     assert _fits((0, 0, 30.0, 50.0), size)
     assert _fits((0, 0, JOIN_ASPECT * 40.0, 40.0), size)
@@ -460,8 +478,6 @@ def test_joined_pieces_fit_a_person_upright_bounds_included() -> None:
 
 
 def test_a_region_is_bridged_only_by_a_bridge_inside_its_outline() -> None:
-    from recontour.pipeline import Region, _bridged
-
     # a triangle whose box's far corner lies outside it
     contour = np.array([[10.0, 10.0], [40.0, 10.0], [10.0, 40.0]])
     region = Region(1, (10, 10, 31, 31), 450, (20.0, 20.0), contour)
@@ -476,31 +492,6 @@ def test_a_region_is_bridged_only_by_a_bridge_inside_its_outline() -> None:
     inside_only = np.zeros((60, 60), bool)
     inside_only[30, 12] = True  # near the left edge, low in the box
     assert _bridged(region, inside_only)
-
-
-def test_frames_ahead_in_a_daemon_thread_or_none_and_never_short() -> None:
-    import threading
-    import time
-
-    from recontour.pipeline import _ahead
-
-    def where(i: int) -> int:
-        return threading.get_ident()
-
-    here = threading.get_ident()
-    assert set(_ahead(range(5), where, 0)) == {here}  # depth 0: no thread
-    ahead = _ahead(range(5), where, 1)
-    first = next(ahead)
-    (worker,) = [t for t in threading.enumerate() if t.ident == first]
-    assert first != here and worker.name == "recontour-frames" and worker.daemon
-    assert set(ahead) == {first}
-    # None is a result like any other, and a consumer slower than the worker misses nothing
-    assert list(_ahead([None, None, 3], lambda v: v, 2)) == [None, None, 3]
-    got = []
-    for value in _ahead(range(4), lambda v: v, 1):
-        time.sleep(0.25)
-        got.append(value)
-    assert got == [0, 1, 2, 3]
 
 
 def test_join_fragments_at_its_margins() -> None:
