@@ -230,6 +230,62 @@ def test_bad_arguments() -> None:
         occ.prepare(np.zeros((10, 10), np.uint8))
 
 
+def _figure(height: int = 80, width: int = 30) -> np.ndarray:
+    """A person-like silhouette: a tall box with a head on top."""
+    m = np.zeros((height + 20, width + 20), np.uint8)
+    m[25 : height + 10, 10 : width + 10] = 1
+    m[10:25, 10 + width // 3 : 10 + 2 * width // 3] = 1
+    return m
+
+
+@pytest.mark.parametrize(("mode", "levels"), [("add", (0.2, 0.3, 0.4)), ("cut", (0.45, 0.5))])
+def test_another_silhouette_slid_in_reaches_the_level_and_stays_beside(
+    mode: str, levels: tuple[float, ...]
+) -> None:
+    # (A cut from the side of a box hides the whole side at once: a third of this outline.)
+    shape = occ.prepare(_figure())
+    other = _figure(70, 24)
+    for level in levels:
+        o = occ.occlude_by(shape, other, level=level, mode=mode, seed=int(level * 10))
+        assert o is not None and o.kind == "silhouette" and o.mode == mode
+        assert abs(o.achieved - level) <= occ.LEVEL_TOLERANCE
+        gt = occ.ground_truth(shape.mask, o.mask)  # the truth from the masks alone agrees
+        assert gt is not None
+        np.testing.assert_array_equal(gt.target_occluded, o.truth.target_occluded)
+        # The other silhouette (its outline, as placed) stands on the object's bottom row within
+        # a tenth of its height, is scaled to its height (0.85-1.15, and clipping), and was slid
+        # in from one side: its box overlaps the object's, its centre no farther than the
+        # object's centre.
+        oys, oxs = np.nonzero(shape.mask)
+        height = oys.max() - oys.min() + 1
+        px, py = o.occluders[0][:, 0], o.occluders[0][:, 1]
+        assert abs(py.max() - oys.max()) <= 0.1 * height + 1
+        assert 0.85 * 0.98 <= (py.max() - py.min() + 1) / height <= 1.15 * 1.02
+        assert px.min() <= oxs.max() and px.max() >= oxs.min()
+        left, right = px.min() < oxs.min(), px.max() > oxs.max()
+        assert not (left and right)  # from one side (or wholly within)
+        if mode == "add":
+            assert (o.mask[shape.mask > 0] > 0).all()
+        else:
+            assert (o.mask <= shape.mask).all()
+    a = occ.occlude_by(shape, other, level=0.3, seed=7)
+    b = occ.occlude_by(_figure(), other, level=0.3, seed=7)
+    assert a is not None and b is not None
+    np.testing.assert_array_equal(a.mask, b.mask)  # seeded: the same case anywhere
+
+
+def test_occlude_by_bad_arguments() -> None:
+    m = _figure()
+    with pytest.raises(ValueError, match="mode"):
+        occ.occlude_by(m, m, level=0.3, mode="paint", seed=0)
+    with pytest.raises(ValueError, match="level"):
+        occ.occlude_by(m, m, level=1.5, seed=0)
+    with pytest.raises(ValueError, match="no foreground"):
+        occ.occlude_by(m, np.zeros((5, 5), np.uint8), level=0.3, seed=0)
+    # Out of reach (a tiny other silhouette cannot hide half of a big one): None, a skip.
+    assert occ.occlude_by(_figure(200, 80), _figure(8, 3), level=0.6, seed=0) is None
+
+
 @needs_data
 @pytest.mark.parametrize("name", ["hammer-2.gif", "children-3.gif", "car-04.gif"])
 def test_real_shapes_reach_their_levels(name: str) -> None:

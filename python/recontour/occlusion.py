@@ -76,6 +76,7 @@ __all__ = [
     "ground_truth",
     "near",
     "occlude",
+    "occlude_by",
     "prepare",
 ]
 
@@ -605,6 +606,138 @@ def occlude(
                 achieved=truth.hidden_fraction,
                 mask=out,
                 occluders=polys,
+                truth=truth,
+                shape=shape,
+                placements=attempt,
+            )
+    return None
+
+
+def _pasted(mask: Mask, grid: tuple[int, int], x0: int, y0: int) -> Mask:
+    """``mask`` (0/1) on an empty canvas of shape ``grid`` with its top-left corner at
+    (``x0``, ``y0``), clipped to the canvas."""
+    out = np.zeros(grid, np.uint8)
+    h, w = mask.shape
+    ys, xs = max(0, -y0), max(0, -x0)
+    ye, xe = min(h, grid[0] - y0), min(w, grid[1] - x0)
+    if ye > ys and xe > xs:
+        out[y0 + ys : y0 + ye, x0 + xs : x0 + xe] = mask[ys:ye, xs:xe]
+    return out
+
+
+def occlude_by(
+    mask: NDArray[np.generic] | Shape,
+    other: NDArray[np.generic],
+    *,
+    level: float,
+    seed: int | np.random.Generator,
+    mode: str = "add",
+    level_tolerance: float = LEVEL_TOLERANCE,
+    tolerance: float = TOLERANCE_PX,
+    max_placements: int = _MAX_PLACEMENTS,
+) -> Occlusion | None:
+    """Occlude an object by another object's silhouette (another person walking past), moved in
+    from the side until ``level`` of the object's contour is hidden.
+
+    The other silhouette is scaled to the object's height times a random 0.85-1.15, mirrored
+    or not, stood on the object's bottom row moved by up to a tenth of its height, and slid in
+    from a random side: from its box just touching the object's box to its centre over the
+    object's, the position searched as :func:`occlude` searches a size. Kind ``"silhouette"``.
+
+    Parameters
+    ----------
+    mask : ndarray of shape (H, W) or Shape
+        The object (see :func:`occlude`).
+    other : ndarray of shape (h, w)
+        The occluding silhouette (non-zero foreground), tight or not.
+    level, seed, mode, level_tolerance, tolerance, max_placements
+        As for :func:`occlude`.
+
+    Returns
+    -------
+    Occlusion or None
+        ``None`` when no placement reached the level within the tolerance (a skip).
+
+    Raises
+    ------
+    ValueError
+        On an unknown ``mode``, a ``level`` outside (0, 1), or an empty mask or silhouette.
+    """
+    if mode not in MODES:
+        raise ValueError(f"unknown mode {mode!r}; expected one of {MODES}")
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level is a fraction in (0, 1), got {level}")
+    shape = mask if isinstance(mask, Shape) else prepare(mask)
+    occluder = (np.asarray(other) != 0).astype(np.uint8)
+    ys, xs = np.nonzero(occluder)
+    if len(ys) == 0:
+        raise ValueError("the occluding silhouette has no foreground")
+    occluder = occluder[ys.min() : ys.max() + 1, xs.min() : xs.max() + 1]
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    grid = (int(shape.mask.shape[0]), int(shape.mask.shape[1]))
+    pad = math.floor(tolerance) + 1
+    offsets = _offsets(tolerance)
+    weights = shape.weights
+    total_length = float(weights.sum())
+    x_lo, y_lo = shape.contour.min(axis=0)
+    x_hi, y_hi = shape.contour.max(axis=0)
+    height = float(y_hi - y_lo + 1)
+    centre = 0.5 * (x_lo + x_hi)
+
+    for attempt in range(1, max_placements + 1):
+        factor = height * rng.uniform(0.85, 1.15) / occluder.shape[0]
+        size = (
+            max(1, round(occluder.shape[1] * factor)),
+            max(1, round(occluder.shape[0] * factor)),
+        )
+        placed = cv2.resize(occluder, size, interpolation=cv2.INTER_NEAREST)
+        if rng.uniform() < 0.5:
+            placed = placed[:, ::-1]
+        w = placed.shape[1]
+        bottom = y_hi + rng.uniform(-0.1, 0.1) * height
+        side = 1.0 if rng.uniform() < 0.5 else -1.0
+        reach = 0.5 * ((x_hi - x_lo + 1) + w)
+
+        def occluder_at(d: float, placed: Mask = placed, side: float = side,
+                        reach: float = reach, bottom: float = bottom) -> Mask:  # fmt: skip
+            cx = centre + side * (reach - d)  # d: pixels slid in from touching
+            x0 = round(cx - 0.5 * placed.shape[1])
+            y0 = round(bottom - placed.shape[0] + 1)
+            return _pasted(placed, grid, x0, y0)
+
+        def hidden(d: float, occluder_at: Callable[[float], Mask] = occluder_at) -> float | None:
+            out = _compose(shape, occluder_at(d), mode)
+            target, main, total = _outer(out)
+            if target is None:
+                return None
+            if mode == "cut" and (
+                main < MIN_MAIN_SHARE * total or main < MIN_AREA_FRACTION * shape.area
+            ):
+                return None
+            on = _sample(_marks(target, grid, pad), shape.contour, offsets, pad)
+            return float(weights[~on].sum() / total_length)
+
+        d = _search(hidden, level, reach / 4, reach, stop=_SEARCH_STOP, max_evals=_MAX_EVALS)
+        if d is None:
+            continue
+        occ = occluder_at(d)
+        out = _compose(shape, occ, mode)
+        target, main, total = _outer(out)
+        if target is None:
+            continue
+        truth = _truth(
+            shape.contour, target, out.shape, main / max(total, 1e-12), tolerance, weights
+        )
+        if abs(truth.hidden_fraction - level) <= level_tolerance:
+            outline, _, _ = _outer(occ)
+            polygon = (outline if outline is not None else np.zeros((0, 2))).astype(np.float64)
+            return Occlusion(
+                kind="silhouette",
+                mode=mode,
+                level=float(level),
+                achieved=truth.hidden_fraction,
+                mask=out,
+                occluders=(polygon,),
                 truth=truth,
                 shape=shape,
                 placements=attempt,
