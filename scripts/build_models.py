@@ -3,7 +3,8 @@
     python scripts/build_models.py [--data ../shared/data] [--out python/recontour/data]
 
 1. Builds the six models from Penn-Fudan's instance masks and the gait silhouettes with
-   :func:`recontour.models.build_models`, leaving out the held-out silhouettes below.
+   :func:`recontour.models.build_models`, leaving out the held-out silhouettes
+   (:data:`recontour.models.HELD_OUT`).
 2. Measures the best-model dissimilarity of the held-out people and of every MPEG-7 shape, and
    sets the threshold so that 99 % of the held-out people are below it (reported: the share of
    MPEG-7 shapes above it).
@@ -26,6 +27,7 @@ import numpy as np
 
 from recontour.io import read_shape
 from recontour.models import (
+    HELD_OUT,
     build_models,
     classify,
     load_silhouettes,
@@ -44,15 +46,6 @@ FACING = {
     "gait/side-walking-sil.gif": "right",
     "gait/opengait-demo/probe4/004": "right",
 }
-
-#: Held out of the build: for the threshold and for the model-selection tests. A whole front
-#: sequence, a whole side sequence facing left, and every 10th Penn-Fudan image.
-HELD_OUT = (
-    "gait/side-coat.gif",
-    "gait/opengait-demo/probe3/",
-    *(f"pennfudan/PedMasks/FudanPed{i:05d}_mask.png" for i in range(5, 75, 10)),
-    *(f"pennfudan/PedMasks/PennPed{i:05d}_mask.png" for i in range(5, 97, 10)),
-)
 
 
 def main() -> None:

@@ -759,9 +759,21 @@ def _recovered_on(
     return _recovered_contour(det, target, detected, nearest)  # type: ignore[arg-type]
 
 
+class _CaseKey(Protocol):
+    """What a row of ``cases.csv`` is keyed by besides its kind and level (a :class:`_Task`,
+    or a held-out person's case in :mod:`recontour.people`)."""
+
+    @property
+    def class_name(self) -> str: ...
+    @property
+    def member(self) -> int: ...
+    @property
+    def mode(self) -> str: ...
+
+
 def _score_case(
     *,
-    task: _Task,
+    task: _CaseKey,
     kind: str,
     level: int,
     achieved: float,
@@ -1073,7 +1085,12 @@ def _summarize(
     levels: Sequence[int],
     kinds: Sequence[str],
     methods: Sequence[str],
+    specs: Mapping[str, Mapping[str, Any]] = METHODS,
+    goals: bool = True,
 ) -> dict[str, Any]:
+    """Every method's rates, intervals, outcomes and recovery (``summary.json``'s ``methods``),
+    with its options from ``specs``; with ``goals``, also whether issue 3's goals
+    (:data:`GOALS`) are met."""
     by: dict[str, Any] = {}
     for name in methods:
         mine = [r for r in rows if r.method == name]
@@ -1129,7 +1146,7 @@ def _summarize(
             recovery[mode] = per_level
         unocc = {c: _rate([r for r in clear if r.class_name == c]) for c in classes}
         by[name] = {
-            "overrides": METHODS.get(name, {}),
+            "overrides": dict(specs.get(name, {})),
             "success": success,
             "quality": quality,
             "outcomes": outcomes,
@@ -1142,8 +1159,9 @@ def _summarize(
             "recovery": recovery,
             "seconds_per_case": _mean(r.seconds for r in mine),
             "errors": sum(1 for r in mine if r.error),
-            "goals": _goals(success, unocc, recovery, modes, levels),
         }
+        if goals:
+            by[name]["goals"] = _goals(success, unocc, recovery, modes, levels)
     return by
 
 
@@ -1888,14 +1906,15 @@ def _write_csv(rows: Sequence[CaseResult], path: Path) -> Path:
     return path
 
 
-def _markdown(summary: Summary) -> str:
+def _markdown(summary: Summary, *, title: str = "Occluded MPEG-7", groups: str = "Classes") -> str:
+    """``summary.md``: the tables of a run (``groups`` names what ``classes`` holds)."""
     rep = summary.report
     c = rep["cases"]
     s = rep["seconds"]
     lines = [
-        "# Occluded MPEG-7",
+        f"# {title}",
         "",
-        f"Classes: {', '.join(rep['config']['classes'])}; {c['occluded']} occluded cases "
+        f"{groups}: {', '.join(rep['config']['classes'])}; {c['occluded']} occluded cases "
         f"({c['skipped']} skipped: level unreachable), {c['unoccluded']} unoccluded; "
         f"{s['total']:.0f} s with {rep['config']['workers']} workers.",
         "",
@@ -1929,16 +1948,23 @@ def _markdown(summary: Summary) -> str:
             if (choice := summary.choice_table())
             else []
         ),
-        "Goals (issue 3): "
-        + "; ".join(
-            f"{name}: "
-            + ", ".join(
-                f"{k}={'yes' if v else ('n/a' if v is None else 'no')}"
-                for k, v in m["goals"].items()
-            )
-            for name, m in rep["methods"].items()
+        *(
+            [
+                "Goals (issue 3): "
+                + "; ".join(
+                    f"{name}: "
+                    + ", ".join(
+                        f"{k}={'yes' if v else ('n/a' if v is None else 'no')}"
+                        for k, v in m["goals"].items()
+                    )
+                    for name, m in rep["methods"].items()
+                    if "goals" in m
+                ),
+                "",
+            ]
+            if any("goals" in m for m in rep["methods"].values())
+            else []
         ),
-        "",
     ]
     return "\n".join(lines)
 
@@ -1948,14 +1974,16 @@ def _markdown(summary: Summary) -> str:
 # --------------------------------------------------------------------------------------------
 
 
+def _data_roots() -> tuple[Path, ...]:
+    """Where the data folder is looked for without ``--data`` or ``$RECONTOUR_DATA``."""
+    return (Path("../shared/data"), Path(__file__).resolve().parents[3] / "shared" / "data")
+
+
 def _default_data() -> Path | None:
     env = os.environ.get("RECONTOUR_DATA")  # the data root, as for the tests: mpeg7/ inside
     if env:
         return Path(env) / "mpeg7" if (Path(env) / "mpeg7").is_dir() else Path(env)
-    for candidate in (
-        Path("../shared/data/mpeg7"),
-        Path(__file__).resolve().parents[3] / "shared" / "data" / "mpeg7",
-    ):
+    for candidate in (root / "mpeg7" for root in _data_roots()):
         if candidate.is_dir():
             return candidate
     return None
@@ -1969,54 +1997,69 @@ def register(subparsers: Any) -> None:
     """Add the ``evaluate`` subcommand to the ``recontour`` command's subparsers."""
     p: argparse.ArgumentParser = subparsers.add_parser(
         "evaluate",
-        help="run the occluded MPEG-7 benchmark: table, CSV and plots",
+        help="run a benchmark (occluded MPEG-7, or held-out pedestrians): table, CSV and plots",
         description=(
-            "Occlude every non-template member of each class (rectangle, ellipse, blob, two and "
-            "three shapes; 20-80% of the contour; add and cut modes), detect with every method, "
-            "and write cases.csv, summary.json, summary.md and PNG plots to --out."
+            "mpeg7: occlude every non-template member of each class (rectangle, ellipse, blob, "
+            "two and three shapes; 20-80% of the contour; add and cut modes), detect with every "
+            "method. people: the same occlusions of the real people held out of the pedestrian "
+            "models' build (recontour.people), detected as the tracker does and otherwise. Both "
+            "write cases.csv, summary.json, summary.md and PNG plots to --out."
         ),
     )
-    p.add_argument("benchmark", choices=["mpeg7"], help="the benchmark to run")
+    p.add_argument("benchmark", choices=["mpeg7", "people"], help="the benchmark to run")
     p.add_argument(
         "--data",
         type=Path,
         default=None,
-        help="CE-Shape-1 folder (default: $RECONTOUR_DATA, else ../shared/data/mpeg7)",
+        help="mpeg7: the CE-Shape-1 folder (default: $RECONTOUR_DATA/mpeg7, else "
+        "../shared/data/mpeg7); people: the data folder with pennfudan/ and gait/ (default: "
+        "$RECONTOUR_DATA, else ../shared/data)",
     )
     p.add_argument(
         "--out",
         type=Path,
-        default=Path("out/evaluate-mpeg7"),
-        help="output folder (default: out/evaluate-mpeg7)",
+        default=None,
+        help="output folder (default: out/evaluate-mpeg7 or out/evaluate-people)",
     )
     p.add_argument(
         "--classes",
-        default=",".join(DEFAULT_CLASSES),
-        help="comma-separated class names, or 'all' (default: the paper's six)",
+        default=None,
+        help="mpeg7: comma-separated class names, or 'all' (default: the paper's six)",
     )
     p.add_argument("--modes", default=",".join(MODES), help="add,cut (default: both)")
     p.add_argument(
         "--levels",
-        default=",".join(str(lv) for lv in LEVELS),
-        help="occlusion levels in percent (default: 20,30,...,80)",
+        default=None,
+        help="occlusion levels in percent (default: mpeg7 20,30,...,80; people 20,30,...,60)",
     )
     p.add_argument(
-        "--kinds", default=",".join(KINDS), help=f"occluders (default: {','.join(KINDS)})"
+        "--kinds",
+        default=None,
+        help=f"occluders (default: {','.join(KINDS)}; people also person)",
     )
     p.add_argument(
         "--members",
         type=int,
         default=None,
         metavar="K",
-        help="first K non-template members per class (default: all)",
+        help="mpeg7: first K non-template members per class (default: all); people: first K "
+        "people of each group",
     )
     p.add_argument(
         "--methods",
-        default=",".join(METHODS),
-        help=f"configurations (default: {','.join(METHODS)})",
+        default=None,
+        help=f"configurations (default: all; mpeg7 {','.join(METHODS)}; people "
+        "models,models-steady,models-default,paper,exemplars-13)",
     )
     p.add_argument(
-        "--template", type=int, default=1, metavar="N", help="template member (default 1)"
+        "--template", type=int, default=None, metavar="N", help="mpeg7: template member (default 1)"
+    )
+    p.add_argument(
+        "--every",
+        type=int,
+        default=None,
+        metavar="N",
+        help="people: every N-th frame of a sequence (default 3)",
     )
     p.add_argument("--workers", type=int, default=2, metavar="N", help="processes (default 2)")
     p.add_argument("--seed", type=int, default=0, help="occlusion generator seed (default 0)")
@@ -2025,33 +2068,20 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``recontour evaluate``; returns the exit code."""
+def _levels(args: argparse.Namespace, default: Sequence[int]) -> list[int]:
     from recontour.cli import UserError
 
-    data = args.data if args.data is not None else _default_data()
-    if data is None:
-        raise UserError("no data folder: pass --data PATH (or set RECONTOUR_DATA)")
-    if not Path(data).is_dir():
-        raise UserError(f"no such data folder: {data}")
+    if args.levels is None:
+        return list(default)
     try:
-        levels = [int(v) for v in _csv_list(args.levels)]
+        return [int(v) for v in _csv_list(args.levels)]
     except ValueError:
         raise UserError(f"--levels takes comma-separated integers, got {args.levels!r}") from None
-    options: dict[str, Any] = dict(
-        classes=args.classes,
-        modes=_csv_list(args.modes),
-        levels=levels,
-        kinds=_csv_list(args.kinds),
-        members=args.members,
-        methods=_csv_list(args.methods),
-        workers=args.workers,
-        template=args.template,
-    )
-    try:
-        _plan(data, **options)
-    except (ValueError, FileNotFoundError) as exc:
-        raise UserError(str(exc)) from None
+
+
+def _check_core() -> None:
+    from recontour.cli import UserError
+
     try:
         import recontour
 
@@ -2061,9 +2091,91 @@ def run(args: argparse.Namespace) -> int:
             f"recontour's compiled core is not available ({exc}); build it with "
             "`maturin develop --release` or `pip install -e .`"
         ) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``recontour evaluate``; returns the exit code."""
+    if args.benchmark == "people":
+        return _run_people(args)
+    from recontour.cli import UserError
+
+    if args.every is not None:
+        raise UserError("--every is for the people benchmark (sequences' frames)")
+    data = args.data if args.data is not None else _default_data()
+    if data is None:
+        raise UserError("no data folder: pass --data PATH (or set RECONTOUR_DATA)")
+    if not Path(data).is_dir():
+        raise UserError(f"no such data folder: {data}")
+    options: dict[str, Any] = dict(
+        classes=args.classes if args.classes is not None else ",".join(DEFAULT_CLASSES),
+        modes=_csv_list(args.modes),
+        levels=_levels(args, LEVELS),
+        kinds=_csv_list(args.kinds) if args.kinds is not None else list(KINDS),
+        members=args.members,
+        methods=_csv_list(args.methods) if args.methods is not None else list(METHODS),
+        workers=args.workers,
+        template=args.template if args.template is not None else 1,
+    )
+    try:
+        _plan(data, **options)
+    except (ValueError, FileNotFoundError) as exc:
+        raise UserError(str(exc)) from None
+    _check_core()
+    out = args.out if args.out is not None else Path("out/evaluate-mpeg7")
     summary = evaluate_mpeg7(
-        data, args.out, seed=args.seed, quiet=args.quiet, plots=not args.no_plots, **options
+        data, out, seed=args.seed, quiet=args.quiet, plots=not args.no_plots, **options
     )
     print(_markdown(summary))
+    print(f"wrote {len(summary.files)} files to {summary.out}")
+    return 0
+
+
+def _run_people(args: argparse.Namespace) -> int:
+    """``recontour evaluate people``."""
+    from recontour import people
+    from recontour.cli import UserError
+
+    for flag, value in (("--classes", args.classes), ("--template", args.template)):
+        if value is not None:
+            raise UserError(f"{flag} is for the mpeg7 benchmark; people come in groups")
+    if args.data is not None:
+        data: Path | None = args.data
+    elif os.environ.get("RECONTOUR_DATA"):
+        data = Path(os.environ["RECONTOUR_DATA"])
+    else:
+        data = next((c for c in _data_roots() if c.is_dir()), None)
+    if data is None:
+        raise UserError("no data folder: pass --data PATH (or set RECONTOUR_DATA)")
+    if not Path(data).is_dir():
+        raise UserError(f"no such data folder: {data}")
+    options: dict[str, Any] = dict(
+        modes=_csv_list(args.modes),
+        levels=_levels(args, people.LEVELS),
+        kinds=_csv_list(args.kinds) if args.kinds is not None else list(people.KINDS),
+        methods=_csv_list(args.methods) if args.methods is not None else None,
+        every=args.every if args.every is not None else 3,
+        people=args.members,
+        workers=args.workers,
+    )
+    try:
+        _pick(options["modes"], MODES, "mode")
+        _pick(options["kinds"], people.KINDS, "kind")
+        _pick(options["methods"], list(people.METHODS), "method")
+        if options["every"] < 1:
+            raise ValueError(f"--every must be at least 1, got {options['every']}")
+        if options["people"] is not None and options["people"] < 1:
+            raise ValueError(f"--members must be at least 1, got {options['people']}")
+        if args.workers < 1:
+            raise ValueError(f"--workers must be at least 1, got {args.workers}")
+        if not people.held_out_people(data, every=options["every"]):
+            raise ValueError(f"no held-out person in {data} that the sorting rule accepts")
+    except (ValueError, FileNotFoundError) as exc:
+        raise UserError(str(exc)) from None
+    _check_core()
+    out = args.out if args.out is not None else Path("out/evaluate-people")
+    summary = people.evaluate_people(
+        data, out, seed=args.seed, quiet=args.quiet, plots=not args.no_plots, **options
+    )
+    print(people.markdown(summary))
     print(f"wrote {len(summary.files)} files to {summary.out}")
     return 0

@@ -65,6 +65,7 @@ from recontour.cli import UserError
 from recontour.io import contour_from_mask
 
 __all__ = [
+    "HELD_OUT",
     "MODEL_NAMES",
     "NOT_A_PERSON",
     "SHAPE_WEIGHT",
@@ -98,6 +99,18 @@ MODEL_NAMES: tuple[str, ...] = (
     "left-walking",
     "right-standing",
     "right-walking",
+)
+
+#: Silhouettes left out of the shipped models' build (paths relative to the data folder,
+#: ``../shared/data``; a silhouette is held out when its source starts with one): a whole front
+#: sequence, a whole side sequence facing left, and every 10th Penn-Fudan image. They measure
+#: :data:`NOT_A_PERSON` and the model selection (``scripts/build_models.py``) and are the people
+#: of the held-out pedestrian benchmark (:mod:`recontour.people`).
+HELD_OUT: tuple[str, ...] = (
+    "gait/side-coat.gif",
+    "gait/opengait-demo/probe3/",
+    *(f"pennfudan/PedMasks/FudanPed{i:05d}_mask.png" for i in range(5, 75, 10)),
+    *(f"pennfudan/PedMasks/PennPed{i:05d}_mask.png" for i in range(5, 97, 10)),
 )
 
 #: Dissimilarity (of :func:`recontour.match`, default parameters) above which a foreground blob's

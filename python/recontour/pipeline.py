@@ -52,7 +52,7 @@ from typing import Any, TextIO
 
 import cv2
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from recontour._api import recovered_contour
 from recontour._geometry import cyclic_runs
@@ -66,6 +66,8 @@ __all__ = [
     "TrackConfig",
     "Tracker",
     "annotate",
+    "detect_person",
+    "detector_params",
     "foreground_regions",
     "join_fragments",
     "read_source",
@@ -143,9 +145,14 @@ class TrackConfig:
         11 of 12) with as many false alarms (33 vs 32 of 132; 10 vs 10 of 57).
     opposite_sides : bool
         The detector's side test (``Params.opposite_sides``), off for people: limbs that the
-        average models do not explain outvote the pole's cut, and with it on the demo scene found
-        the pole in 5 of 21 frames, not 18 (false alarms 11 vs 32 of 132); the pipeline test's
-        scene 5 of 12, not 11.
+        average models do not explain outvote the pole's cut. Measured again with the tracker of
+        2026-12-18: with it on, the demo scene finds the pole in 1 of 21 frames, not 19 (7 with
+        it off in the regions joined across the pole), false alarms 6 of 132, not 16; vtest.mp4
+        reports 163 of its 269 merged groups of people occluded, not 242 (lone people 987 of
+        2716, not 1404). On the real people held out of the models (``recontour evaluate
+        people``, single frames) it judges more unoccluded people so (0.82 against 0.65; 0.93
+        against 0.82 with the steady thresholds) and finds the added shapes as often, but those
+        are not people.
     pairing_angle : float
         The registration's direction test (``Params.pairing_angle``), off (pi) for people: on
         the demo scene it raised the false alarms to 41 of 132 from 32 (the pole found in 19 of
@@ -883,24 +890,98 @@ def _confirmed(track: _Track, found: bool, cfg: TrackConfig) -> bool:
     return found and sum(track.occlusions[-cfg.confirm_window :]) >= cfg.confirm_frames
 
 
-def _detect_split(pending: Sequence[Any], params: Any, cfg: TrackConfig) -> list[Any]:
-    """Detections for a frame's pending targets, in order; those without an area event get
-    thresholds ``steady_factor`` times higher (see :attr:`TrackConfig.steady_factor`).
-
-    Each pending target is ``(contour, reference, event)``."""
+def detector_params(config: TrackConfig | None = None, params: Any = None) -> Any:
+    """The :class:`recontour.Params` the tracker detects a person's occlusion with: ``params``
+    (default: the library's defaults) with :class:`TrackConfig`'s ``junction_angle``,
+    ``arc_candidates``, ``opposite_sides`` and ``pairing_angle``. A person alone and steady
+    (no area event) is detected with ``residual_high`` and ``residual_low`` raised
+    ``steady_factor`` times (``steady=True`` in :func:`detect_person`)."""
     import recontour
 
-    steady_factor = cfg.steady_factor
-    base = (params or recontour.Params()).replace(
+    cfg = config or TrackConfig()
+    return (params or recontour.Params()).replace(
         junction_angle=cfg.junction_angle,
         arc_candidates=cfg.arc_candidates,
         opposite_sides=cfg.opposite_sides,
         pairing_angle=cfg.pairing_angle,
     )
-    strict = base.replace(
-        residual_high=base.residual_high * steady_factor,
-        residual_low=base.residual_low * steady_factor,
+
+
+def _steady(params: Any, cfg: TrackConfig) -> Any:
+    """``params`` with the thresholds of a steady person (see :attr:`TrackConfig.steady_factor`)."""
+    return params.replace(
+        residual_high=params.residual_high * cfg.steady_factor,
+        residual_low=params.residual_low * cfg.steady_factor,
     )
+
+
+def _tied(ranked: Sequence[tuple[Any, float]], previous: str | None, cfg: TrackConfig) -> list[Any]:
+    """The models a person is detected against: the first of ``ranked`` (sorted by
+    :func:`_weighted`) and those within ``tie_margin`` of it (:attr:`TrackConfig.tie_margin`)."""
+    tie = _weighted(ranked[0], previous, cfg.prior) * (1 + cfg.tie_margin)
+    return [md[0] for md in ranked if _weighted(md, previous, cfg.prior) <= tie]
+
+
+def detect_person(
+    contour: ArrayLike,
+    *,
+    config: TrackConfig | None = None,
+    models: Sequence[Any] | None = None,
+    params: Any = None,
+    steady: bool = False,
+) -> tuple[Any, Any]:
+    """One person's occlusion, found as the tracker finds it in a frame, without the track.
+
+    The least dissimilar pedestrian model (:func:`recontour.models.rank_models`) and every
+    model within ``config.tie_margin`` of it are detected against the contour with
+    :func:`detector_params`, mirror images not tried (people are not mirrored between frames);
+    the detection that flags the fewest points is kept. What the tracker adds across frames
+    (the model prior, the confirmation over ``confirm_frames`` frames, the region's events) is
+    left out: this is the single-frame detector that :mod:`recontour.people` measures.
+
+    Parameters
+    ----------
+    contour : array-like of shape (N, 2)
+        The person's outline (x, y).
+    config : TrackConfig, keyword-only
+        The tracker's settings (default: ``TrackConfig()``).
+    models : sequence of recontour.models.PedestrianModel, keyword-only
+        The models (default: the shipped ones).
+    params : recontour.Params, keyword-only
+        The detector's parameters before :func:`detector_params` (default: the defaults).
+    steady : bool, keyword-only
+        Detect as for a person alone and steady: thresholds ``steady_factor`` times higher.
+
+    Returns
+    -------
+    detection : recontour.Detection
+        The detection kept.
+    model : recontour.models.PedestrianModel
+        The model it was found against.
+    """
+    import recontour
+    from recontour.models import pedestrian_models, rank_models
+
+    cfg = config or TrackConfig()
+    chosen = list(models) if models is not None else pedestrian_models()
+    c = recontour.as_contour(contour, name="contour")
+    ranked = rank_models(c, chosen, params=params)
+    ranked.sort(key=lambda md: _weighted(md, None, cfg.prior))
+    references = _tied(ranked, None, cfg)
+    p = detector_params(cfg, params)
+    found = _detect_all(references, [c] * len(references), _steady(p, cfg) if steady else p)
+    at = min(range(len(found)), key=lambda i: _flagged(found[i]))  # first of equals
+    return found[at], references[at]
+
+
+def _detect_split(pending: Sequence[Any], params: Any, cfg: TrackConfig) -> list[Any]:
+    """Detections for a frame's pending targets, in order; those without an area event get
+    thresholds ``steady_factor`` times higher (see :attr:`TrackConfig.steady_factor`).
+
+    Each pending target is ``(contour, reference, event)``."""
+    base = detector_params(cfg, params)
+    strict = _steady(base, cfg)
+    steady_factor = cfg.steady_factor
     out: list[Any] = [None] * len(pending)
     for group, p in ((False, base), (True, strict)):
         idx = [i for i, q in enumerate(pending) if (q[2] is None and steady_factor != 1.0) == group]
@@ -1116,8 +1197,7 @@ def track(
             if own and index - main.template_frame <= cfg.template_max_age:
                 references: list[Any] = [main.template]
             else:  # the chosen model and those as good as it (see TrackConfig.tie_margin)
-                tie = _weighted(ranked[0], previous, cfg.prior) * (1 + cfg.tie_margin)
-                references = [md[0] for md in ranked if _weighted(md, previous, cfg.prior) <= tie]
+                references = _tied(ranked, previous, cfg)
             if event is None and len(group) == 1:
                 main.template, main.template_frame = region.contour, index
             pending.append((region, group, model, dissimilarity, event, references))

@@ -1,0 +1,573 @@
+"""Occluded held-out pedestrians: the people detector measured on real silhouettes it was not
+built from; ``recontour evaluate people``.
+
+The occluded MPEG-7 benchmark (:mod:`recontour.evaluation`) measures the detector against
+templates of the target's own class. The tracker does something else: it detects a person
+against six averaged pedestrian models (:func:`recontour.pedestrian_models`). This benchmark
+measures that, on the real people of :data:`recontour.models.HELD_OUT`, which the shipped models
+were built without: the silhouettes there that the models' sorting rule accepts
+(:func:`recontour.models.classify`): Penn-Fudan instance masks (``pennfudan``), a side-view gait
+sequence in a coat (``side-coat``) and the four people of an automatic segmenter's front-view
+sequences (``probe3-001`` ... ``probe3-004``). Of a sequence every ``every``-th accepted frame
+is used (consecutive frames of one walk are near-duplicates). Each person is occluded by
+:mod:`recontour.occlusion` exactly as an MPEG-7 member is (rectangle, ellipse, blob, two and
+three shapes; **add**: another foreground object in front; **cut**: a background object in
+front, as a pole would be) and, in add mode, by another held-out person walking past in front
+(kind ``person``: a silhouette of another group slid in from the side,
+:func:`recontour.occlusion.occlude_by`), tested unoccluded as well, and scored by the same
+rules (:func:`recontour.evaluation.score_flags`, the paper's 90-110 % rule, per-point precision
+and recall, the recovered contour's error against the occluded contour's).
+
+Methods (:data:`METHODS`):
+
+* ``models``: :func:`recontour.pipeline.detect_person`, the tracker's detector for one frame
+  (the least dissimilar model and every model within ``TrackConfig.tie_margin`` of it, the
+  tracker's settings, the detection that flags least kept), as for a person whose region
+  changed (a merge, growth or shrinkage);
+* ``models-steady``: the same as for a person alone and steady (thresholds
+  ``TrackConfig.steady_factor`` times higher);
+* ``models-default``: the least dissimilar model with the library's default settings, as
+  ``recontour recover IMAGE`` without templates detects;
+* ``paper``: the paper's detector against the least dissimilar model (its §4 use on video);
+* ``exemplars-13``: the training silhouettes themselves as templates instead of the six
+  averages (every :data:`EXEMPLAR_EVERY`-th accepted silhouette not held out, read from the data
+  folder at run time, never shipped), the 13 least LAII-dissimilar, :func:`recontour.detect_best`
+  with the MPEG-7 benchmark's ``ours-13`` settings: what many templates would give.
+
+A case's ``class`` in ``cases.csv`` is the person's group and ``member`` its number there, so
+:mod:`recontour.compare` pairs two runs' cases as it does MPEG-7's. The 95 % intervals resample
+people; frames of one walker are not independent, so those of the sequences are optimistic.
+
+Examples
+--------
+From the shell::
+
+    recontour evaluate people --data ../shared/data --out out/evaluate-people
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import multiprocessing
+import time
+from collections.abc import Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Final
+
+import numpy as np
+from numpy.typing import NDArray
+
+from recontour import occlusion as occ_mod
+from recontour.evaluation import (
+    CaseResult,
+    DetectionLike,
+    Summary,
+    _clean,
+    _distance_via_field,
+    _Field,
+    _init_worker,
+    _markdown,
+    _pick,
+    _plot_figure10,
+    _plot_figure11,
+    _plot_recovery,
+    _plot_success,
+    _score_case,
+    _summarize,
+    _write_csv,
+)
+from recontour.occlusion import KINDS as SHAPE_KINDS
+from recontour.occlusion import MODES
+
+__all__ = [
+    "EXEMPLAR_EVERY",
+    "KINDS",
+    "LEVELS",
+    "METHODS",
+    "Person",
+    "evaluate_people",
+    "exemplars",
+    "held_out_people",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Occluder kinds: :mod:`recontour.occlusion`'s shapes, and ``person``: another held-out person
+#: (of another group) walking past in front (:func:`recontour.occlusion.occlude_by`; add mode
+#: only, as a person in front is foreground).
+KINDS: Final[tuple[str, ...]] = (*SHAPE_KINDS, "person")
+
+#: Occlusion levels in percent (a person with more than 60 % of the outline hidden is seldom
+#: recognisable as one).
+LEVELS: Final[tuple[int, ...]] = (20, 30, 40, 50, 60)
+
+#: The configurations, by name (see the module's docstring); ``detector`` says which detection
+#: path runs, the rest are its options.
+METHODS: dict[str, dict[str, Any]] = {
+    "models": {"detector": "person"},
+    "models-steady": {"detector": "person", "steady": True},
+    "models-default": {"detector": "model"},
+    "paper": {"detector": "model", "method": "paper"},
+    "exemplars-13": {"detector": "exemplars", "templates": 13, "cut_edges": True, "target_n": 150},
+}
+
+#: Of the training silhouettes (accepted by the sorting rule, not held out), every this-many-th is
+#: an exemplar of ``exemplars-13``.
+EXEMPLAR_EVERY: Final[int] = 4
+
+_SOURCES: Final[tuple[str, ...]] = ("pennfudan/PedMasks", "gait")
+
+
+@dataclass(frozen=True)
+class Person:
+    """One held-out person's silhouette.
+
+    Attributes
+    ----------
+    group : str
+        ``pennfudan``, ``side-coat`` or ``probe3-<person>``.
+    number : int
+        The person's number in the group, from 1, in the order of the sources.
+    source : str
+        Where the silhouette is from (:attr:`recontour.models.Silhouette.source`).
+    mask : ndarray of shape (h, w), uint8
+        The silhouette (1 on the person), tight around it.
+    """
+
+    group: str
+    number: int
+    source: str
+    mask: NDArray[np.uint8]
+
+
+def _group(source: str, data: Path) -> tuple[str, str]:
+    """A silhouette's group, and the sequence whose frames ``every`` thins (its own source for
+    a still image)."""
+    rel = Path(source.split("@")[0].split("#")[0]).resolve().relative_to(data).as_posix()
+    if rel.startswith("pennfudan/"):
+        return "pennfudan", source
+    if "opengait-demo/" in rel:
+        parts = rel.split("/")
+        return f"{parts[-3]}-{parts[-2]}", "/".join(parts[:-1])
+    return Path(rel).stem, rel
+
+
+def _accepted(sil: Any) -> bool:
+    from recontour.models import classify, silhouette_features
+
+    cls, _ = classify(
+        silhouette_features(sil.mask), fraction=sil.fraction, touches_side=sil.touches_side
+    )
+    return cls is not None
+
+
+def held_out_people(data: str | Path, *, every: int = 3) -> list[Person]:
+    """The held-out people of :data:`recontour.models.HELD_OUT` that the sorting rule accepts.
+
+    Parameters
+    ----------
+    data : str or Path
+        The data folder (``pennfudan/PedMasks/`` and ``gait/`` inside).
+    every : int, keyword-only
+        Of a sequence's accepted frames, keep every ``every``-th (the first, then every
+        ``every``-th after it); still images are all kept.
+
+    Returns
+    -------
+    list of Person
+        In the order of the sources, numbered within each group.
+
+    Raises
+    ------
+    FileNotFoundError
+        If neither source folder is in ``data``.
+    ValueError
+        If ``every`` is below 1.
+    """
+    from recontour.models import HELD_OUT, load_silhouettes
+
+    if every < 1:
+        raise ValueError(f"every must be at least 1, got {every}")
+    root = Path(data).resolve()
+    dirs = [root / s for s in _SOURCES if (root / s).exists()]
+    if not dirs:
+        raise FileNotFoundError(f"no {' or '.join(_SOURCES)} in {root}")
+    held = tuple(str(root / k) for k in HELD_OUT)
+    seen: dict[str, int] = {}
+    numbers: dict[str, int] = {}
+    people: list[Person] = []
+    for sil in load_silhouettes(dirs):
+        if not sil.source.startswith(held) or not _accepted(sil):
+            continue
+        group, sequence = _group(sil.source, root)
+        k = seen.get(sequence, 0)
+        seen[sequence] = k + 1
+        if k % every:
+            continue
+        numbers[group] = numbers.get(group, 0) + 1
+        people.append(Person(group, numbers[group], sil.source, sil.mask))
+    return people
+
+
+@functools.lru_cache(maxsize=2)
+def exemplars(data: str | Path, *, every: int = EXEMPLAR_EVERY) -> tuple[FloatArray, ...]:
+    """Contours of the training silhouettes (those the sorting rule accepts, not held out), every
+    ``every``-th: the templates of ``exemplars-13``.
+
+    Parameters
+    ----------
+    data : str or Path
+        The data folder.
+    every : int, keyword-only
+        Keep every ``every``-th accepted silhouette.
+
+    Returns
+    -------
+    tuple of ndarray of shape (N, 2)
+        Outer contours, in the order of the sources.
+    """
+    from recontour.io import contour_from_mask
+    from recontour.models import HELD_OUT, load_silhouettes
+
+    root = Path(data).resolve()
+    held = tuple(str(root / k) for k in HELD_OUT)
+    dirs = [root / s for s in _SOURCES if (root / s).exists()]
+    out: list[FloatArray] = []
+    k = 0
+    for sil in load_silhouettes(dirs):
+        if sil.source.startswith(held) or not _accepted(sil):
+            continue
+        k += 1
+        if (k - 1) % every:
+            continue
+        c = contour_from_mask(sil.mask)
+        if c is not None:
+            out.append(np.asarray(c, dtype=np.float64))
+    return tuple(out)
+
+
+@functools.lru_cache(maxsize=4)
+def _exemplar_set(data: str, params: tuple[tuple[str, Any], ...]) -> tuple[Any, list[FloatArray]]:
+    """The exemplars as a compiled model set (each described once per process)."""
+    from recontour import _core
+    from recontour._api import _params
+
+    shapes = [np.ascontiguousarray(c) for c in exemplars(data)]
+    return _core.ModelSet(shapes, _params(None, dict(params))), shapes
+
+
+def _detect(
+    spec: Mapping[str, Any], target: FloatArray, data: str
+) -> tuple[DetectionLike | None, float, str]:
+    """One method's detection of a target, its seconds, and an error message if it failed."""
+    from recontour import detect
+    from recontour.models import select_model
+    from recontour.pipeline import detect_person
+
+    options = {k: v for k, v in spec.items() if k not in ("detector", "steady", "templates")}
+    t0 = time.perf_counter()
+    try:
+        kind = spec["detector"]
+        if kind == "person":
+            det: DetectionLike = detect_person(target, steady=bool(spec.get("steady")))[0]
+        elif kind == "model":
+            model, _ = select_model(target)
+            det = detect(model.points, target, **options)
+        else:
+            det = _detect_exemplars(target, int(spec["templates"]), options, data)
+    except Exception as exc:  # a detector failure is a failed case, reported, not a crash
+        return None, time.perf_counter() - t0, f"{type(exc).__name__}: {exc}"
+    return det, time.perf_counter() - t0, ""
+
+
+def _detect_exemplars(
+    target: FloatArray, count: int, options: Mapping[str, Any], data: str
+) -> DetectionLike:
+    """:func:`recontour.detect_best` over the ``count`` exemplars least dissimilar to the
+    target, through one compiled set (the same detections, the exemplars described once)."""
+    from recontour._api import _best, _detection, _least, _params
+
+    pool, shapes = _exemplar_set(data, tuple(sorted(options.items())))
+    t = np.ascontiguousarray(target, dtype=np.float64)
+    chosen = [int(i) for i in _least(pool.dissimilarities(t, list(range(len(shapes)))), count)]
+    dets = [_detection(d) for d in pool.detect(t, chosen)]
+
+    def compare(contour: FloatArray, indices: list[int]) -> FloatArray:
+        return np.asarray(pool.dissimilarities(contour, [chosen[i] for i in indices]))
+
+    at, _, _ = _best(
+        dets, [shapes[i] for i in chosen], range(len(chosen)), _params(None, dict(options)),
+        compare=compare,
+    )  # fmt: skip
+    return dets[at]
+
+
+@dataclass(frozen=True)
+class _Case:
+    """A row's key for :func:`recontour.evaluation._score_case`."""
+
+    class_name: str
+    member: int
+    mode: str
+
+
+@dataclass(frozen=True)
+class _Task:
+    person: Person
+    modes: tuple[str, ...]
+    kinds: tuple[str, ...]
+    levels: tuple[int, ...]
+    methods: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...]
+    seed: int
+    data: str
+    every: int
+
+
+@functools.lru_cache(maxsize=2)
+def _everyone(data: str, every: int) -> tuple[Person, ...]:
+    """:func:`held_out_people`, read once per process (the occluders of kind ``person``)."""
+    return tuple(held_out_people(data, every=every))
+
+
+def _occlusion(task: _Task, shape: Any, kind: str, level: int, mode: str) -> Any:
+    """One case's occlusion, or None when its level cannot be reached (a skip)."""
+    p = task.person
+    seed = occ_mod.case_seed(task.seed, p.group, p.number, kind, level, mode)
+    if kind != "person":
+        return occ_mod.occlude(shape, kind=kind, level=level / 100.0, mode=mode, seed=seed)
+    rng = np.random.default_rng(seed)
+    others = [q for q in _everyone(task.data, task.every) if q.group != p.group]
+    other = others[int(rng.integers(len(others)))]
+    return occ_mod.occlude_by(shape, other.mask, level=level / 100.0, mode=mode, seed=rng)
+
+
+def _cases(modes: Sequence[str], kinds: Sequence[str], levels: Sequence[int]) -> list[Any]:
+    """A person's cases: unoccluded, then each mode, kind and level (``person`` in add mode
+    only)."""
+    return [("none", "none", 0)] + [
+        (m, k, lv)
+        for m in modes
+        for k in kinds
+        if not (k == "person" and m != "add")
+        for lv in levels
+    ]
+
+
+def _run_person(task: _Task) -> tuple[list[CaseResult], int]:
+    """Every case of one person with every method; also the cases skipped (level unreachable)."""
+    p = task.person
+    shape = occ_mod.prepare(p.mask)
+    grid = (int(shape.mask.shape[0]), int(shape.mask.shape[1]))
+    original_field = _Field(shape.contour, grid)
+    original = shape.contour.astype(np.float64)
+    rows: list[CaseResult] = []
+    skipped = 0
+    for mode, kind, level in _cases(task.modes, task.kinds, task.levels):
+        if mode == "none":
+            target, truth, achieved, occ_err = original, np.zeros(len(original), np.bool_), 0.0, 0.0
+            target_field = original_field
+        else:
+            occ = _occlusion(task, shape, kind, level, mode)
+            if occ is None:
+                skipped += 1
+                continue
+            target = occ.truth.target.astype(np.float64)
+            truth = occ.truth.target_occluded
+            achieved = occ.achieved
+            target_field = _Field(occ.truth.target.astype(np.intp), grid)
+            occ_err = _distance_via_field(target, original_field, original) / math.sqrt(shape.area)
+        for name, items in task.methods:
+            spec = dict(items)
+            det, seconds, error = _detect(spec, target, task.data)
+            rows.append(
+                _score_case(
+                    task=_Case(p.group, p.number, mode),
+                    kind=kind,
+                    level=level,
+                    achieved=achieved,
+                    method=name,
+                    det=det,
+                    seconds=seconds,
+                    error=error,
+                    target=target,
+                    truth=truth,
+                    target_field=target_field,
+                    original_field=original_field,
+                    original=original,
+                    area=shape.area,
+                    occluded_error=occ_err,
+                    refine_ends=spec.get("method", "ours") == "ours",
+                )
+            )
+    return rows, skipped
+
+
+def evaluate_people(
+    data: str | Path,
+    out: str | Path,
+    *,
+    modes: Sequence[str] | str = MODES,
+    levels: Sequence[int] = LEVELS,
+    kinds: Sequence[str] | str = KINDS,
+    methods: Sequence[str] | str | None = None,
+    every: int = 3,
+    people: int | None = None,
+    workers: int = 2,
+    seed: int = 0,
+    quiet: bool = False,
+    plots: bool = True,
+) -> Summary:
+    """Run the held-out pedestrian benchmark and write its table and plots.
+
+    Parameters
+    ----------
+    data : str or Path
+        The data folder (``pennfudan/PedMasks/`` and ``gait/`` inside).
+    out : str or Path
+        Output folder (created): ``cases.csv``, ``summary.json``, ``summary.md`` and, with
+        ``plots``, ``success_vs_level.png``, ``figure10_<mode>.png`` (per group),
+        ``figure11.png`` (unoccluded people judged so, per group), ``recovery_error.png``.
+    modes, kinds : sequence of str, optional
+        Subsets of :data:`recontour.occlusion.MODES` and :data:`KINDS`.
+    levels : sequence of int, optional
+        Occlusion levels in percent (default :data:`LEVELS`).
+    methods : sequence of str, optional
+        Names in :data:`METHODS` (default: all).
+    every : int, optional
+        Of a sequence's frames, every ``every``-th (see :func:`held_out_people`).
+    people : int, optional
+        Only the first ``people`` of each group (default: all).
+    workers : int, optional
+        Processes (default 2); 1 runs in this process.
+    seed : int, optional
+        Global seed of the occlusion generator.
+    quiet : bool, optional
+        No progress bar.
+    plots : bool, optional
+        Write the PNG plots (default True).
+
+    Returns
+    -------
+    recontour.evaluation.Summary
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``data`` holds neither source.
+    ValueError
+        On an unknown mode, kind or method, a bad level, or ``every``, ``people`` or
+        ``workers`` below 1.
+    """
+    t_start = time.perf_counter()
+    mode_t = _pick(modes, MODES, "mode")
+    kind_t = _pick(kinds, KINDS, "kind")
+    method_t = _pick(methods, list(METHODS), "method")
+    level_t = tuple(dict.fromkeys(int(lv) for lv in levels))
+    if not level_t or any(not 0 < lv < 100 for lv in level_t):
+        raise ValueError(f"levels are percents in 1..99, got {list(levels)}")
+    if people is not None and people < 1:
+        raise ValueError(f"people must be at least 1, got {people}")
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    found = held_out_people(data, every=every)
+    chosen = [p for p in found if people is None or p.number <= people]
+    if not chosen:
+        raise ValueError(f"no held-out person in {data} that the sorting rule accepts")
+    groups = tuple(dict.fromkeys(p.group for p in chosen))
+    root = str(Path(data).resolve())
+    items = tuple((m, tuple(sorted(METHODS[m].items()))) for m in method_t)
+    tasks = [_Task(p, mode_t, kind_t, level_t, items, seed, root, every) for p in chosen]
+
+    from tqdm.auto import tqdm
+
+    per = len(method_t) * len(_cases(mode_t, kind_t, level_t))
+    bar = tqdm(
+        total=per * len(tasks),
+        disable=quiet,
+        unit="case",
+        desc="evaluate people",
+        dynamic_ncols=True,
+    )
+    results: list[tuple[list[CaseResult], int]] = []
+    try:
+        if workers == 1:
+            for t in tasks:
+                results.append(_run_person(t))
+                bar.update(per)
+        else:
+            ctx = multiprocessing.get_context("spawn")  # fork is unsafe once threads exist
+            with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker) as pool:
+                for res in pool.map(_run_person, tasks):
+                    results.append(res)
+                    bar.update(per)
+    finally:
+        bar.close()
+    t_cases = time.perf_counter() - t_start
+    rows = [r for rs, _ in results for r in rs]
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    files = [_write_csv(rows, out_dir / "cases.csv")]
+    report: dict[str, Any] = {
+        "benchmark": "occluded held-out pedestrians (recontour.models.HELD_OUT)",
+        "config": {
+            "data": root,
+            "classes": list(groups),
+            "people_per_group": {g: sum(p.group == g for p in chosen) for g in groups},
+            "every": every,
+            "modes": list(mode_t),
+            "kinds": list(kind_t),
+            "levels": list(level_t),
+            "methods": {m: METHODS[m] for m in method_t},
+            "seed": seed,
+            "workers": workers,
+            "exemplars": len(exemplars(root)) if "exemplars-13" in method_t else None,
+        },
+        "cases": {
+            "occluded": len(
+                {
+                    (r.class_name, r.member, r.kind, r.mode, r.level)
+                    for r in rows
+                    if r.mode != "none"
+                }
+            ),
+            "unoccluded": len(chosen),
+            "skipped": sum(s for _, s in results),
+            "detector_errors": sum(1 for r in rows if r.error),
+        },
+        "seconds": {"cases": t_cases, "detection_cpu": sum(r.seconds for r in rows)},
+        "methods": _summarize(
+            rows,
+            classes=groups,
+            modes=mode_t,
+            levels=level_t,
+            kinds=kind_t,
+            methods=method_t,
+            specs=METHODS,
+            goals=False,
+        ),
+    }
+    report = _clean(report)
+    summary = Summary(out_dir, report, rows, files)
+    if plots:
+        files.extend(
+            [
+                *(_plot_figure10(report, out_dir, mode) for mode in mode_t),
+                _plot_success(report, out_dir),
+                _plot_figure11(report, out_dir),
+                _plot_recovery(report, out_dir),
+            ]
+        )
+    report["seconds"]["total"] = time.perf_counter() - t_start
+    (out_dir / "summary.json").write_text(json.dumps(report, indent=1) + "\n")
+    (out_dir / "summary.md").write_text(markdown(summary))
+    files.extend([out_dir / "summary.json", out_dir / "summary.md"])
+    return summary
+
+
+def markdown(summary: Summary) -> str:
+    """``summary.md`` of a run of :func:`evaluate_people`."""
+    return _markdown(summary, title="Occluded held-out pedestrians", groups="Groups")

@@ -1,0 +1,239 @@
+"""The held-out pedestrian benchmark (recontour.people) and the tracker's single-frame detector
+it measures (recontour.pipeline.detect_person)."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import recontour
+from _data import ROOT
+from recontour import evaluation as ev
+from recontour import people
+from recontour.cli import UserError
+from recontour.models import HELD_OUT, pedestrian_models, rank_models
+from recontour.occlusion import KINDS as SHAPE_KINDS
+from recontour.occlusion import prepare
+from recontour.pipeline import TrackConfig, detect_person, detector_params
+
+HAVE_PEOPLE = (ROOT / "pennfudan" / "PedMasks").is_dir() and (ROOT / "gait").is_dir()
+needs_people = pytest.mark.skipif(
+    not HAVE_PEOPLE, reason=f"Penn-Fudan and gait silhouettes not found under {ROOT}"
+)
+
+
+def _flagged(det: recontour.Detection) -> int:
+    return int(np.count_nonzero(det.target_occluded)) if det.occluded else 0
+
+
+def _walker() -> np.ndarray:
+    """A right-walking model's outline, larger and moved, with a box added over its back."""
+    m = next(m for m in pedestrian_models() if m.name == "right-walking").points * 2.0 + 40
+    x0, y0 = m.min(axis=0)
+    x1, y1 = m.max(axis=0)
+    mid = (y0 + y1) / 2
+    box = (m[:, 0] > x1 - 0.35 * (x1 - x0)) & (np.abs(m[:, 1] - mid) < 0.2 * (y1 - y0))
+    out = m.copy()
+    out[box, 0] = x1 + 0.25 * (x1 - x0)  # pushed out: a flat-fronted block beside the body
+    return out
+
+
+# ------------------------------------------------------------------------------------------
+# detect_person: the tracker's detector for one frame
+# ------------------------------------------------------------------------------------------
+
+
+def test_detect_person_on_a_model_itself_finds_nothing_and_names_it() -> None:
+    for m in pedestrian_models():
+        det, model = detect_person(m.points * 3 + 7)
+        assert not det.occluded
+        assert model.name == m.name
+
+
+def test_detect_person_keeps_the_tied_model_that_flags_least() -> None:
+    target = _walker()
+    models = [m for m in pedestrian_models() if m.name in ("front-walking", "left-walking")]
+    ranked = sorted(rank_models(target, models), key=lambda md: md[1])
+    p = detector_params(TrackConfig())
+    each = recontour.detect_many([m.points for m, _ in ranked], [target] * 2, params=p,
+                                 allow_mirror=False)  # fmt: skip
+    counts = [_flagged(d) for d in each]
+    assert counts[1] < counts[0]  # the less dissimilar model flags more: the tie decides
+    det, model = detect_person(target, config=TrackConfig(tie_margin=100.0), models=models)
+    assert (model.name, _flagged(det)) == (ranked[1][0].name, counts[1])
+    # No tie: the least dissimilar model alone.
+    alone, first = detect_person(target, config=TrackConfig(tie_margin=0.0), models=models)
+    assert first.name == ranked[0][0].name
+    assert np.array_equal(alone.target_occluded, each[0].target_occluded)
+
+
+def test_detect_person_uses_the_tracker_settings_and_steady_thresholds() -> None:
+    cfg = TrackConfig()
+    p = detector_params(cfg)
+    assert (p.junction_angle, p.arc_candidates, p.opposite_sides, p.pairing_angle) == (
+        cfg.junction_angle, cfg.arc_candidates, cfg.opposite_sides, cfg.pairing_angle,
+    )  # fmt: skip
+    assert detector_params(cfg, recontour.Params(n=64)).n == 64
+    target = _walker()
+    model = detect_person(target, config=TrackConfig(tie_margin=0.0))[1]
+    for steady, factor in ((False, 1.0), (True, cfg.steady_factor)):
+        det, _ = detect_person(target, config=TrackConfig(tie_margin=0.0), steady=steady)
+        q = p.replace(residual_high=p.residual_high * factor, residual_low=p.residual_low * factor)
+        want = recontour.detect(model.points, target, params=q, allow_mirror=False)
+        assert np.array_equal(det.target_occluded, want.target_occluded)
+    with pytest.raises(ValueError, match="m >= 3"):
+        detect_person([[0.0, 0.0], [1.0, 1.0]])
+
+
+# ------------------------------------------------------------------------------------------
+# The held-out people
+# ------------------------------------------------------------------------------------------
+
+
+def test_groups_of_the_sources(tmp_path: Path) -> None:
+    root = tmp_path.resolve()
+    assert people._group(str(root / "pennfudan/PedMasks/PennPed00005_mask.png#2"), root) == (
+        "pennfudan", str(root / "pennfudan/PedMasks/PennPed00005_mask.png#2"),
+    )  # fmt: skip
+    assert people._group(str(root / "gait/side-coat.gif@17"), root) == (
+        "side-coat", "gait/side-coat.gif",
+    )  # fmt: skip
+    frame = root / "gait/opengait-demo/probe3/002/002-040.png"
+    assert people._group(str(frame), root) == ("probe3-002", "gait/opengait-demo/probe3/002")
+
+
+def test_a_person_occludes_in_add_mode_only() -> None:
+    cases = people._cases(("add", "cut"), ("rectangle", "person"), (20, 40))
+    assert cases[0] == ("none", "none", 0)
+    assert {(m, k) for m, k, _ in cases[1:]} == {
+        ("add", "rectangle"), ("add", "person"), ("cut", "rectangle"),
+    }  # fmt: skip
+    assert len(cases) == 1 + 3 * 2
+    assert people.KINDS[-1] == "person" and set(people.KINDS[:-1]) == set(SHAPE_KINDS)
+
+
+def test_bad_options(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="every"):
+        people.held_out_people(tmp_path, every=0)
+    with pytest.raises(FileNotFoundError, match="pennfudan"):
+        people.held_out_people(tmp_path)
+    for kwargs, match in (
+        ({"methods": ["models", "unicorn"]}, "unknown method unicorn"),
+        ({"levels": [0]}, "levels"),
+        ({"people": 0}, "people"),
+        ({"workers": 0}, "workers"),
+        ({"kinds": "box"}, "unknown kind box"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            people.evaluate_people(tmp_path, tmp_path / "out", **kwargs)  # type: ignore[arg-type]
+
+
+@needs_people
+def test_held_out_people_are_the_accepted_held_out_silhouettes() -> None:
+    every = people.held_out_people(ROOT, every=1)
+    assert len(every) == 197  # as scripts/build_models.py counts them
+    held = tuple(str((ROOT / k).resolve()) for k in HELD_OUT)
+    assert all(p.source.startswith(held) for p in every)
+    groups = {p.group for p in every}
+    assert groups == {"pennfudan", "side-coat", *(f"probe3-00{k}" for k in range(1, 5))}
+    thinned = people.held_out_people(ROOT, every=3)
+    assert {p.source for p in thinned} < {p.source for p in every}
+    # Still images all stay; a sequence keeps its 1st, 4th, 7th, ... frame.
+    assert [p.source for p in thinned if p.group == "pennfudan"] == [
+        p.source for p in every if p.group == "pennfudan"
+    ]
+    coat = [p.source for p in every if p.group == "side-coat"]
+    assert [p.source for p in thinned if p.group == "side-coat"] == coat[::3]
+    for g in groups:  # numbered from 1 in each group
+        assert [p.number for p in thinned if p.group == g] == list(
+            range(1, 1 + sum(p.group == g for p in thinned))
+        )
+    ex = people.exemplars(str(ROOT.resolve()))
+    assert len(ex) > 100
+    assert all(c.ndim == 2 and c.shape[1] == 2 for c in ex)
+
+
+@needs_people
+def test_a_small_run_scores_every_method_on_the_same_cases(tmp_path: Path) -> None:
+    summary = people.evaluate_people(
+        ROOT, tmp_path, people=1, levels=[40], kinds=["rectangle"],
+        methods=["models", "models-default", "paper"], workers=1, quiet=True, plots=False,
+    )  # fmt: skip
+    report = json.loads((tmp_path / "summary.json").read_text())
+    groups = report["config"]["classes"]
+    assert len(groups) == 6 and report["cases"]["unoccluded"] == 6
+    assert report["cases"]["occluded"] + report["cases"]["skipped"] == 12
+    assert report["cases"]["detector_errors"] == 0
+    assert "goals" not in report["methods"]["models"]
+    with (tmp_path / "cases.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    by = {}
+    for r in rows:
+        by.setdefault(r["method"], set()).add((r["class"], r["member"], r["mode"], r["kind"]))
+    assert by["models"] == by["paper"] == by["models-default"]
+    for r in rows:
+        assert r["error"] == ""
+        if r["mode"] != "none":
+            assert 0.35 <= float(r["achieved"]) <= 0.45
+            assert float(r["occluded_error"]) > 0
+    # The paper's detector, as written, forms no region on these either (as on MPEG-7).
+    assert summary.success("paper", "add") == 0.0
+    md = (tmp_path / "summary.md").read_text()
+    assert md.startswith("# Occluded held-out pedestrians") and "Goals" not in md
+    # The "models" rows are detect_person's detections.
+    person = people.held_out_people(ROOT)[0]
+    contour = prepare(person.mask).contour.astype(float)
+    det, _ = detect_person(contour)
+    first = next(r for r in rows if r["method"] == "models" and r["mode"] == "none"
+                 and r["class"] == person.group and r["member"] == "1")  # fmt: skip
+    assert first["occluded"] == str(int(det.occluded))
+
+
+# ------------------------------------------------------------------------------------------
+# The command
+# ------------------------------------------------------------------------------------------
+
+
+def _parse(argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    ev.register(parser.add_subparsers(dest="command", required=True))
+    return parser.parse_args(argv)
+
+
+def test_cli_user_errors(tmp_path: Path) -> None:
+    for argv, match in (
+        (["--data", str(tmp_path / "nowhere")], "no such data folder"),
+        (["--data", str(tmp_path)], "no pennfudan"),
+        (["--data", str(tmp_path), "--classes", "bell"], "--classes is for the mpeg7"),
+        (["--data", str(tmp_path), "--template", "2"], "--template is for the mpeg7"),
+        (["--data", str(tmp_path), "--methods", "ours-13"], "unknown method ours-13"),
+        (["--data", str(tmp_path), "--every", "0"], "--every must be at least 1"),
+    ):
+        with pytest.raises(UserError, match=match):
+            ev.run(_parse(["evaluate", "people", *argv]))
+    with pytest.raises(UserError, match="--every is for the people"):
+        ev.run(_parse(["evaluate", "mpeg7", "--data", str(tmp_path), "--every", "2"]))
+
+
+@needs_people
+def test_cli_small_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = _parse(
+        [
+            "evaluate", "people", "--data", str(ROOT), "--out", str(tmp_path),
+            "--members", "1", "--levels", "30", "--kinds", "ellipse", "--modes", "add",
+            "--methods", "models", "--every", "5", "--workers", "2", "--quiet",
+        ]
+    )  # fmt: skip
+    assert ev.run(args) == 0
+    out = capsys.readouterr().out
+    assert "| models | add |" in out
+    written = {p.name for p in tmp_path.iterdir()}
+    assert {"cases.csv", "summary.json", "summary.md", "figure11.png"} <= written
+    assert "success_vs_level.png" in written and "recovery_error.png" in written
+    report = json.loads((tmp_path / "summary.json").read_text())
+    assert report["config"]["every"] == 5 and report["config"]["modes"] == ["add"]
