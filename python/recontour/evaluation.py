@@ -1425,8 +1425,7 @@ def _plot_success(report: Mapping[str, Any], out: Path) -> Path:
                 )
                 ax.fill_between(levels, lo, hi, color=line.get_color(), alpha=0.15, lw=0)
         ax.set_title(
-            f"success vs occlusion ({mode}, all cases)\n"
-            "bands: 95 % intervals, resampling members",
+            f"success vs occlusion ({mode}, all cases)\nbands: 95 % intervals, resampling members",
             fontsize=10,
         )
         ax.set_ylim(-0.02, 1.02)
