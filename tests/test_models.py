@@ -246,3 +246,77 @@ def test_build_models_command_errors(tmp_path: Path, capsys: pytest.CaptureFixtu
     empty.mkdir()
     assert cli.main(["build-models", str(empty), "--out", str(tmp_path / "m.json")]) == 2
     assert "no silhouette" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------------------------------
+# Pose models
+# ------------------------------------------------------------------------------------------
+
+
+def _family(width: float, count: int, seed: int) -> list[np.ndarray]:
+    """``count`` noisy, differently sized and placed, reversed or not copies of an ellipse
+    ``width`` wide for a height of 1."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0, 2 * np.pi, 120, endpoint=False)
+    base = np.c_[0.5 * width * np.cos(t), 0.5 * np.sin(t)]
+    out = []
+    for _ in range(count):
+        c = base * rng.uniform(40, 90) + rng.uniform(-50, 50, 2) + rng.normal(0, 0.3, base.shape)
+        out.append(c[::-1] if rng.uniform() < 0.5 else c)
+    return out
+
+
+def test_pose_outline_is_oriented_from_the_top_centred_unit_height() -> None:
+    from recontour.models import _pose_outline
+
+    c = _family(0.4, 1, 0)[0]
+    p = _pose_outline(c, 64)
+    assert p.shape == (64, 2)
+    assert np.ptp(p[:, 1]) == pytest.approx(1.0)
+    np.testing.assert_allclose(p.mean(axis=0), 0.0, atol=1e-12)
+    assert recontour.models.signed_area(p) > 0  # orient's orientation
+    assert p[0, 1] == pytest.approx(p[:, 1].min(), abs=0.02)  # from the topmost point
+    np.testing.assert_allclose(_pose_outline(c[::-1] * 3 + 7, 64), p, atol=0.03)
+
+
+def test_pose_models_average_each_cluster_and_drop_small_ones() -> None:
+    from recontour.models import _pose_outline, build_pose_models
+
+    wide, narrow, round_ = _family(0.6, 12, 1), _family(0.3, 9, 2), _family(1.0, 3, 3)
+    models = build_pose_models([*wide, *narrow, *round_], clusters=3, min_members=4, n=60)
+    assert [(m.name, m.count) for m in models] == [("pose-01", 12), ("pose-02", 9)]
+    mean = np.mean([_pose_outline(c, 60) for c in wide], axis=0)
+    want = (mean - mean.mean(axis=0)) / np.ptp(mean[:, 1])  # centred, unit height again
+    np.testing.assert_allclose(models[0].points, want, atol=1e-12)
+    again = build_pose_models([*wide, *narrow, *round_], clusters=3, min_members=4, n=60)
+    assert all(np.array_equal(a.points, b.points) for a, b in zip(models, again, strict=True))
+    assert len(build_pose_models([*wide, *narrow, *round_], clusters=3, min_members=3)) == 3
+    with pytest.raises(ValueError, match="cannot make"):
+        build_pose_models(wide[:2], clusters=3)
+    with pytest.raises(ValueError, match="at least"):
+        build_pose_models(wide, clusters=0)
+
+
+def test_shipped_pose_models() -> None:
+    from recontour.models import POSE_MIN_MEMBERS, pose_models
+
+    poses = pose_models()
+    assert len(poses) >= 30
+    assert [m.name for m in poses] == [f"pose-{i + 1:02d}" for i in range(len(poses))]
+    counts = [m.count for m in poses]
+    assert counts == sorted(counts, reverse=True) and min(counts) >= POSE_MIN_MEMBERS
+    for m in poses:
+        assert m.points.shape == (100, 2)
+        assert np.ptp(m.points[:, 1]) == pytest.approx(1.0, abs=1e-3)
+
+
+@needs_data
+def test_shipped_pose_models_are_rebuilt_from_the_training_silhouettes() -> None:
+    from recontour.models import build_pose_models, pose_models
+    from recontour.people import exemplars
+
+    rebuilt = build_pose_models(exemplars(str(DATA.resolve()), every=1))
+    shipped = pose_models()
+    assert [(m.name, m.count) for m in rebuilt] == [(m.name, m.count) for m in shipped]
+    for a, b in zip(rebuilt, shipped, strict=True):
+        np.testing.assert_allclose(a.points, b.points, atol=6e-4)  # the file's 3 decimals

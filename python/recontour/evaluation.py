@@ -2048,7 +2048,7 @@ def register(subparsers: Any) -> None:
         "--methods",
         default=None,
         help=f"configurations (default: all; mpeg7 {','.join(METHODS)}; people "
-        "models,models-steady,models-default,paper,exemplars-13)",
+        "models,models-steady,models-default,paper,poses-13,exemplars-13)",
     )
     p.add_argument(
         "--template", type=int, default=None, metavar="N", help="mpeg7: template member (default 1)"

@@ -68,12 +68,15 @@ __all__ = [
     "HELD_OUT",
     "MODEL_NAMES",
     "NOT_A_PERSON",
+    "POSE_CLUSTERS",
+    "POSE_MIN_MEMBERS",
     "SHAPE_WEIGHT",
     "BuildResult",
     "PedestrianModel",
     "Silhouette",
     "SilhouetteFeatures",
     "build_models",
+    "build_pose_models",
     "classify",
     "decide_facing",
     "load_models",
@@ -81,6 +84,7 @@ __all__ = [
     "orient",
     "pedestrian_models",
     "plot_models",
+    "pose_models",
     "rank_models",
     "register",
     "save_models",
@@ -945,6 +949,150 @@ def _flip(sil: Silhouette) -> Silhouette:
 def _mirror_aligned(points: FloatArray) -> FloatArray:
     out: FloatArray = (points * np.array([-1.0, 1.0]))[::-1].copy()
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# Pose models
+
+#: Clusters :func:`build_pose_models` sorts the training outlines into.
+POSE_CLUSTERS = 48
+#: A cluster of fewer outlines than this gives no pose model (too few to average into a shape
+#: of the project's own rather than one person's).
+POSE_MIN_MEMBERS = 5
+
+
+def _pose_outline(contour: ArrayLike, n: int) -> FloatArray:
+    """An outline as :func:`build_pose_models` compares them: in :func:`orient`'s orientation,
+    ``n`` points evenly spaced from its topmost point (the head), centred on their mean, unit
+    height."""
+    pts = _resample_closed(orient(np.asarray(contour, dtype=np.float64)), n)
+    top = int(np.argmin(pts[:, 1] + 1e-9 * pts[:, 0]))
+    pts = np.roll(pts, -top, axis=0)
+    pts = pts - pts.mean(axis=0)
+    height = float(np.ptp(pts[:, 1]))
+    out: FloatArray = pts / (height if height > 0 else 1.0)
+    return out
+
+
+def _kmeans(x: FloatArray, k: int, seed: int, iterations: int) -> NDArray[np.intp]:
+    """Lloyd's k-means of the rows of ``x`` from a k-means++ start seeded by ``seed``: each
+    row's cluster (an empty cluster takes the row farthest from its centre)."""
+    rng = np.random.default_rng(seed)
+    centres = [x[int(rng.integers(len(x)))]]
+    d2 = ((x - centres[0]) ** 2).sum(axis=1)
+    for _ in range(1, k):
+        pick = (
+            int(rng.choice(len(x), p=d2 / d2.sum())) if d2.sum() > 0 else int(rng.integers(len(x)))
+        )
+        centres.append(x[pick])
+        d2 = np.minimum(d2, ((x - x[pick]) ** 2).sum(axis=1))
+    c = np.array(centres)
+    labels = np.zeros(len(x), np.intp)
+    for it in range(iterations):
+        dist = ((x[:, None, :] - c[None, :, :]) ** 2).sum(axis=2)
+        new = np.argmin(dist, axis=1).astype(np.intp)
+        if it and np.array_equal(new, labels):
+            break
+        labels = new
+        for j in range(k):
+            members = x[labels == j]
+            if len(members):
+                c[j] = members.mean(axis=0)
+            else:
+                far = int(np.argmax(dist[np.arange(len(x)), labels]))
+                c[j], labels[far] = x[far], j
+    return labels
+
+
+def build_pose_models(
+    contours: Sequence[ArrayLike],
+    *,
+    clusters: int = POSE_CLUSTERS,
+    min_members: int = POSE_MIN_MEMBERS,
+    n: int = 100,
+    seed: int = 0,
+    iterations: int = 100,
+) -> tuple[PedestrianModel, ...]:
+    """Pose models: the average outlines of the training silhouettes' pose clusters.
+
+    The six pedestrian models average whole views and postures; a person mid-stride, arms out,
+    matches none of them, and what it does not explain reads as occlusion. These are finer: every
+    outline, oriented, resampled from its topmost point and normalised to unit height
+    (:func:`_pose_outline`), is sorted by k-means into ``clusters`` groups, and each group of at
+    least ``min_members`` outlines gives its point-wise mean (centred and scaled to unit height
+    again), named ``pose-01``, ``pose-02``, ... from the largest group down. Used as templates
+    of :func:`recontour.detect_best` (the held-out pedestrian benchmark's ``poses-13``).
+
+    Parameters
+    ----------
+    contours : sequence of array-like of shape (N, 2)
+        The training outlines (x, y), any orientation and size.
+    clusters : int, keyword-only
+        k of the k-means.
+    min_members : int, keyword-only
+        Smaller clusters give no model.
+    n : int, keyword-only
+        Points per outline and model.
+    seed : int, keyword-only
+        Seeds the k-means++ start: the same contours give the same models.
+    iterations : int, keyword-only
+        At most this many Lloyd iterations.
+
+    Returns
+    -------
+    tuple of PedestrianModel
+        Unit height, centred on the mean of their points; ``count`` is the cluster's size.
+
+    Raises
+    ------
+    ValueError
+        With fewer contours than ``clusters``, or ``clusters``, ``min_members`` or ``n`` out of
+        range.
+    """
+    if clusters < 1 or min_members < 1 or n < 3:
+        raise ValueError(
+            f"clusters and min_members must be at least 1 and n at least 3; got {clusters}, "
+            f"{min_members}, {n}"
+        )
+    if len(contours) < clusters:
+        raise ValueError(f"{len(contours)} contours cannot make {clusters} clusters")
+    outlines = np.array([_pose_outline(c, n) for c in contours])
+    labels = _kmeans(outlines.reshape(len(outlines), -1), clusters, seed, iterations)
+    sizes = np.bincount(labels, minlength=clusters)
+    order = sorted((j for j in range(clusters) if sizes[j] >= min_members), key=lambda j: -sizes[j])
+    means = [outlines[labels == j].mean(axis=0) for j in order]
+    return tuple(
+        PedestrianModel(f"pose-{i + 1:02d}", (m - m.mean(axis=0)) / np.ptp(m[:, 1]), int(sizes[j]))
+        for i, (j, m) in enumerate(zip(order, means, strict=True))
+    )
+
+
+def _poses_path() -> Path:
+    return Path(__file__).resolve().parent / "data" / "pose_models.json"
+
+
+_POSES: tuple[PedestrianModel, ...] | None = None
+
+
+def pose_models() -> tuple[PedestrianModel, ...]:
+    """The pose models shipped with the package (:func:`build_pose_models` of the training
+    silhouettes, ``scripts/build_pose_models.py``).
+
+    Returns
+    -------
+    tuple of PedestrianModel
+        ``pose-01``, ``pose-02``, ...: 100 points each, unit height, centroid at 0.
+
+    Examples
+    --------
+    >>> from recontour.models import pose_models
+    >>> pose_models()[0].name
+    'pose-01'
+    """
+    global _POSES
+    if _POSES is None:
+        _POSES = load_models(_poses_path())
+    return _POSES
 
 
 # --------------------------------------------------------------------------------------------

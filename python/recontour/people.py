@@ -29,6 +29,10 @@ Methods (:data:`METHODS`):
 * ``models-default``: the least dissimilar model with the library's default settings, as
   ``recontour recover IMAGE`` without templates detects;
 * ``paper``: the paper's detector against the least dissimilar model (its §4 use on video);
+* ``poses-13``: the shipped pose models (:func:`recontour.models.pose_models`: the average
+  outlines of 43 pose clusters of the training silhouettes) as templates, the 13 least
+  LAII-dissimilar, :func:`recontour.detect_best` with the MPEG-7 benchmark's ``ours-13``
+  settings;
 * ``exemplars-13``: the training silhouettes themselves as templates instead of the six
   averages (every :data:`EXEMPLAR_EVERY`-th accepted silhouette not held out, read from the data
   folder at run time, never shipped), the 13 least LAII-dissimilar, :func:`recontour.detect_best`
@@ -112,6 +116,7 @@ METHODS: dict[str, dict[str, Any]] = {
     "models-steady": {"detector": "person", "steady": True},
     "models-default": {"detector": "model"},
     "paper": {"detector": "model", "method": "paper"},
+    "poses-13": {"detector": "poses", "templates": 13, "cut_edges": True, "target_n": 150},
     "exemplars-13": {"detector": "exemplars", "templates": 13, "cut_edges": True, "target_n": 150},
 }
 
@@ -251,12 +256,18 @@ def exemplars(data: str | Path, *, every: int = EXEMPLAR_EVERY) -> tuple[FloatAr
 
 
 @functools.lru_cache(maxsize=4)
-def _exemplar_set(data: str, params: tuple[tuple[str, Any], ...]) -> tuple[Any, list[FloatArray]]:
-    """The exemplars as a compiled model set (each described once per process)."""
+def _template_set(
+    data: str | None, params: tuple[tuple[str, Any], ...]
+) -> tuple[Any, list[FloatArray]]:
+    """The templates of ``exemplars-13`` (``data``: the exemplars read from there) or of
+    ``poses-13`` (None: the shipped pose models) as a compiled model set, each described once
+    per process."""
     from recontour import _core
     from recontour._api import _params
+    from recontour.models import pose_models
 
-    shapes = [np.ascontiguousarray(c) for c in exemplars(data)]
+    found = exemplars(data) if data is not None else tuple(m.points for m in pose_models())
+    shapes = [np.ascontiguousarray(c, dtype=np.float64) for c in found]
     return _core.ModelSet(shapes, _params(None, dict(params))), shapes
 
 
@@ -278,20 +289,22 @@ def _detect(
             model, _ = select_model(target)
             det = detect(model.points, target, **options)
         else:
-            det = _detect_exemplars(target, int(spec["templates"]), options, data)
+            source = data if kind == "exemplars" else None
+            det = _detect_among(target, int(spec["templates"]), options, source)
     except Exception as exc:  # a detector failure is a failed case, reported, not a crash
         return None, time.perf_counter() - t0, f"{type(exc).__name__}: {exc}"
     return det, time.perf_counter() - t0, ""
 
 
-def _detect_exemplars(
-    target: FloatArray, count: int, options: Mapping[str, Any], data: str
+def _detect_among(
+    target: FloatArray, count: int, options: Mapping[str, Any], data: str | None
 ) -> DetectionLike:
-    """:func:`recontour.detect_best` over the ``count`` exemplars least dissimilar to the
-    target, through one compiled set (the same detections, the exemplars described once)."""
+    """:func:`recontour.detect_best` over the ``count`` templates of :func:`_template_set`
+    least dissimilar to the target, through one compiled set (the same detections, the
+    templates described once)."""
     from recontour._api import _best, _detection, _least, _params
 
-    pool, shapes = _exemplar_set(data, tuple(sorted(options.items())))
+    pool, shapes = _template_set(data, tuple(sorted(options.items())))
     t = np.ascontiguousarray(target, dtype=np.float64)
     chosen = [int(i) for i in _least(pool.dissimilarities(t, list(range(len(shapes)))), count)]
     dets = [_detection(d) for d in pool.detect(t, chosen)]
