@@ -16,11 +16,12 @@ from recontour._geometry import distances_to_polygon, signed_area
 from recontour.cli import main
 from recontour.evaluation import occlusion_case, score_flags
 from recontour.io import contour_from_mask
-from recontour.models import pedestrian_models
+from recontour.models import pedestrian_models, pose_models
 from recontour.occlusion import arc_weights
-from recontour.recover import recover_shape
+from recontour.recover import Recovery, recover_shape
 
 BAG = (55, 110, 110, 140)  # x0, y0, x1, y1: a box carried at the hip, sticking out in front
+HAT = (40, 20, 100, 60)  # a box over the head and the face, sticking out in front
 
 
 def _person() -> np.ndarray:
@@ -38,10 +39,12 @@ def images(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     person = _person()
     bag = person.copy()
     cv2.rectangle(bag, BAG[:2], BAG[2:], 255, -1)
+    hat = person.copy()
+    cv2.rectangle(hat, HAT[:2], HAT[2:], 255, -1)
     cut = person.copy()
     cut[100:140, :45] = 0  # something in front of the back, at the person's colour
     paths = {}
-    for name, mask in (("person", person), ("bag", bag), ("cut", cut)):
+    for name, mask in (("person", person), ("bag", bag), ("hat", hat), ("cut", cut)):
         paths[name] = folder / f"{name}.png"
         cv2.imwrite(str(paths[name]), mask)
     paths["empty"] = folder / "empty.png"
@@ -56,26 +59,42 @@ def _on_box(points: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:
     return distances_to_polygon(points, outline)
 
 
-def test_pedestrian_models_find_the_bag_and_recover_the_person(images: dict[str, Path]) -> None:
-    clear = recover_shape(images["person"])
-    assert not clear.is_occluded and clear.share == 0.0 and clear.runs == []
-    ccw = signed_area(clear.contour) > 0
-    assert np.array_equal(clear.recovered, clear.contour[:: 1 if ccw else -1])
-
-    r = recover_shape(images["bag"])
-    assert r.is_occluded and r.model in {m.name for m in pedestrian_models()}
+def _finds_the_box(r: Recovery, box: tuple[int, int, int, int], precision: float) -> None:
+    """The flagged points lie on the box's outline, nearly all of its part outside the person is
+    flagged, and the recovered contour is the person's, much nearer than the boxed outline is."""
+    assert r.is_occluded
     flagged = r.contour[r.occluded]
-    # the flagged points are the bag's outline ...
-    assert np.mean(_on_box(flagged, BAG) <= 2.0) >= 0.9
-    # ... nearly all of the part of it outside the person
+    assert np.mean(_on_box(flagged, box) <= 2.0) >= precision
     person = contour_from_mask(_person())
     assert person is not None
-    outside = (_on_box(r.contour, BAG) <= 1.0) & (distances_to_polygon(r.contour, person) > 2.0)
+    outside = (_on_box(r.contour, box) <= 1.0) & (distances_to_polygon(r.contour, person) > 2.0)
     assert np.mean(r.occluded[outside]) >= 0.9
-    # the recovered contour is the person's, much nearer than the bagged outline is
     before = distances_to_polygon(r.contour, person).mean()
     after = distances_to_polygon(r.recovered, person).mean()
     assert after < 0.3 * before
+
+
+def test_pedestrian_models_find_the_bag_and_recover_the_person(images: dict[str, Path]) -> None:
+    six = pedestrian_models()
+    clear = recover_shape(images["person"], models=six)
+    assert not clear.is_occluded and clear.share == 0.0 and clear.runs == []
+    ccw = signed_area(clear.contour) > 0
+    assert np.array_equal(clear.recovered, clear.contour[:: 1 if ccw else -1])
+    r = recover_shape(images["bag"], models=six)
+    assert r.model in {m.name for m in six}
+    _finds_the_box(r, BAG, 0.9)
+
+
+def test_pose_models_by_default(images: dict[str, Path]) -> None:
+    poses = {m.name for m in pose_models()}
+    clear = recover_shape(images["person"])
+    assert not clear.is_occluded and clear.model in poses
+    r = recover_shape(images["hat"])
+    assert r.model in poses
+    _finds_the_box(r, HAT, 0.9)
+    # A box at the hip is what some of the training people carry: a pose model explains it.
+    bag = recover_shape(images["bag"])
+    assert not bag.is_occluded and bag.model in poses
 
 
 def test_one_template_finds_a_cut(images: dict[str, Path]) -> None:
@@ -154,17 +173,17 @@ def test_cli_writes_the_result_and_pictures(
     images: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "out"
-    assert main(["recover", str(images["bag"]), "-o", str(out)]) == 0
+    assert main(["recover", str(images["hat"]), "-o", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert printed.startswith("bag.png: occluded: ") and "model right-" in printed
-    record = json.loads((out / "bag.json").read_text())
-    assert record["occluded"] is True and record["image"] == str(images["bag"])
+    assert printed.startswith("hat.png: occluded: ") and "model pose-" in printed
+    record = json.loads((out / "hat.json").read_text())
+    assert record["occluded"] is True and record["image"] == str(images["hat"])
     assert record["method"] == "ours" and 0 < record["occluded_share"] < 0.5
-    assert len(record["contour"]) == len(contour_from_mask(cv2.imread(str(images["bag"]), 0)))
-    for name in ("bag.overlay.png", "bag.detection.png"):
+    assert len(record["contour"]) == len(contour_from_mask(cv2.imread(str(images["hat"]), 0)))
+    for name in ("hat.overlay.png", "hat.detection.png"):
         picture = cv2.imread(str(out / name))
         assert picture is not None and picture.shape[0] >= 300
-    overlay = cv2.imread(str(out / "bag.overlay.png"))
+    overlay = cv2.imread(str(out / "hat.overlay.png"))
     assert np.any(np.all(overlay == (0, 0, 255), axis=-1))  # the occluded part, in red
 
 

@@ -9,8 +9,13 @@ silhouette: the outline of the image's largest foreground component
 - several templates (e.g. other members of the shape's class): :func:`recontour.detect_best`
   over the :data:`SHORTLIST` least dissimilar of them, with the settings of the occluded MPEG-7
   benchmark's ``ours-13`` (``cut_edges`` on, the target resampled to 150 points);
-- no template: the pedestrian models, the one ``recontour track`` would choose for the blob
-  (:func:`recontour.models.select_model`).
+- no template: the shipped pose models (:func:`recontour.models.pose_models`, the average
+  outlines of the training people's pose clusters) as several templates; on the real people
+  held out of them (``recontour evaluate people``: ``poses-13`` against ``models-default``,
+  which is what this did before) it finds more of the added and the cut occlusions at every
+  level and judges more unoccluded people so (README, *Held-out pedestrians*);
+- given pedestrian models (``models=``, ``--models FILE``): the one of them ``recontour track``
+  would choose for the blob (:func:`recontour.models.select_model`).
 
 The occluded points are decided on the traced contour's own points
 (:func:`recontour.occluded_points`) and the recovered contour keeps every visible point as
@@ -60,7 +65,8 @@ FloatArray = NDArray[np.float64]
 SHORTLIST = 13
 
 #: The detector options :func:`recover_shape` uses with several templates (the benchmark's
-#: ``ours-13``; one template, or the pedestrian models, take the defaults).
+#: ``ours-13``; also for the pose models. One template, or a pedestrian model, takes the
+#: defaults).
 MULTI_TEMPLATE: dict[str, Any] = {"cut_edges": True, "target_n": 150}
 
 Method = Literal["ours", "paper", "crude"]
@@ -163,9 +169,11 @@ def recover_shape(
     templates : sequence of str, Path or array-like, keyword-only
         Unoccluded shapes to compare with, as images or contours. One: :func:`recontour.detect`
         against it; several: :func:`recontour.detect_best` over the :data:`SHORTLIST` least
-        dissimilar, with :data:`MULTI_TEMPLATE`. None: the pedestrian models.
+        dissimilar, with :data:`MULTI_TEMPLATE`. None: the shipped pose models
+        (:func:`recontour.models.pose_models`) as several templates, unless ``models`` is given.
     models : sequence of recontour.models.PedestrianModel, keyword-only
-        The pedestrian models used without templates (default: the shipped ones).
+        Pedestrian models: detect against the one :func:`recontour.models.select_model` picks
+        (as the tracker does; ``recontour.pedestrian_models()`` for the six shipped ones).
     method : {"ours", "paper", "crude"}, keyword-only
         The detector (see :class:`recontour.Params`); the paper's and the crude method's flags
         are carried over to the traced contour as they are.
@@ -224,6 +232,11 @@ def _recover(
         det, label = best.detection, shapes[best.index][1]
     elif shapes:
         det, label = detect(shapes[0][0], contour, method=method), shapes[0][1]
+    elif models is None:
+        from recontour.models import pose_models
+
+        poses = [(m.points, m.name) for m in pose_models()]
+        return _recover(contour, poses, None, method)
     else:
         from recontour.models import select_model
 
@@ -274,7 +287,7 @@ def register(subparsers: Any) -> None:
         help="find where the shape in each of some images is occluded and recover its contour",
         description=(
             "Trace the largest shape in each binary image, detect where it is occluded against "
-            "one template, several (the best kept), or by default the pedestrian models, and "
+            "one template, several (the best kept), or by default the shipped pose models, and "
             "write NAME.json, NAME.overlay.png and NAME.detection.png to OUTDIR per image. A "
             "template that is the image itself is left out for that image."
         ),
@@ -291,10 +304,13 @@ def register(subparsers: Any) -> None:
         default=[],
         metavar="IMAGE",
         help="unoccluded shapes to compare with (one or more, after the images; the option may "
-        "repeat; default: the pedestrian models)",
+        "repeat; default: the shipped pose models)",
     )
     p.add_argument(
-        "--models", type=Path, help="pedestrian models file (default: the shipped models)"
+        "--models",
+        type=Path,
+        help="pedestrian models file: detect against the one of them the tracker would choose "
+        "(default: the shipped pose models, as templates)",
     )
     p.add_argument(
         "--method", choices=_METHODS, default="ours", help="the detector (default: ours)"
