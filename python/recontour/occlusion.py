@@ -509,6 +509,61 @@ def _search(
     return best
 
 
+@dataclass(frozen=True)
+class _Measure:
+    """What :func:`occlude` and :func:`occlude_by` measure a candidate occluder with: the
+    object, the mode, and the on-contour test's grid, padding, offsets and arc weights."""
+
+    shape: Shape
+    mode: str
+    grid: tuple[int, int]
+    pad: int
+    offsets: NDArray[np.intp]
+    weights: FloatArray
+    tolerance: float
+
+    @classmethod
+    def of(cls, shape: Shape, mode: str, tolerance: float) -> _Measure:
+        grid = (int(shape.mask.shape[0]), int(shape.mask.shape[1]))
+        pad = math.floor(tolerance) + 1
+        return cls(shape, mode, grid, pad, _offsets(tolerance), shape.weights, tolerance)
+
+    def hidden(self, occ: Mask) -> float | None:
+        """The object's hidden fraction under occluder mask ``occ``; None when the result is
+        no target (nothing left, or a cut that shatters the object)."""
+        out = _compose(self.shape, occ, self.mode)
+        target, main, total = _outer(out)
+        if target is None:
+            return None
+        if self.mode == "cut" and (
+            main < MIN_MAIN_SHARE * total or main < MIN_AREA_FRACTION * self.shape.area
+        ):
+            return None
+        on = _sample(
+            _marks(target, self.grid, self.pad), self.shape.contour, self.offsets, self.pad
+        )
+        return float(self.weights[~on].sum() / float(self.weights.sum()))
+
+    def truth(
+        self, occ: Mask, level: float, level_tolerance: float
+    ) -> tuple[Mask, GroundTruth] | None:
+        """The occluded mask and its ground truth, when the hidden fraction is within
+        ``level_tolerance`` of ``level``; None otherwise."""
+        out = _compose(self.shape, occ, self.mode)
+        target, main, total = _outer(out)
+        if target is None:
+            return None
+        truth = _truth(
+            self.shape.contour,
+            target,
+            out.shape,
+            main / max(total, 1e-12),
+            self.tolerance,
+            self.weights,
+        )
+        return (out, truth) if abs(truth.hidden_fraction - level) <= level_tolerance else None
+
+
 def occlude(
     mask: NDArray[np.generic] | Shape,
     *,
@@ -561,11 +616,9 @@ def occlude(
         raise ValueError(f"level is a fraction in (0, 1), got {level}")
     shape = mask if isinstance(mask, Shape) else prepare(mask)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-    grid = (int(shape.mask.shape[0]), int(shape.mask.shape[1]))
-    pad = math.floor(tolerance) + 1
-    offsets = _offsets(tolerance)
-    weights = shape.weights
-    total_length = float(weights.sum())
+    measure = _Measure.of(shape, mode, tolerance)
+    grid = measure.grid
+    total_length = float(measure.weights.sum())
     count = {"two": 2, "three": 3}.get(kind, 1)
     top = 1.5 * max(grid)
     # A convex occluder of half-size s centred on a smooth boundary covers about 2 s of it.
@@ -575,30 +628,15 @@ def occlude(
         placement = _placement(shape, kind, mode, rng)
 
         def hidden(size: float, placement: _Placement = placement) -> float | None:
-            occ, _ = _draw(placement, size, grid)
-            out = _compose(shape, occ, mode)
-            target, main, total = _outer(out)
-            if target is None:
-                return None
-            if mode == "cut" and (
-                main < MIN_MAIN_SHARE * total or main < MIN_AREA_FRACTION * shape.area
-            ):
-                return None
-            on = _sample(_marks(target, grid, pad), shape.contour, offsets, pad)
-            return float(weights[~on].sum() / total_length)
+            return measure.hidden(_draw(placement, size, grid)[0])
 
         size = _search(hidden, level, start, top, stop=_SEARCH_STOP, max_evals=_MAX_EVALS)
         if size is None:
             continue
         occ, polys = _draw(placement, size, grid)
-        out = _compose(shape, occ, mode)
-        target, main, total = _outer(out)
-        if target is None:
-            continue
-        truth = _truth(
-            shape.contour, target, out.shape, main / max(total, 1e-12), tolerance, weights
-        )
-        if abs(truth.hidden_fraction - level) <= level_tolerance:
+        found = measure.truth(occ, level, level_tolerance)
+        if found is not None:
+            out, truth = found
             return Occlusion(
                 kind=kind,
                 mode=mode,
@@ -674,11 +712,8 @@ def occlude_by(
         raise ValueError("the occluding silhouette has no foreground")
     occluder = occluder[ys.min() : ys.max() + 1, xs.min() : xs.max() + 1]
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-    grid = (int(shape.mask.shape[0]), int(shape.mask.shape[1]))
-    pad = math.floor(tolerance) + 1
-    offsets = _offsets(tolerance)
-    weights = shape.weights
-    total_length = float(weights.sum())
+    measure = _Measure.of(shape, mode, tolerance)
+    grid = measure.grid
     x_lo, y_lo = shape.contour.min(axis=0)
     x_hi, y_hi = shape.contour.max(axis=0)
     height = float(y_hi - y_lo + 1)
@@ -706,29 +741,15 @@ def occlude_by(
             return _pasted(placed, grid, x0, y0)
 
         def hidden(d: float, occluder_at: Callable[[float], Mask] = occluder_at) -> float | None:
-            out = _compose(shape, occluder_at(d), mode)
-            target, main, total = _outer(out)
-            if target is None:
-                return None
-            if mode == "cut" and (
-                main < MIN_MAIN_SHARE * total or main < MIN_AREA_FRACTION * shape.area
-            ):
-                return None
-            on = _sample(_marks(target, grid, pad), shape.contour, offsets, pad)
-            return float(weights[~on].sum() / total_length)
+            return measure.hidden(occluder_at(d))
 
         d = _search(hidden, level, reach / 4, reach, stop=_SEARCH_STOP, max_evals=_MAX_EVALS)
         if d is None:
             continue
         occ = occluder_at(d)
-        out = _compose(shape, occ, mode)
-        target, main, total = _outer(out)
-        if target is None:
-            continue
-        truth = _truth(
-            shape.contour, target, out.shape, main / max(total, 1e-12), tolerance, weights
-        )
-        if abs(truth.hidden_fraction - level) <= level_tolerance:
+        found = measure.truth(occ, level, level_tolerance)
+        if found is not None:
+            out, truth = found
             outline, _, _ = _outer(occ)
             polygon = (outline if outline is not None else np.zeros((0, 2))).astype(np.float64)
             return Occlusion(
