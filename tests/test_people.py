@@ -16,7 +16,7 @@ from _data import ROOT
 from recontour import evaluation as ev
 from recontour import people
 from recontour.cli import UserError
-from recontour.models import HELD_OUT, pedestrian_models, rank_models
+from recontour.models import HELD_OUT, pedestrian_models, pose_models, rank_models
 from recontour.occlusion import KINDS as SHAPE_KINDS
 from recontour.occlusion import prepare
 from recontour.pipeline import TrackConfig, detect_person, detector_params
@@ -88,6 +88,22 @@ def test_detect_person_uses_the_tracker_settings_and_steady_thresholds() -> None
         assert np.array_equal(det.target_occluded, want.target_occluded)
     with pytest.raises(ValueError, match="m >= 3"):
         detect_person([[0.0, 0.0], [1.0, 1.0]])
+
+
+def test_the_pose_templates_path_is_detect_best_over_the_pose_models() -> None:
+    """``poses-13`` detects through one compiled set; recontour.detect_best over the pose models
+    gives the same detection (the shortlist, the detections and the ranking)."""
+    spec = people.METHODS["poses-13"]
+    options = {k: v for k, v in spec.items() if k not in ("detector", "templates")}
+    for target in (_walker(), pedestrian_models()[1].points * 150 + 20):
+        det, _, error = people._detect(spec, target, "unused")
+        assert error == "" and det is not None
+        best = recontour.detect_best(
+            [m.points for m in pose_models()], target, shortlist=13, **options
+        )
+        np.testing.assert_array_equal(det.target_occluded, best.detection.target_occluded)
+        np.testing.assert_array_equal(det.recovered, best.detection.recovered)
+        assert det.dissimilarity == best.detection.dissimilarity
 
 
 # ------------------------------------------------------------------------------------------
