@@ -1230,7 +1230,8 @@ def _goals(
 
 @dataclass(frozen=True)
 class Summary:
-    """The result of :func:`evaluate_mpeg7`.
+    """The result of :func:`evaluate_mpeg7` (or of :func:`recontour.people.evaluate_people`,
+    whose groups of people stand where the classes do).
 
     Attributes
     ----------

@@ -27,7 +27,8 @@ Methods (:data:`METHODS`):
 * ``models-steady``: the same as for a person alone and steady (thresholds
   ``TrackConfig.steady_factor`` times higher);
 * ``models-default``: the least dissimilar model with the library's default settings, as
-  ``recontour recover IMAGE`` without templates detects;
+  ``recover_shape(image, models=pedestrian_models())`` detects (``recontour recover IMAGE``
+  did without templates until it took the pose models);
 * ``paper``: the paper's detector against the least dissimilar model (its §4 use on video);
 * ``poses-13``: the shipped pose models (:func:`recontour.models.pose_models`: the average
   outlines of 43 pose clusters of the training silhouettes) as templates, the 13 least
