@@ -16,7 +16,7 @@ from recontour._geometry import distances_to_polygon, signed_area
 from recontour.cli import main
 from recontour.evaluation import occlusion_case, score_flags
 from recontour.io import contour_from_mask
-from recontour.models import pedestrian_models, pose_models
+from recontour.models import pedestrian_models, pose_models, save_models
 from recontour.occlusion import arc_weights
 from recontour.recover import Recovery, recover_shape
 
@@ -200,6 +200,20 @@ def test_cli_several_images_leave_themselves_out(
     assert lines[0].startswith("person.png: not occluded (model cut.png")
     assert lines[2].startswith("cut.png: occluded: ") and "(model person.png" in lines[2]
     assert sorted(p.name for p in out.iterdir()) == ["cut.json", "person.json"]
+
+
+def test_cli_models_file_takes_the_one_model_the_tracker_would(
+    images: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    models = tmp_path / "six.json"
+    save_models(pedestrian_models(), models)
+    out = tmp_path / "out"
+    argv = ["recover", str(images["bag"]), "--models", str(models), "--no-plots", "-o", str(out)]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert printed.startswith("bag.png: occluded: ") and "model right-standing" in printed
+    record = json.loads((out / "bag.json").read_text())
+    assert record["occluded"] is True and record["model"] == "right-standing"
 
 
 def test_cli_errors(
