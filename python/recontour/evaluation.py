@@ -78,7 +78,7 @@ from recontour.occlusion import KINDS, LEVELS, MODES, Occlusion, Shape, arc_weig
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from recontour._api import Nearest
+    from recontour._api import Compare, Nearest
 
 __all__ = [
     "DEFAULT_CLASSES",
@@ -634,7 +634,7 @@ def _evaluate_best(
     wins. The ranking's time counts in the case's seconds. When ``members`` (the class's)
     holds every template, the ranking compares with their :func:`_pool`, the same numbers.
     Also every template's detection, in order (None where it failed)."""
-    from recontour._api import Compare, _best, _params
+    from recontour._api import _best, _params
 
     models = [_template(path) for path in templates]
     dets: list[DetectionLike] = []
@@ -663,10 +663,7 @@ def _evaluate_best(
     compare: Compare | None = None
     if templates and set(templates) <= set(members):
         pool, index = _pool(members, overrides)
-        where = [index[p] for p in templates]
-
-        def compare(contour: FloatArray, indices: list[int]) -> FloatArray:
-            return np.asarray(pool.dissimilarities(contour, [where[i] for i in indices]))
+        compare = _pool_compare(pool, [index[p] for p in templates])
 
     try:
         at, _, _ = _best(dets, models, own, params, compare=compare)  # type: ignore[arg-type]
@@ -854,13 +851,43 @@ def _score_case(
     )
 
 
+def _case_inputs(
+    occ: Occlusion | None, shape: Shape, original: FloatArray, original_field: _Field
+) -> tuple[FloatArray, BoolArray, float, _Field, float]:
+    """What a case is scored on: the target contour, its true flags, the achieved level, the
+    target's grid field and the occluded contour's error (its distance to the ``original``
+    contour of ``shape`` over sqrt(area)); for ``occ`` None, the unoccluded original itself
+    (nothing true, error 0)."""
+    if occ is None:
+        return original, np.zeros(len(original), np.bool_), 0.0, original_field, 0.0
+    target = occ.truth.target
+    grid = (int(shape.mask.shape[0]), int(shape.mask.shape[1]))
+    error = _distance_via_field(target, original_field, original) / math.sqrt(shape.area)
+    return (
+        target,
+        occ.truth.target_occluded,
+        occ.achieved,
+        _Field(target.astype(np.intp), grid),
+        error,
+    )
+
+
+def _pool_compare(pool: Any, where: Sequence[int]) -> Compare:
+    """The ranking's ``compare`` over a compiled model set: the dissimilarities of a contour to
+    the set's models ``where[i]`` for the ranking's indices ``i``."""
+
+    def compare(contour: FloatArray, indices: list[int]) -> FloatArray:
+        return np.asarray(pool.dissimilarities(contour, [where[i] for i in indices]))
+
+    return compare
+
+
 def _run_task(task: _Task) -> _TaskResult:
     """Generate and evaluate the cases of one (class, member, mode) with every method."""
     detector = _resolve_detector(task.detector)
     model = _template(task.template)
     shape, original_field = _prepared(task.path)
     original = shape.contour.astype(np.float64)
-    grid = (int(shape.mask.shape[0]), int(shape.mask.shape[1]))
     rows: list[CaseResult] = []
     skipped: list[tuple[str, int, str, str, int]] = []
     gen = 0.0
@@ -869,10 +896,8 @@ def _run_task(task: _Task) -> _TaskResult:
     else:
         cases = [(k, lv) for k in task.kinds for lv in task.levels]
     for kind, level in cases:
-        if kind == "none":
-            target, truth, achieved, occ_err = original, np.zeros(len(original), np.bool_), 0.0, 0.0
-            target_field: _Field | None = original_field
-        else:
+        occ = None
+        if kind != "none":
             t0 = time.perf_counter()
             occ = occlusion_case(
                 task.path, task.class_name, task.member, kind, level, task.mode, task.seed
@@ -881,11 +906,10 @@ def _run_task(task: _Task) -> _TaskResult:
                 gen += time.perf_counter() - t0
                 skipped.append((task.class_name, task.member, kind, task.mode, level))
                 continue
-            target = occ.truth.target
-            truth = occ.truth.target_occluded
-            achieved = occ.achieved
-            target_field = _Field(target.astype(np.intp), grid)
-            occ_err = _distance_via_field(target, original_field, original) / math.sqrt(shape.area)
+        target, truth, achieved, target_field, occ_err = _case_inputs(
+            occ, shape, original, original_field
+        )
+        if occ is not None:
             gen += time.perf_counter() - t0
         for name, overrides in task.methods:
             options = dict(overrides)

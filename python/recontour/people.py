@@ -54,7 +54,6 @@ from __future__ import annotations
 
 import functools
 import json
-import math
 import multiprocessing
 import time
 from collections.abc import Mapping, Sequence
@@ -71,8 +70,8 @@ from recontour.evaluation import (
     CaseResult,
     DetectionLike,
     Summary,
+    _case_inputs,
     _clean,
-    _distance_via_field,
     _Field,
     _init_worker,
     _markdown,
@@ -81,6 +80,7 @@ from recontour.evaluation import (
     _plot_figure11,
     _plot_recovery,
     _plot_success,
+    _pool_compare,
     _score_case,
     _summarize,
     _write_csv,
@@ -309,13 +309,9 @@ def _detect_among(
     t = np.ascontiguousarray(target, dtype=np.float64)
     chosen = [int(i) for i in _least(pool.dissimilarities(t, list(range(len(shapes)))), count)]
     dets = [_detection(d) for d in pool.detect(t, chosen)]
-
-    def compare(contour: FloatArray, indices: list[int]) -> FloatArray:
-        return np.asarray(pool.dissimilarities(contour, [chosen[i] for i in indices]))
-
     at, _, _ = _best(
         dets, [shapes[i] for i in chosen], range(len(chosen)), _params(None, dict(options)),
-        compare=compare,
+        compare=_pool_compare(pool, chosen),
     )  # fmt: skip
     return dets[at]
 
@@ -381,19 +377,13 @@ def _run_person(task: _Task) -> tuple[list[CaseResult], int]:
     rows: list[CaseResult] = []
     skipped = 0
     for mode, kind, level in _cases(task.modes, task.kinds, task.levels):
-        if mode == "none":
-            target, truth, achieved, occ_err = original, np.zeros(len(original), np.bool_), 0.0, 0.0
-            target_field = original_field
-        else:
-            occ = _occlusion(task, shape, kind, level, mode)
-            if occ is None:
-                skipped += 1
-                continue
-            target = occ.truth.target.astype(np.float64)
-            truth = occ.truth.target_occluded
-            achieved = occ.achieved
-            target_field = _Field(occ.truth.target.astype(np.intp), grid)
-            occ_err = _distance_via_field(target, original_field, original) / math.sqrt(shape.area)
+        occ = None if mode == "none" else _occlusion(task, shape, kind, level, mode)
+        if mode != "none" and occ is None:
+            skipped += 1
+            continue
+        target, truth, achieved, target_field, occ_err = _case_inputs(
+            occ, shape, original, original_field
+        )
         for name, items in task.methods:
             spec = dict(items)
             det, seconds, error = _detect(spec, target, task.data)
