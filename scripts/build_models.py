@@ -25,17 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from recontour.io import read_shape
-from recontour.models import (
-    HELD_OUT,
-    build_models,
-    classify,
-    load_silhouettes,
-    plot_models,
-    rank_models,
-    save_models,
-    silhouette_features,
-)
+from recontour.io import contour_from_mask, read_shape
+from recontour.models import HELD_OUT, build_models, plot_models, rank_models, save_models
+from recontour.people import held_out_people
 
 #: Sequences whose facing was checked by eye (relative to the data folder). CASIA-style
 #: side-normal/bag/coat: the rear foot lifts on the right, the backpack is on the right: facing
@@ -69,17 +61,8 @@ def main() -> None:
 
     # held-out people: every held-out silhouette the sorting rule accepts
     people = []
-    for sil in load_silhouettes(dirs):
-        if not sil.source.startswith(held):
-            continue
-        cls, _ = classify(
-            silhouette_features(sil.mask), fraction=sil.fraction, touches_side=sil.touches_side
-        )
-        if cls is None:
-            continue
-        from recontour.io import contour_from_mask
-
-        contour = contour_from_mask(sil.mask)
+    for person in held_out_people(data, every=1):
+        contour = contour_from_mask(person.mask)
         if contour is not None:
             people.append(rank_models(contour, result.models)[0][1])
     shapes = []

@@ -56,7 +56,7 @@ import functools
 import json
 import multiprocessing
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -171,6 +171,18 @@ def _accepted(sil: Any) -> bool:
     return cls is not None
 
 
+def _silhouettes(root: Path, *, held_out: bool) -> Iterator[Any]:
+    """The silhouettes under ``root``'s sources that the sorting rule accepts, in order: the
+    held-out ones (:data:`recontour.models.HELD_OUT`) or the training ones."""
+    from recontour.models import HELD_OUT, load_silhouettes
+
+    held = tuple(str(root / k) for k in HELD_OUT)
+    dirs = [root / s for s in _SOURCES if (root / s).exists()]
+    for sil in load_silhouettes(dirs):
+        if sil.source.startswith(held) == held_out and _accepted(sil):
+            yield sil
+
+
 def held_out_people(data: str | Path, *, every: int = 3) -> list[Person]:
     """The held-out people of :data:`recontour.models.HELD_OUT` that the sorting rule accepts.
 
@@ -194,21 +206,15 @@ def held_out_people(data: str | Path, *, every: int = 3) -> list[Person]:
     ValueError
         If ``every`` is below 1.
     """
-    from recontour.models import HELD_OUT, load_silhouettes
-
     if every < 1:
         raise ValueError(f"every must be at least 1, got {every}")
     root = Path(data).resolve()
-    dirs = [root / s for s in _SOURCES if (root / s).exists()]
-    if not dirs:
+    if not any((root / s).exists() for s in _SOURCES):
         raise FileNotFoundError(f"no {' or '.join(_SOURCES)} in {root}")
-    held = tuple(str(root / k) for k in HELD_OUT)
     seen: dict[str, int] = {}
     numbers: dict[str, int] = {}
     people: list[Person] = []
-    for sil in load_silhouettes(dirs):
-        if not sil.source.startswith(held) or not _accepted(sil):
-            continue
+    for sil in _silhouettes(root, held_out=True):
         group, sequence = _group(sil.source, root)
         k = seen.get(sequence, 0)
         seen[sequence] = k + 1
@@ -237,18 +243,10 @@ def exemplars(data: str | Path, *, every: int = EXEMPLAR_EVERY) -> tuple[FloatAr
         Outer contours, in the order of the sources.
     """
     from recontour.io import contour_from_mask
-    from recontour.models import HELD_OUT, load_silhouettes
 
-    root = Path(data).resolve()
-    held = tuple(str(root / k) for k in HELD_OUT)
-    dirs = [root / s for s in _SOURCES if (root / s).exists()]
     out: list[FloatArray] = []
-    k = 0
-    for sil in load_silhouettes(dirs):
-        if sil.source.startswith(held) or not _accepted(sil):
-            continue
-        k += 1
-        if (k - 1) % every:
+    for k, sil in enumerate(_silhouettes(Path(data).resolve(), held_out=False)):
+        if k % every:
             continue
         c = contour_from_mask(sil.mask)
         if c is not None:
