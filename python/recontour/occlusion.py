@@ -509,6 +509,14 @@ def _search(
     return best
 
 
+def _check_mode_level(mode: str, level: float) -> None:
+    """ValueError unless ``mode`` is one of :data:`MODES` and ``level`` a fraction in (0, 1)."""
+    if mode not in MODES:
+        raise ValueError(f"unknown mode {mode!r}; expected one of {MODES}")
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level is a fraction in (0, 1), got {level}")
+
+
 @dataclass(frozen=True)
 class _Measure:
     """What :func:`occlude` and :func:`occlude_by` measure a candidate occluder with: the
@@ -610,10 +618,7 @@ def occlude(
     """
     if kind not in KINDS:
         raise ValueError(f"unknown occluder kind {kind!r}; expected one of {KINDS}")
-    if mode not in MODES:
-        raise ValueError(f"unknown mode {mode!r}; expected one of {MODES}")
-    if not 0.0 < level < 1.0:
-        raise ValueError(f"level is a fraction in (0, 1), got {level}")
+    _check_mode_level(mode, level)
     shape = mask if isinstance(mask, Shape) else prepare(mask)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     measure = _Measure.of(shape, mode, tolerance)
@@ -701,10 +706,7 @@ def occlude_by(
     ValueError
         On an unknown ``mode``, a ``level`` outside (0, 1), or an empty mask or silhouette.
     """
-    if mode not in MODES:
-        raise ValueError(f"unknown mode {mode!r}; expected one of {MODES}")
-    if not 0.0 < level < 1.0:
-        raise ValueError(f"level is a fraction in (0, 1), got {level}")
+    _check_mode_level(mode, level)
     shape = mask if isinstance(mask, Shape) else prepare(mask)
     occluder = (np.asarray(other) != 0).astype(np.uint8)
     ys, xs = np.nonzero(occluder)
