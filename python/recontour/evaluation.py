@@ -2191,7 +2191,7 @@ def _run_people(args: argparse.Namespace) -> int:
             raise ValueError(f"--members must be at least 1, got {options['people']}")
         if args.workers < 1:
             raise ValueError(f"--workers must be at least 1, got {args.workers}")
-        if not people.held_out_people(data, every=options["every"]):
+        if not people._everyone(str(Path(data).resolve()), options["every"]):
             raise ValueError(f"no held-out person in {data} that the sorting rule accepts")
     except (ValueError, FileNotFoundError) as exc:
         raise UserError(str(exc)) from None

@@ -337,7 +337,8 @@ class _Task:
 
 @functools.lru_cache(maxsize=2)
 def _everyone(data: str, every: int) -> tuple[Person, ...]:
-    """:func:`held_out_people`, read once per process (the occluders of kind ``person``)."""
+    """:func:`held_out_people` of the resolved ``data``, read once per process: the people of a
+    run, checked by the command before it, and the occluders of kind ``person`` in each worker."""
     return tuple(held_out_people(data, every=every))
 
 
@@ -475,7 +476,7 @@ def evaluate_people(
         raise ValueError(f"people must be at least 1, got {people}")
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
-    found = held_out_people(data, every=every)
+    found = _everyone(str(Path(data).resolve()), every)
     chosen = [p for p in found if people is None or p.number <= people]
     if not chosen:
         raise ValueError(f"no held-out person in {data} that the sorting rule accepts")
