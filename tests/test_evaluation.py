@@ -667,6 +667,24 @@ def test_a_crashing_worker_fails_its_cases_not_the_run(
     assert len(s.rows) == 2 * 3  # 2 classes x (add, cut, unoccluded), nothing lost
 
 
+def square_or_die(n: int) -> int:
+    """n * n, but kills its worker process on 3 (a worker, not the test's own process)."""
+    import multiprocessing
+
+    if multiprocessing.parent_process() is not None and n == 3:
+        os._exit(3)
+    return n * n
+
+
+def test_the_pool_runs_any_task_in_order_and_marks_the_one_that_kills_its_worker() -> None:
+    done: list[int] = []
+    out = ev._run_pool(
+        [5, 3, 1, 4, 2], 2, done.append, run=square_or_die, crashed=lambda t, why: (t, why)
+    )
+    assert out == [25, (3, "worker process crashed"), 1, 16, 4]
+    assert sorted(done) == [1, 2, 3, 4, 5]  # each task reported done once
+
+
 @needs_data
 def test_workers_that_cannot_start_stop_the_run_with_a_reason(tmp_path: Path) -> None:
     """A script without a __main__ guard: each spawned worker runs it again and dies. The run

@@ -7,6 +7,7 @@ import argparse
 import csv
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -208,6 +209,25 @@ def test_a_small_run_scores_every_method_on_the_same_cases(tmp_path: Path) -> No
     first = next(r for r in rows if r["method"] == "models" and r["mode"] == "none"
                  and r["class"] == person.group and r["member"] == "1")  # fmt: skip
     assert first["occluded"] == str(int(det.occluded))
+
+
+@needs_people
+def test_worker_processes_give_the_rows_of_one_process(tmp_path: Path) -> None:
+    """The run over worker processes (evaluation._run_pool, which survives a crashed one) keeps
+    the people's order: cases.csv is the same as from one process, but for the seconds."""
+    options: dict[str, Any] = dict(
+        people=1, levels=[40], kinds=["ellipse"], modes=["cut"], methods=["models"],
+        quiet=True, plots=False,
+    )  # fmt: skip
+    tables = []
+    for workers in (1, 2):
+        people.evaluate_people(ROOT, tmp_path / str(workers), workers=workers, **options)
+        with (tmp_path / str(workers) / "cases.csv").open() as fh:
+            tables.append(
+                [{k: v for k, v in r.items() if k != "seconds"} for r in csv.DictReader(fh)]
+            )
+    assert tables[0] == tables[1]
+    assert len({r["class"] for r in tables[0]}) == 6 and not any(r["error"] for r in tables[0])
 
 
 # ------------------------------------------------------------------------------------------

@@ -63,7 +63,7 @@ from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Final, Protocol
+from typing import TYPE_CHECKING, Any, Final, Protocol, TypeVar
 
 import cv2
 import numpy as np
@@ -952,6 +952,10 @@ def _init_worker() -> None:
     os.environ.setdefault("RAYON_NUM_THREADS", "1")
 
 
+_T = TypeVar("_T")
+_R = TypeVar("_R")
+
+
 def _probe() -> int:
     """Nothing, in a fresh worker: whether worker processes start at all."""
     return os.getpid()
@@ -984,24 +988,31 @@ def _crashed(task: _Task, why: str) -> _TaskResult:
 
 
 def _run_pool(
-    tasks: Sequence[_Task], workers: int, done: Callable[[_Task], None]
-) -> list[_TaskResult]:
-    """Run tasks over worker processes, surviving a worker that dies (e.g. a crash in the core).
+    tasks: Sequence[_T],
+    workers: int,
+    done: Callable[[_T], None],
+    *,
+    run: Callable[[_T], _R],
+    crashed: Callable[[_T, str], _R],
+) -> list[_R]:
+    """``[run(t) for t in tasks]`` over worker processes, surviving a worker that dies (e.g. a
+    crash in the core); ``done(t)`` is called as each task finishes, in any order.
 
     After a crash the unfinished tasks run again in a fresh pool; after two crashes they run one
-    at a time, so a task that kills its worker again is identified and recorded as failed. A
+    at a time, so a task that kills its worker again is identified and its result is
+    ``crashed(task, "worker process crashed")`` (every case failed, with the reason), called
+    here. ``run`` must be picklable (a module-level function); results come in task order. A
     first pool whose workers die before running a no-op is not a task's fault: that raises
     RuntimeError (the usual cause: a script without a ``__main__`` guard, which every spawned
     worker runs again).
     """
     ctx = multiprocessing.get_context("spawn")  # fork is unsafe once threads exist
-    results: list[_TaskResult] = []
-    pending = list(tasks)
+    results: dict[int, _R] = {}
+    pending = list(range(len(tasks)))
     crashes = 0
     while pending:
         isolate = crashes >= 2
         batch = pending[:1] if isolate else pending
-        finished: set[int] = set()
         with ProcessPoolExecutor(
             1 if isolate else workers, mp_context=ctx, initializer=_init_worker
         ) as pool:
@@ -1010,32 +1021,27 @@ def _run_pool(
                     pool.submit(_probe).result()
                 except BrokenProcessPool as exc:
                     raise RuntimeError(_STARTUP_FAILED) from exc
-            futures: dict[Future[_TaskResult], _Task] = {
-                pool.submit(_run_task, t): t for t in batch
-            }
+            futures: dict[Future[_R], int] = {pool.submit(run, tasks[i]): i for i in batch}
             try:
                 for fut in as_completed(futures):
-                    results.append(fut.result())
-                    finished.add(id(futures[fut]))
-                    done(futures[fut])
+                    results[futures[fut]] = fut.result()
+                    done(tasks[futures[fut]])
             except BrokenProcessPool:
                 crashes += 1
-                for fut, t in futures.items():  # keep what finished before the crash
+                for fut, i in futures.items():  # keep what finished before the crash
                     if (
-                        id(t) not in finished
+                        i not in results
                         and fut.done()
                         and not fut.cancelled()
                         and fut.exception() is None
                     ):
-                        results.append(fut.result())
-                        finished.add(id(t))
-                        done(t)
+                        results[i] = fut.result()
+                        done(tasks[i])
                 if isolate:
-                    results.append(_crashed(batch[0], "worker process crashed"))
-                    finished.add(id(batch[0]))
-                    done(batch[0])
-        pending = [t for t in pending if id(t) not in finished]
-    return results
+                    results[batch[0]] = crashed(tasks[batch[0]], "worker process crashed")
+                    done(tasks[batch[0]])
+        pending = [i for i in pending if i not in results]
+    return [results[i] for i in range(len(tasks))]
 
 
 # --------------------------------------------------------------------------------------------
@@ -1810,7 +1816,13 @@ def evaluate_mpeg7(
                 results.append(_run_task(t))
                 bar.update(per_task[id(t)])
         else:
-            results = _run_pool(tasks, workers, lambda t: bar.update(per_task[id(t)]))
+            results = _run_pool(
+                tasks,
+                workers,
+                lambda t: bar.update(per_task[id(t)]),
+                run=_run_task,
+                crashed=_crashed,
+            )
     finally:
         bar.close()
     t_cases = time.perf_counter() - t_start

@@ -54,10 +54,9 @@ from __future__ import annotations
 
 import functools
 import json
-import multiprocessing
+import math
 import time
 from collections.abc import Iterator, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final
@@ -73,7 +72,6 @@ from recontour.evaluation import (
     _case_inputs,
     _clean,
     _Field,
-    _init_worker,
     _markdown,
     _pick,
     _plot_figure10,
@@ -81,6 +79,7 @@ from recontour.evaluation import (
     _plot_recovery,
     _plot_success,
     _pool_compare,
+    _run_pool,
     _score_case,
     _summarize,
     _write_csv,
@@ -409,6 +408,21 @@ def _run_person(task: _Task) -> tuple[list[CaseResult], int]:
     return rows, skipped
 
 
+def _crashed(task: _Task, why: str) -> tuple[list[CaseResult], int]:
+    """Rows for a person whose worker process died: every case failed, with the reason (the
+    levels it could not have reached among them: they are not known without running it)."""
+    p = task.person
+    rows = [
+        CaseResult(
+            p.group, p.number, kind, mode, level, math.nan, name, False, math.nan, math.nan,
+            math.nan, math.nan, False, math.nan, math.nan, 0.0, why,
+        )
+        for mode, kind, level in _cases(task.modes, task.kinds, task.levels)
+        for name, _ in task.methods
+    ]  # fmt: skip
+    return rows, 0
+
+
 def evaluate_people(
     data: str | Path,
     out: str | Path,
@@ -502,11 +516,9 @@ def evaluate_people(
                 results.append(_run_person(t))
                 bar.update(per)
         else:
-            ctx = multiprocessing.get_context("spawn")  # fork is unsafe once threads exist
-            with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker) as pool:
-                for res in pool.map(_run_person, tasks):
-                    results.append(res)
-                    bar.update(per)
+            results = _run_pool(
+                tasks, workers, lambda _: bar.update(per), run=_run_person, crashed=_crashed
+            )
     finally:
         bar.close()
     t_cases = time.perf_counter() - t_start
