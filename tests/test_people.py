@@ -211,6 +211,22 @@ def test_a_small_run_scores_every_method_on_the_same_cases(tmp_path: Path) -> No
     assert first["occluded"] == str(int(det.occluded))
 
 
+def test_a_person_method_s_options_reach_the_tracker_s_detector() -> None:
+    """Options of a ``person`` spec set the TrackConfig (its fields) and the Params (the rest),
+    as detect_person takes them; none were passed before."""
+    target = recontour.pedestrian_models()[0].points * 100 + np.array([3.0, 7.0])
+    target[40:55] += np.array([9.0, 0.0])  # a bump, so the settings matter
+    low = {"residual_high": 0.01, "residual_low": 0.005}
+    det, _, error = people._detect({"detector": "person", "arc_candidates": 8, **low}, target, "")
+    assert error == "" and det is not None
+    config = TrackConfig(arc_candidates=8)
+    want, _ = detect_person(target, config=config, params=recontour.Params(**low))
+    plain, _ = detect_person(target)
+    np.testing.assert_array_equal(det.target_occluded, want.target_occluded)
+    np.testing.assert_allclose(det.evidence, want.evidence)
+    assert det.target_occluded.sum() > plain.target_occluded.sum()  # the thresholds reached it
+
+
 @needs_people
 def test_worker_processes_give_the_rows_of_one_process(tmp_path: Path) -> None:
     """The run over worker processes (evaluation._run_pool, which survives a crashed one) keeps

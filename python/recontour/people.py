@@ -52,6 +52,7 @@ From the shell::
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import math
@@ -110,7 +111,10 @@ KINDS: Final[tuple[str, ...]] = (*SHAPE_KINDS, "person")
 LEVELS: Final[tuple[int, ...]] = (20, 30, 40, 50, 60)
 
 #: The configurations, by name (see the module's docstring); ``detector`` says which detection
-#: path runs, the rest are its options.
+#: path runs, the rest are its options: :class:`recontour.Params` fields, and for ``person``
+#: (:func:`recontour.pipeline.detect_person`) also :class:`recontour.pipeline.TrackConfig`
+#: fields (those named in both set the config, which :func:`~recontour.pipeline.detector_params`
+#: copies into the Params).
 METHODS: dict[str, dict[str, Any]] = {
     "models": {"detector": "person"},
     "models-steady": {"detector": "person", "steady": True},
@@ -273,16 +277,25 @@ def _detect(
     spec: Mapping[str, Any], target: FloatArray, data: str
 ) -> tuple[DetectionLike | None, float, str]:
     """One method's detection of a target, its seconds, and an error message if it failed."""
-    from recontour import detect
+    from recontour import Params, detect
     from recontour.models import select_model
-    from recontour.pipeline import detect_person
+    from recontour.pipeline import TrackConfig, detect_person
 
     options = {k: v for k, v in spec.items() if k not in ("detector", "steady", "templates")}
     t0 = time.perf_counter()
     try:
         kind = spec["detector"]
         if kind == "person":
-            det: DetectionLike = detect_person(target, steady=bool(spec.get("steady")))[0]
+            # The tracker's settings among the options set the config, the rest the Params.
+            tracked = {f.name for f in dataclasses.fields(TrackConfig)}
+            config = TrackConfig(**{k: v for k, v in options.items() if k in tracked})
+            rest = {k: v for k, v in options.items() if k not in tracked}
+            det: DetectionLike = detect_person(
+                target,
+                config=config,
+                params=Params().replace(**rest),
+                steady=bool(spec.get("steady")),
+            )[0]
         elif kind == "model":
             model, _ = select_model(target)
             det = detect(model.points, target, **options)
