@@ -97,8 +97,9 @@ def test_the_pose_templates_path_is_detect_best_over_the_pose_models() -> None:
     spec = people.METHODS["poses-13"]
     options = {k: v for k, v in spec.items() if k not in ("detector", "templates")}
     for target in (_walker(), pedestrian_models()[1].points * 150 + 20):
-        det, _, error = people._detect(spec, target, "unused")
+        det, _, error, alternatives = people._detect(spec, target, "unused")
         assert error == "" and det is not None
+        assert len(alternatives) == 13 and sum(a is det for a in alternatives) == 1
         best = recontour.detect_best(
             [m.points for m in pose_models()], target, shortlist=13, **options
         )
@@ -179,7 +180,8 @@ def test_held_out_people_are_the_accepted_held_out_silhouettes() -> None:
 def test_a_small_run_scores_every_method_on_the_same_cases(tmp_path: Path) -> None:
     summary = people.evaluate_people(
         ROOT, tmp_path, people=1, levels=[40], kinds=["rectangle"],
-        methods=["models", "models-default", "paper"], workers=1, quiet=True, plots=False,
+        methods=["models", "models-default", "paper", "poses-13"], workers=1, quiet=True,
+        plots=False,
     )  # fmt: skip
     report = json.loads((tmp_path / "summary.json").read_text())
     groups = report["config"]["classes"]
@@ -187,6 +189,12 @@ def test_a_small_run_scores_every_method_on_the_same_cases(tmp_path: Path) -> No
     assert report["cases"]["occluded"] + report["cases"]["skipped"] == 12
     assert report["cases"]["detector_errors"] == 0
     assert "goals" not in report["methods"]["models"]
+    # A perfect choice among the pose templates bounds poses-13 (every template's detection is
+    # scored); the one-model methods have no choice to bound.
+    ceiling = report["methods"]["poses-13"]["choice_ceiling"]
+    assert ceiling["unoccluded_correct"] >= summary.unoccluded("poses-13")
+    assert report["methods"]["models"].get("choice_ceiling") is None
+    assert "perfect choice" in (tmp_path / "summary.md").read_text()
     with (tmp_path / "cases.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     by = {}
@@ -217,8 +225,10 @@ def test_a_person_method_s_options_reach_the_tracker_s_detector() -> None:
     target = recontour.pedestrian_models()[0].points * 100 + np.array([3.0, 7.0])
     target[40:55] += np.array([9.0, 0.0])  # a bump, so the settings matter
     low = {"residual_high": 0.01, "residual_low": 0.005}
-    det, _, error = people._detect({"detector": "person", "arc_candidates": 8, **low}, target, "")
-    assert error == "" and det is not None
+    det, _, error, alternatives = people._detect(
+        {"detector": "person", "arc_candidates": 8, **low}, target, ""
+    )
+    assert error == "" and det is not None and alternatives == []
     config = TrackConfig(arc_candidates=8)
     want, _ = detect_person(target, config=config, params=recontour.Params(**low))
     plain, _ = detect_person(target)

@@ -275,13 +275,16 @@ def _template_set(
 
 def _detect(
     spec: Mapping[str, Any], target: FloatArray, data: str
-) -> tuple[DetectionLike | None, float, str]:
-    """One method's detection of a target, its seconds, and an error message if it failed."""
+) -> tuple[DetectionLike | None, float, str, list[DetectionLike]]:
+    """One method's detection of a target, its seconds, an error message if it failed, and for
+    a method with several templates every template's detection (for the perfect choice's
+    ceiling, :func:`recontour.evaluation._choice_ceiling`; empty otherwise)."""
     from recontour import Params, detect
     from recontour.models import select_model
     from recontour.pipeline import TrackConfig, detect_person
 
     options = {k: v for k, v in spec.items() if k not in ("detector", "steady", "templates")}
+    alternatives: list[DetectionLike] = []
     t0 = time.perf_counter()
     try:
         kind = spec["detector"]
@@ -301,18 +304,18 @@ def _detect(
             det = detect(model.points, target, **options)
         else:
             source = data if kind == "exemplars" else None
-            det = _detect_among(target, int(spec["templates"]), options, source)
+            det, alternatives = _detect_among(target, int(spec["templates"]), options, source)
     except Exception as exc:  # a detector failure is a failed case, reported, not a crash
-        return None, time.perf_counter() - t0, f"{type(exc).__name__}: {exc}"
-    return det, time.perf_counter() - t0, ""
+        return None, time.perf_counter() - t0, f"{type(exc).__name__}: {exc}", []
+    return det, time.perf_counter() - t0, "", alternatives
 
 
 def _detect_among(
     target: FloatArray, count: int, options: Mapping[str, Any], data: str | None
-) -> DetectionLike:
+) -> tuple[DetectionLike, list[DetectionLike]]:
     """:func:`recontour.detect_best` over the ``count`` templates of :func:`_template_set`
     least dissimilar to the target, through one compiled set (the same detections, the
-    templates described once)."""
+    templates described once); also every template's detection."""
     from recontour._api import _best, _detection, _least, _params
 
     pool, shapes = _template_set(data, tuple(sorted(options.items())))
@@ -323,7 +326,8 @@ def _detect_among(
         dets, [shapes[i] for i in chosen], range(len(chosen)), _params(None, dict(options)),
         compare=_pool_compare(pool, chosen),
     )  # fmt: skip
-    return dets[at]
+    every: list[DetectionLike] = list(dets)
+    return dets[at], every
 
 
 @dataclass(frozen=True)
@@ -397,7 +401,7 @@ def _run_person(task: _Task) -> tuple[list[CaseResult], int]:
         )
         for name, items in task.methods:
             spec = dict(items)
-            det, seconds, error = _detect(spec, target, task.data)
+            det, seconds, error, alternatives = _detect(spec, target, task.data)
             rows.append(
                 _score_case(
                     task=_Case(p.group, p.number, mode),
@@ -416,6 +420,7 @@ def _run_person(task: _Task) -> tuple[list[CaseResult], int]:
                     area=shape.area,
                     occluded_error=occ_err,
                     refine_ends=spec.get("method", "ours") == "ours",
+                    alternatives=alternatives,
                 )
             )
     return rows, skipped
