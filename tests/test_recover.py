@@ -5,20 +5,23 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
 import pytest
 
+import recontour
 from _data import MPEG7, needs_mpeg7
 from recontour import ContourError
+from recontour import recover as recover_module
 from recontour._geometry import distances_to_polygon, signed_area
 from recontour.cli import main
 from recontour.evaluation import occlusion_case, score_flags
 from recontour.io import contour_from_mask
 from recontour.models import pedestrian_models, pose_models, save_models
 from recontour.occlusion import arc_weights
-from recontour.recover import Recovery, recover_shape
+from recontour.recover import MULTI_TEMPLATE, POSE_RANKING, SHORTLIST, Recovery, recover_shape
 
 BAG = (55, 110, 110, 140)  # x0, y0, x1, y1: a box carried at the hip, sticking out in front
 HAT = (40, 20, 100, 60)  # a box over the head and the face, sticking out in front
@@ -95,6 +98,28 @@ def test_pose_models_by_default(images: dict[str, Path]) -> None:
     # A box at the hip is what some of the training people carry: a pose model explains it.
     bag = recover_shape(images["bag"])
     assert not bag.is_occluded and bag.model in poses
+
+
+def test_the_pose_models_are_ranked_with_their_own_options(
+    images: dict[str, Path], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Without templates the detection is detect_best's over the pose models with the
+    multi-template settings and POSE_RANKING; given templates, the ranking's defaults."""
+    calls: list[dict[str, Any]] = []
+
+    def spy(models: Any, target: Any, **kwargs: Any) -> Any:
+        calls.append({"count": len(models), **kwargs})
+        return recontour.detect_best(models, target, **kwargs)
+
+    monkeypatch.setattr(recover_module, "detect_best", spy)
+    r = recover_shape(images["hat"])
+    want = {"count": len(pose_models()), "shortlist": SHORTLIST, "method": "ours"}
+    assert calls == [{**want, **MULTI_TEMPLATE, **POSE_RANKING}]
+    assert POSE_RANKING["tolerance"] != recontour.detect_best.__kwdefaults__["tolerance"]
+    calls.clear()
+    recover_shape(images["hat"], templates=[m.points for m in pose_models()[:3]])
+    assert calls == [{"count": 3, "shortlist": 3, "method": "ours", **MULTI_TEMPLATE}]
+    assert r.model in {m.name for m in pose_models()}
 
 
 def test_one_template_finds_a_cut(images: dict[str, Path]) -> None:

@@ -33,11 +33,13 @@ Methods (:data:`METHODS`):
 * ``poses-13``: the shipped pose models (:func:`recontour.models.pose_models`: the average
   outlines of 43 pose clusters of the training silhouettes) as templates, the 13 least
   LAII-dissimilar, :func:`recontour.detect_best` with the MPEG-7 benchmark's ``ours-13``
-  settings;
+  settings and the pose models' ranking (:data:`recontour.recover.POSE_RANKING`): what
+  ``recontour recover IMAGE`` does;
 * ``exemplars-13``: the training silhouettes themselves as templates instead of the six
   averages (every :data:`EXEMPLAR_EVERY`-th accepted silhouette not held out, read from the data
   folder at run time, never shipped), the 13 least LAII-dissimilar, :func:`recontour.detect_best`
-  with the MPEG-7 benchmark's ``ours-13`` settings: what many templates would give.
+  with the MPEG-7 benchmark's ``ours-13`` settings and its ranking: what many templates would
+  give.
 
 A case's ``class`` in ``cases.csv`` is the person's group and ``member`` its number there, so
 :mod:`recontour.compare` pairs two runs' cases as it does MPEG-7's. The 95 % intervals resample
@@ -87,6 +89,7 @@ from recontour.evaluation import (
 )
 from recontour.occlusion import KINDS as SHAPE_KINDS
 from recontour.occlusion import MODES
+from recontour.recover import MULTI_TEMPLATE, POSE_RANKING
 
 __all__ = [
     "EXEMPLAR_EVERY",
@@ -120,8 +123,8 @@ METHODS: dict[str, dict[str, Any]] = {
     "models-steady": {"detector": "person", "steady": True},
     "models-default": {"detector": "model"},
     "paper": {"detector": "model", "method": "paper"},
-    "poses-13": {"detector": "poses", "templates": 13, "cut_edges": True, "target_n": 150},
-    "exemplars-13": {"detector": "exemplars", "templates": 13, "cut_edges": True, "target_n": 150},
+    "poses-13": {"detector": "poses", "templates": 13, **MULTI_TEMPLATE, **POSE_RANKING},
+    "exemplars-13": {"detector": "exemplars", "templates": 13, **MULTI_TEMPLATE},
 }
 
 #: Of the training silhouettes (accepted by the sorting rule, not held out), every this-many-th is
@@ -310,6 +313,19 @@ def _detect(
     return det, time.perf_counter() - t0, "", alternatives
 
 
+#: :func:`recontour.detect_best`'s ranking options, by the name of the ranking's own argument
+#: (``recontour._api._best``): a spec may hold them beside the Params fields.
+_RANKING: Final[dict[str, str]] = {
+    "tolerance": "tolerance",
+    "side": "side",
+    "hidden_cost": "hidden_cost",
+    "recovery_weight": "weight",
+    "recovery_margin": "margin",
+    "agreement": "agreement",
+    "agreement_margin": "agreement_margin",
+}
+
+
 def _detect_among(
     target: FloatArray, count: int, options: Mapping[str, Any], data: str | None
 ) -> tuple[DetectionLike, list[DetectionLike]]:
@@ -318,13 +334,15 @@ def _detect_among(
     templates described once); also every template's detection."""
     from recontour._api import _best, _detection, _least, _params
 
-    pool, shapes = _template_set(data, tuple(sorted(options.items())))
+    ranking = {_RANKING[k]: v for k, v in options.items() if k in _RANKING}
+    params = {k: v for k, v in options.items() if k not in _RANKING}
+    pool, shapes = _template_set(data, tuple(sorted(params.items())))
     t = np.ascontiguousarray(target, dtype=np.float64)
     chosen = [int(i) for i in _least(pool.dissimilarities(t, list(range(len(shapes)))), count)]
     dets = [_detection(d) for d in pool.detect(t, chosen)]
     at, _, _ = _best(
-        dets, [shapes[i] for i in chosen], range(len(chosen)), _params(None, dict(options)),
-        compare=_pool_compare(pool, chosen),
+        dets, [shapes[i] for i in chosen], range(len(chosen)), _params(None, params),
+        compare=_pool_compare(pool, chosen), **ranking,
     )  # fmt: skip
     every: list[DetectionLike] = list(dets)
     return dets[at], every

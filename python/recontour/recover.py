@@ -32,7 +32,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -55,7 +55,7 @@ from recontour._api import (
 from recontour._geometry import arc_weights, cyclic_runs
 from recontour.cli import UserError, models_option
 
-__all__ = ["SHORTLIST", "Recovery", "recover_shape", "register"]
+__all__ = ["MULTI_TEMPLATE", "POSE_RANKING", "SHORTLIST", "Recovery", "recover_shape", "register"]
 
 FloatArray = NDArray[np.float64]
 
@@ -68,6 +68,19 @@ SHORTLIST = 13
 #: ``ours-13``; also for the pose models. One template, or a pedestrian model, takes the
 #: defaults).
 MULTI_TEMPLATE: dict[str, Any] = {"cut_edges": True, "target_n": 150}
+
+#: :func:`recontour.detect_best`'s ranking options with the pose models as templates (other
+#: templates take its defaults). The pose models are averages of many people, so a real person
+#: strays further from the nearest of them than an MPEG-7 member from its class's templates: a
+#: target point counts as explained within 0.08 of sqrt(area) (``tolerance``, default 0.05),
+#: and the recovered contour's likeness to the other templates weighs half as much
+#: (``recovery_weight`` 4, default 8). Measured on the held-out people (``recontour evaluate
+#: people``, ``poses-13``, 4721 occluded cases, 88 unoccluded): unoccluded people judged so
+#: 0.80 -> 0.90, add .17 .20 .24 .26 .21 -> .19 .21 .25 .27 .18 (20-60 %), cut .08 .14 .11 .13
+#: .15 -> .10 .16 .12 .13 .16, a person walking past .13 -> .12. Chosen on half the groups
+#: (pennfudan, probe3-001, probe3-003: unoccluded 0.75 -> 0.87, add +.013, cut +.011) and
+#: checked on the other half (0.86 -> 0.94, add -.001, cut +.009).
+POSE_RANKING: dict[str, Any] = {"tolerance": 0.08, "recovery_weight": 4.0}
 
 Method = Literal["ours", "paper", "crude"]
 _METHODS = ("ours", "paper", "crude")
@@ -170,7 +183,8 @@ def recover_shape(
         Unoccluded shapes to compare with, as images or contours. One: :func:`recontour.detect`
         against it; several: :func:`recontour.detect_best` over the :data:`SHORTLIST` least
         dissimilar, with :data:`MULTI_TEMPLATE`. None: the shipped pose models
-        (:func:`recontour.models.pose_models`) as several templates, unless ``models`` is given.
+        (:func:`recontour.models.pose_models`) as several templates, ranked with
+        :data:`POSE_RANKING`, unless ``models`` is given.
     models : sequence of recontour.models.PedestrianModel, keyword-only
         Pedestrian models: detect against the one :func:`recontour.models.select_model` picks
         (as the tracker does; ``recontour.pedestrian_models()`` for the six shipped ones).
@@ -219,8 +233,10 @@ def _recover(
     shapes: Sequence[tuple[FloatArray, str]],
     models: Sequence[Any] | None,
     method: Method,
+    ranking: Mapping[str, Any] | None = None,
 ) -> Recovery:
-    """:func:`recover_shape` on a traced contour and its templates as (contour, label) pairs."""
+    """:func:`recover_shape` on a traced contour and its templates as (contour, label) pairs;
+    ``ranking``: :func:`recontour.detect_best`'s ranking options for several templates."""
     if len(shapes) > 1:
         best = detect_best(
             [s for s, _ in shapes],
@@ -228,6 +244,7 @@ def _recover(
             shortlist=min(SHORTLIST, len(shapes)),
             method=method,
             **MULTI_TEMPLATE,
+            **(ranking or {}),
         )
         det, label = best.detection, shapes[best.index][1]
     elif shapes:
@@ -236,7 +253,7 @@ def _recover(
         from recontour.models import pose_models
 
         poses = [(m.points, m.name) for m in pose_models()]
-        return _recover(contour, poses, None, method)
+        return _recover(contour, poses, None, method, POSE_RANKING)
     else:
         from recontour.models import select_model
 
