@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -747,6 +748,54 @@ def test_the_agreement_check_at_its_margins() -> None:
     assert _agreed(readings, scores, 0, 0.6, 0.125 - 1e-9) == 0
     # At agreement 1 every occlusion short of a perfect overlap gives way.
     assert _agreed(readings, scores, 0, 1.0, 0.125) == 1
+
+
+def test_the_consensus_keeps_the_best_ranked_reading_closest_to_the_weighted_majority() -> None:
+    from recontour._api import CONSENSUS_SCALE, _consensus
+
+    # Equal misfits: points 2-5 are flagged by three of four readings, 9 by one.
+    scores = np.full(4, 0.3)
+    readings = [_reading(2, 3, 9), _reading(2, 3, 4, 5), _reading(2, 3, 4, 5), _reading(4, 5)]
+    assert _consensus(readings, scores, [0, 1]) == 1  # IoU 1 against 2/5
+    assert _consensus(readings, scores, [0]) == 0  # only the candidates count
+    assert _consensus(readings, scores, [3, 0]) == 3  # IoU 2/4 against 2/5
+    # Equals: the best ranked (the first of the order) is kept.
+    assert _consensus(readings, scores, [2, 1]) == 2
+    # Weights: a reading one scale worse in misfit votes exp(-1) as much. The first alone now
+    # outweighs the other three on point 9 (1 > 3 exp(-5)), and the others' 2-5 lose their
+    # majority where the first does not flag them (4, 5: 2 exp(-5) + ... < half).
+    far = np.array([0.3, *(0.3 + 5 * CONSENSUS_SCALE for _ in range(3))])
+    assert _consensus(readings, far, [1, 0]) == 0
+    # Nothing flagged by a majority: the reading that flags nothing agrees best (IoU 1).
+    quiet = [_reading(), _reading(1), _reading(7), _reading(12)]
+    assert _consensus(quiet, scores, [1, 0]) == 0
+    # Readings of differently resampled targets cannot be compared: the best ranked is kept.
+    mixed = [_reading(1, 2), _reading(1, 2, points=30), _reading(1, 2)]
+    assert _consensus(mixed, scores[:3], [2, 0, 1]) == 2
+
+
+@pytest.mark.parametrize("bad", [-1, 1.5, True, "2", None])
+def test_consensus_must_be_a_count(bad: object) -> None:
+    circle = _circle()
+    with pytest.raises(recontour.ContourError, match="consensus must be an int >= 0"):
+        recontour.detect_best([circle], circle, consensus=bad)  # type: ignore[arg-type]
+
+
+def test_detect_best_passes_its_consensus_to_the_ranking(monkeypatch: pytest.MonkeyPatch) -> None:
+    from recontour import _api
+
+    seen: list[int] = []
+    real = _api._best
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        seen.append(kwargs["consensus"])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(_api, "_best", spy)
+    circle, box = _circle(), square(50.0)
+    for k in (0, 3):
+        assert recontour.detect_best([box, circle], circle, consensus=k).index == 1
+    assert seen == [0, 3]
 
 
 def test_misfit_of_a_collapsed_model_is_one_and_of_a_small_one_is_measured() -> None:

@@ -7,6 +7,8 @@ Environments", Computational and Mathematical Methods in Medicine 2012, doi:10.1
 from recontour._api import (
     AGREEMENT,
     AGREEMENT_MARGIN,
+    CONSENSUS_SCALE,
+    CONSENSUS_SHARE,
     CUT_END_STEPS,
     END_TOLERANCE,
     HIDDEN_COST,
@@ -40,6 +42,8 @@ from recontour.pipeline import track
 __all__ = [
     "AGREEMENT",
     "AGREEMENT_MARGIN",
+    "CONSENSUS_SCALE",
+    "CONSENSUS_SHARE",
     "CUT_END_STEPS",
     "END_TOLERANCE",
     "HIDDEN_COST",

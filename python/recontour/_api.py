@@ -1293,6 +1293,42 @@ def _agreed(
     return alt
 
 
+#: :func:`detect_best`'s consensus (``consensus=k``): a detection's vote in the consensus of
+#: flagged target points weighs ``exp(-(misfit - least misfit) / CONSENSUS_SCALE)``.
+CONSENSUS_SCALE = 0.05
+
+#: See :data:`CONSENSUS_SCALE`: a target point is in the consensus when the votes that flag it
+#: weigh more than this share of all.
+CONSENSUS_SHARE = 0.5
+
+
+def _check_consensus(value: object) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ContourError(f"consensus must be an int >= 0, got {value!r}")
+    return int(value)
+
+
+def _consensus(dets: Sequence[Detection], scores: FloatArray, order: Sequence[int]) -> int:
+    """Of ``order`` (positions in ``dets``, best ranked first), the detection whose flagged
+    target points overlap the consensus of every detection most (intersection over union; 1
+    when both are empty), the best ranked of equals; ``order[0]`` when the detections do not
+    share one resampled target. The consensus: the target points flagged by votes weighing
+    more than :data:`CONSENSUS_SHARE` of all, each detection's vote weighing
+    ``exp(-(misfit - least) / CONSENSUS_SCALE)``."""
+    flags = [np.asarray(d.target_occluded, dtype=np.bool_) for d in dets]
+    if len({f.shape for f in flags}) != 1:
+        return order[0]
+    f = np.stack(flags)
+    w = np.exp(-(scores - scores.min()) / CONSENSUS_SCALE)
+    vote = (w[:, None] * f).sum(axis=0) > CONSENSUS_SHARE * w.sum()
+
+    def overlap(j: int) -> float:
+        union = int(np.count_nonzero(f[j] | vote))
+        return 1.0 if union == 0 else np.count_nonzero(f[j] & vote) / union
+
+    return max(order, key=overlap)  # max keeps the first of equals
+
+
 def _best(
     dets: Sequence[Detection],
     models: list[FloatArray],
@@ -1306,6 +1342,7 @@ def _best(
     margin: float = RECOVERY_MARGIN,
     agreement: float = AGREEMENT,
     agreement_margin: float = AGREEMENT_MARGIN,
+    consensus: int = 0,
     compare: Compare | None = None,
 ) -> tuple[int, FloatArray, FloatArray]:
     """The ranking of :func:`detect_best`: ``dets[j]`` is the detection against
@@ -1317,13 +1354,16 @@ def _best(
     recovered = np.full(len(dets), np.nan)
     near = np.flatnonzero(scores <= scores.min() + margin)
     if weight == 0 or len(near) < 2 or len(models) < 2:
-        at = int(np.argmin(scores))
+        order = near[np.argsort(scores[near], kind="stable")]  # the first is argmin(scores)
     else:
         compare = compare or _comparer(models, params)
         for j, value in _least_to_others(dets, near.tolist(), own, len(models), compare).items():
             recovered[j] = value
         ranked = scores[near] + weight * recovered[near]
-        at = int(near[np.argmin(ranked)])
+        order = near[np.argsort(ranked, kind="stable")]
+    at = int(order[0])
+    if consensus > 1 and len(order) > 1:
+        at = _consensus(dets, scores, [int(j) for j in order[:consensus]])
     return _agreed(dets, scores, at, agreement, agreement_margin), scores, recovered
 
 
@@ -1364,6 +1404,7 @@ def detect_best(
     recovery_margin: float = RECOVERY_MARGIN,
     agreement: float = AGREEMENT,
     agreement_margin: float = AGREEMENT_MARGIN,
+    consensus: int = 0,
     **overrides: Any,
 ) -> BestDetection:
     """:func:`detect` against several models (e.g. several templates of a class), keeping the
@@ -1387,6 +1428,16 @@ def detect_best(
     detection's misfit is within ``agreement_margin`` of its own, that one wins instead. A
     template's own difference from the target (a longer fin, a thinner leg) is read as occlusion
     where that template differs; a real occluder hides the same part from all of them.
+
+    With ``consensus=k`` (k >= 2), before the agreement check, the winner is the one of the
+    ``k`` best ranked (misfit plus recovered dissimilarity, among those within the margin)
+    whose flagged target points overlap most the points that the detections, weighted by their
+    misfits (:data:`CONSENSUS_SCALE`), flag by a majority (:data:`CONSENSUS_SHARE`). With the
+    shipped pose models as templates of real people it found more added and cut parts and
+    judged more unoccluded people so (:data:`recontour.recover.POSE_RANKING` has the numbers).
+    Off by default: a similar vote among the best-ranked detections, tried on the occluded
+    MPEG-7 benchmark with its class templates, found more cut parts at some levels and fewer
+    added ones at 30 %.
 
     With ten templates, resampling the target finer than the models (``target_n=150`` with
     the default ``n=100``, as the evaluation's ``ours-13`` does) lifted success on all four
@@ -1422,6 +1473,9 @@ def detect_best(
     agreement_margin : float, keyword-only
         At least 0: how far above the winner's misfit the best unoccluded detection may be and
         still replace a winner that fails the agreement check.
+    consensus : int, keyword-only
+        At least 0: the number of best-ranked detections the consensus chooses among (see
+        above); 0 or 1 turns it off.
     **overrides
         Fields of :class:`Params` to change.
 
@@ -1449,6 +1503,7 @@ def detect_best(
     _check_nonnegative(recovery_margin, "recovery_margin")
     _check_unit(agreement, "agreement")
     _check_nonnegative(agreement_margin, "agreement_margin")
+    consensus = _check_consensus(consensus)
     _check_threads(threads)
     options = _params(params, overrides)
     if shortlist is None:
@@ -1470,6 +1525,7 @@ def detect_best(
         margin=recovery_margin,
         agreement=agreement,
         agreement_margin=agreement_margin,
+        consensus=consensus,
     )
     every, every_recovered = np.full(len(model_list), np.nan), np.full(len(model_list), np.nan)
     every[chosen], every_recovered[chosen] = scores, recovered

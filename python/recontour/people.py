@@ -323,6 +323,7 @@ _RANKING: Final[dict[str, str]] = {
     "recovery_margin": "margin",
     "agreement": "agreement",
     "agreement_margin": "agreement_margin",
+    "consensus": "consensus",
 }
 
 

@@ -73,14 +73,16 @@ MULTI_TEMPLATE: dict[str, Any] = {"cut_edges": True, "target_n": 150}
 #: templates take its defaults). The pose models are averages of many people, so a real person
 #: strays further from the nearest of them than an MPEG-7 member from its class's templates: a
 #: target point counts as explained within 0.08 of sqrt(area) (``tolerance``, default 0.05),
-#: and the recovered contour's likeness to the other templates weighs half as much
-#: (``recovery_weight`` 4, default 8). Measured on the held-out people (``recontour evaluate
-#: people``, ``poses-13``, 4721 occluded cases, 88 unoccluded): unoccluded people judged so
-#: 0.80 -> 0.90, add .17 .20 .24 .26 .21 -> .19 .21 .25 .27 .18 (20-60 %), cut .08 .14 .11 .13
-#: .15 -> .10 .16 .12 .13 .16, a person walking past .13 -> .12. Chosen on half the groups
-#: (pennfudan, probe3-001, probe3-003: unoccluded 0.75 -> 0.87, add +.013, cut +.011) and
-#: checked on the other half (0.86 -> 0.94, add -.001, cut +.009).
-POSE_RANKING: dict[str, Any] = {"tolerance": 0.08, "recovery_weight": 4.0}
+#: the recovered contour's likeness to the other templates weighs half as much
+#: (``recovery_weight`` 4, default 8), and of the three best so ranked the one closest to the
+#: templates' weighted consensus wins (``consensus`` 3, default off). Chosen offline from every
+#: template's detection of every case, on half the held-out groups (pennfudan, probe3-001,
+#: probe3-003) and checked on the other half. Measured on the held-out people (``recontour
+#: evaluate people``, ``poses-13``, 4721 occluded cases, 88 unoccluded) against the defaults:
+#: unoccluded people judged so 0.80 -> 0.91; add .17 .20 .24 .26 .21 -> .22 .23 .28 .27 .19
+#: (20-60 %: 60 % worse), cut .08 .14 .11 .13 .15 -> .10 .17 .14 .15 .17; a person walking
+#: past .13 -> .11 (worse); recovered over occluded error add 0.92 -> 0.78, cut 0.98 -> 0.89.
+POSE_RANKING: dict[str, Any] = {"tolerance": 0.08, "recovery_weight": 4.0, "consensus": 3}
 
 Method = Literal["ours", "paper", "crude"]
 _METHODS = ("ours", "paper", "crude")
