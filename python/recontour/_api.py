@@ -1435,9 +1435,10 @@ def detect_best(
     misfits (:data:`CONSENSUS_SCALE`), flag by a majority (:data:`CONSENSUS_SHARE`). With the
     shipped pose models as templates of real people it found more added and cut parts and
     judged more unoccluded people so (:data:`recontour.recover.POSE_RANKING` has the numbers).
-    Off by default: a similar vote among the best-ranked detections, tried on the occluded
-    MPEG-7 benchmark with its class templates, found more cut parts at some levels and fewer
-    added ones at 30 %.
+    Off by default: on the occluded MPEG-7 benchmark's 5-member sweep (six classes, 13 class
+    templates, levels 20-60 %) ``consensus=3`` found fewer added parts (.79 .77 .71 .55 .27 ->
+    .77 .75 .64 .51 .23) and about as many cut ones (.63 .74 .80 .74 .56 -> .63 .71 .80 .72
+    .57), the unoccluded members all judged so either way.
 
     With ten templates, resampling the target finer than the models (``target_n=150`` with
     the default ``n=100``, as the evaluation's ``ours-13`` does) lifted success on all four
