@@ -21,7 +21,7 @@ from recontour.evaluation import occlusion_case, score_flags
 from recontour.io import contour_from_mask
 from recontour.models import pedestrian_models, pose_models, save_models
 from recontour.occlusion import arc_weights
-from recontour.recover import MULTI_TEMPLATE, POSE_RANKING, SHORTLIST, Recovery, recover_shape
+from recontour.recover import MULTI_TEMPLATE, PEOPLE_RANKING, SHORTLIST, Recovery, recover_shape
 
 BAG = (55, 110, 110, 140)  # x0, y0, x1, y1: a box carried at the hip, sticking out in front
 HAT = (40, 20, 100, 60)  # a box over the head and the face, sticking out in front
@@ -104,7 +104,7 @@ def test_the_pose_models_are_ranked_with_their_own_options(
     images: dict[str, Path], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Without templates the detection is detect_best's over the pose models with the
-    multi-template settings and POSE_RANKING; given templates, the ranking's defaults."""
+    multi-template settings and PEOPLE_RANKING; given templates, the ranking's defaults."""
     calls: list[dict[str, Any]] = []
 
     def spy(models: Any, target: Any, **kwargs: Any) -> Any:
@@ -114,8 +114,8 @@ def test_the_pose_models_are_ranked_with_their_own_options(
     monkeypatch.setattr(recover_module, "detect_best", spy)
     r = recover_shape(images["hat"])
     want = {"count": len(pose_models()), "shortlist": SHORTLIST, "method": "ours"}
-    assert calls == [{**want, **MULTI_TEMPLATE, **POSE_RANKING}]
-    assert POSE_RANKING["tolerance"] != recontour.detect_best.__kwdefaults__["tolerance"]
+    assert calls == [{**want, **MULTI_TEMPLATE, **PEOPLE_RANKING}]
+    assert PEOPLE_RANKING["tolerance"] != recontour.detect_best.__kwdefaults__["tolerance"]
     calls.clear()
     recover_shape(images["hat"], templates=[m.points for m in pose_models()[:3]])
     assert calls == [{"count": 3, "shortlist": 3, "method": "ours", **MULTI_TEMPLATE}]

@@ -1434,7 +1434,7 @@ def detect_best(
     whose flagged target points overlap most the points that the detections, weighted by their
     misfits (:data:`CONSENSUS_SCALE`), flag by a majority (:data:`CONSENSUS_SHARE`). With the
     shipped pose models as templates of real people it found more added and cut parts and
-    judged more unoccluded people so (:data:`recontour.recover.POSE_RANKING` has the numbers).
+    judged more unoccluded people so (:data:`recontour.recover.PEOPLE_RANKING` has the numbers).
     Off by default: on the occluded MPEG-7 benchmark's 5-member sweep (six classes, 13 class
     templates, levels 20-60 %) ``consensus=3`` found fewer added parts (.79 .77 .71 .55 .27 ->
     .77 .75 .64 .51 .23) and about as many cut ones (.63 .74 .80 .74 .56 -> .63 .71 .80 .72

@@ -33,13 +33,13 @@ Methods (:data:`METHODS`):
 * ``poses-13``: the shipped pose models (:func:`recontour.models.pose_models`: the average
   outlines of 43 pose clusters of the training silhouettes) as templates, the 13 least
   LAII-dissimilar, :func:`recontour.detect_best` with the MPEG-7 benchmark's ``ours-13``
-  settings and the pose models' ranking (:data:`recontour.recover.POSE_RANKING`): what
+  settings and the ranking for people (:data:`recontour.recover.PEOPLE_RANKING`): what
   ``recontour recover IMAGE`` does;
 * ``exemplars-13``: the training silhouettes themselves as templates instead of the six
   averages (every :data:`EXEMPLAR_EVERY`-th accepted silhouette not held out, read from the data
   folder at run time, never shipped), the 13 least LAII-dissimilar, :func:`recontour.detect_best`
-  with the MPEG-7 benchmark's ``ours-13`` settings and its ranking: what many templates would
-  give.
+  with the MPEG-7 benchmark's ``ours-13`` settings and the ranking for people: what many
+  templates would give.
 
 A case's ``class`` in ``cases.csv`` is the person's group and ``member`` its number there, so
 :mod:`recontour.compare` pairs two runs' cases as it does MPEG-7's. The 95 % intervals resample
@@ -89,7 +89,7 @@ from recontour.evaluation import (
 )
 from recontour.occlusion import KINDS as SHAPE_KINDS
 from recontour.occlusion import MODES
-from recontour.recover import MULTI_TEMPLATE, POSE_RANKING
+from recontour.recover import MULTI_TEMPLATE, PEOPLE_RANKING
 
 __all__ = [
     "EXEMPLAR_EVERY",
@@ -123,8 +123,8 @@ METHODS: dict[str, dict[str, Any]] = {
     "models-steady": {"detector": "person", "steady": True},
     "models-default": {"detector": "model"},
     "paper": {"detector": "model", "method": "paper"},
-    "poses-13": {"detector": "poses", "templates": 13, **MULTI_TEMPLATE, **POSE_RANKING},
-    "exemplars-13": {"detector": "exemplars", "templates": 13, **MULTI_TEMPLATE},
+    "poses-13": {"detector": "poses", "templates": 13, **MULTI_TEMPLATE, **PEOPLE_RANKING},
+    "exemplars-13": {"detector": "exemplars", "templates": 13, **MULTI_TEMPLATE, **PEOPLE_RANKING},
 }
 
 #: Of the training silhouettes (accepted by the sorting rule, not held out), every this-many-th is

@@ -55,7 +55,7 @@ from recontour._api import (
 from recontour._geometry import arc_weights, cyclic_runs
 from recontour.cli import UserError, models_option
 
-__all__ = ["MULTI_TEMPLATE", "POSE_RANKING", "SHORTLIST", "Recovery", "recover_shape", "register"]
+__all__ = ["MULTI_TEMPLATE", "PEOPLE_RANKING", "SHORTLIST", "Recovery", "recover_shape", "register"]
 
 FloatArray = NDArray[np.float64]
 
@@ -69,20 +69,23 @@ SHORTLIST = 13
 #: defaults).
 MULTI_TEMPLATE: dict[str, Any] = {"cut_edges": True, "target_n": 150}
 
-#: :func:`recontour.detect_best`'s ranking options with the pose models as templates (other
-#: templates take its defaults). The pose models are averages of many people, so a real person
-#: strays further from the nearest of them than an MPEG-7 member from its class's templates: a
-#: target point counts as explained within 0.08 of sqrt(area) (``tolerance``, default 0.05),
-#: the recovered contour's likeness to the other templates weighs half as much
-#: (``recovery_weight`` 4, default 8), and of the three best so ranked the one closest to the
-#: templates' weighted consensus wins (``consensus`` 3, default off). Chosen offline from every
-#: template's detection of every case, on half the held-out groups (pennfudan, probe3-001,
-#: probe3-003) and checked on the other half. Measured on the held-out people (``recontour
-#: evaluate people``, ``poses-13``, 4721 occluded cases, 88 unoccluded) against the defaults:
-#: unoccluded people judged so 0.80 -> 0.91; add .17 .20 .24 .26 .21 -> .22 .23 .28 .27 .19
-#: (20-60 %: 60 % worse), cut .08 .14 .11 .13 .15 -> .10 .17 .14 .15 .17; a person walking
-#: past .13 -> .11 (worse); recovered over occluded error add 0.92 -> 0.78, cut 0.98 -> 0.89.
-POSE_RANKING: dict[str, Any] = {"tolerance": 0.08, "recovery_weight": 4.0, "consensus": 3}
+#: :func:`recontour.detect_best`'s ranking options with templates of people: the pose models
+#: (:func:`recover_shape` without templates; other templates take the defaults). The pose models
+#: are averages of many people, so a real person strays further from the nearest of them than
+#: an MPEG-7 member from its class's templates: a target point counts as explained within 0.08
+#: of sqrt(area) (``tolerance``, default 0.05), the recovered contour's likeness to the other
+#: templates weighs half as much (``recovery_weight`` 4, default 8), and of the three best so
+#: ranked the one closest to the templates' weighted consensus wins (``consensus`` 3, default
+#: off). Chosen offline from every pose template's detection of every case, on half the
+#: held-out groups (pennfudan, probe3-001, probe3-003) and checked on the other half. Measured
+#: on the held-out people (``recontour evaluate people``, 4721 occluded cases, 88 unoccluded)
+#: against the defaults, ``poses-13``: unoccluded people judged so 0.80 -> 0.91; add .17 .20
+#: .24 .26 .21 -> .22 .23 .28 .27 .19 (20-60 %: 60 % worse), cut .08 .14 .11 .13 .15 -> .10
+#: .17 .14 .15 .17; a person walking past .13 -> .11 (worse); recovered over occluded error
+#: add 0.92 -> 0.78, cut 0.98 -> 0.89. With the training silhouettes as templates
+#: (``exemplars-13``, not used to choose it): unoccluded 0.80 -> 0.91, add .18 .22 .23 .23 .18
+#: -> .20 .24 .24 .24 .16, cut .14 .15 .15 .15 .17 -> .17 .18 .17 .16 .14.
+PEOPLE_RANKING: dict[str, Any] = {"tolerance": 0.08, "recovery_weight": 4.0, "consensus": 3}
 
 Method = Literal["ours", "paper", "crude"]
 _METHODS = ("ours", "paper", "crude")
@@ -186,7 +189,7 @@ def recover_shape(
         against it; several: :func:`recontour.detect_best` over the :data:`SHORTLIST` least
         dissimilar, with :data:`MULTI_TEMPLATE`. None: the shipped pose models
         (:func:`recontour.models.pose_models`) as several templates, ranked with
-        :data:`POSE_RANKING`, unless ``models`` is given.
+        :data:`PEOPLE_RANKING`, unless ``models`` is given.
     models : sequence of recontour.models.PedestrianModel, keyword-only
         Pedestrian models: detect against the one :func:`recontour.models.select_model` picks
         (as the tracker does; ``recontour.pedestrian_models()`` for the six shipped ones).
@@ -255,7 +258,7 @@ def _recover(
         from recontour.models import pose_models
 
         poses = [(m.points, m.name) for m in pose_models()]
-        return _recover(contour, poses, None, method, POSE_RANKING)
+        return _recover(contour, poses, None, method, PEOPLE_RANKING)
     else:
         from recontour.models import select_model
 
