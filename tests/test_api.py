@@ -774,6 +774,19 @@ def test_the_consensus_keeps_the_best_ranked_reading_closest_to_the_weighted_maj
     assert _consensus(mixed, scores[:3], [2, 0, 1]) == 2
 
 
+def test_the_ranking_arguments_are_detect_best_s_and_name_the_ranking_s_own() -> None:
+    import inspect
+
+    from recontour._api import RANKING_ARGUMENTS, _best
+
+    best = inspect.signature(recontour.detect_best).parameters
+    own = inspect.signature(_best).parameters
+    not_ranking = {"models", "target", "params", "threads", "shortlist", "overrides"}
+    assert set(RANKING_ARGUMENTS) == set(best) - not_ranking
+    for name, arg in RANKING_ARGUMENTS.items():
+        assert best[name].default == own[arg].default, name
+
+
 @pytest.mark.parametrize("bad", [-1, 1.5, True, "2", None])
 def test_consensus_must_be_a_count(bad: object) -> None:
     circle = _circle()

@@ -12,7 +12,7 @@ import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal, cast
+from typing import Any, Final, Literal, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -1327,6 +1327,20 @@ def _consensus(dets: Sequence[Detection], scores: FloatArray, order: Sequence[in
         return 1.0 if union == 0 else np.count_nonzero(f[j] & vote) / union
 
     return max(order, key=overlap)  # max keeps the first of equals
+
+
+#: :func:`detect_best`'s ranking options, each by the name of :func:`_best`'s argument it
+#: becomes (the evaluation's method specs hold them beside :class:`Params` fields).
+RANKING_ARGUMENTS: Final[dict[str, str]] = {
+    "tolerance": "tolerance",
+    "side": "side",
+    "hidden_cost": "hidden_cost",
+    "recovery_weight": "weight",
+    "recovery_margin": "margin",
+    "agreement": "agreement",
+    "agreement_margin": "agreement_margin",
+    "consensus": "consensus",
+}
 
 
 def _best(

@@ -313,30 +313,16 @@ def _detect(
     return det, time.perf_counter() - t0, "", alternatives
 
 
-#: :func:`recontour.detect_best`'s ranking options, by the name of the ranking's own argument
-#: (``recontour._api._best``): a spec may hold them beside the Params fields.
-_RANKING: Final[dict[str, str]] = {
-    "tolerance": "tolerance",
-    "side": "side",
-    "hidden_cost": "hidden_cost",
-    "recovery_weight": "weight",
-    "recovery_margin": "margin",
-    "agreement": "agreement",
-    "agreement_margin": "agreement_margin",
-    "consensus": "consensus",
-}
-
-
 def _detect_among(
     target: FloatArray, count: int, options: Mapping[str, Any], data: str | None
 ) -> tuple[DetectionLike, list[DetectionLike]]:
     """:func:`recontour.detect_best` over the ``count`` templates of :func:`_template_set`
     least dissimilar to the target, through one compiled set (the same detections, the
     templates described once); also every template's detection."""
-    from recontour._api import _best, _detection, _least, _params
+    from recontour._api import RANKING_ARGUMENTS, _best, _detection, _least, _params
 
-    ranking = {_RANKING[k]: v for k, v in options.items() if k in _RANKING}
-    params = {k: v for k, v in options.items() if k not in _RANKING}
+    ranking = {RANKING_ARGUMENTS[k]: v for k, v in options.items() if k in RANKING_ARGUMENTS}
+    params = {k: v for k, v in options.items() if k not in RANKING_ARGUMENTS}
     pool, shapes = _template_set(data, tuple(sorted(params.items())))
     t = np.ascontiguousarray(target, dtype=np.float64)
     chosen = [int(i) for i in _least(pool.dissimilarities(t, list(range(len(shapes)))), count)]
