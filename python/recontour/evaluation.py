@@ -768,6 +768,29 @@ class _CaseKey(Protocol):
     def mode(self) -> str: ...
 
 
+def _failed_row(
+    class_name: str,
+    member: int,
+    kind: str,
+    mode: str,
+    level: int,
+    method: str,
+    why: str,
+    *,
+    achieved: float = math.nan,
+    true_fraction: float = math.nan,
+    occluded_error: float = math.nan,
+    seconds: float = 0.0,
+) -> CaseResult:
+    """A case's row without a usable detection (it failed, or its worker crashed: ``why``):
+    not a success, no scores."""
+    nan = math.nan
+    return CaseResult(
+        class_name, member, kind, mode, level, achieved, method, False, nan, nan, true_fraction,
+        nan, False, nan, occluded_error, seconds, why,
+    )  # fmt: skip
+
+
 def _score_case(
     *,
     task: _CaseKey,
@@ -806,11 +829,9 @@ def _score_case(
         return score_flags(truth, flags, weights).success
 
     def failed(why: str) -> CaseResult:
-        # no usable detection: a failure with no scores
-        nan = math.nan
-        return CaseResult(
-            task.class_name, task.member, kind, task.mode, level, achieved, method,
-            False, nan, nan, tf, nan, False, nan, occluded_error, seconds, why,
+        return _failed_row(
+            task.class_name, task.member, kind, task.mode, level, method, why,
+            achieved=achieved, true_fraction=tf, occluded_error=occluded_error, seconds=seconds,
         )  # fmt: skip
 
     if det is None:
@@ -977,13 +998,10 @@ def _crashed(task: _Task, why: str) -> _TaskResult:
         else [(k, lv) for k in task.kinds for lv in task.levels]
     )
     rows = [
-        CaseResult(
-            task.class_name, task.member, kind, task.mode, level, math.nan, name, False,
-            math.nan, math.nan, math.nan, math.nan, False, math.nan, math.nan, 0.0, why,
-        )
+        _failed_row(task.class_name, task.member, kind, task.mode, level, name, why)
         for kind, level in kinds
         for name, _ in task.methods
-    ]  # fmt: skip
+    ]
     return _TaskResult(rows, [], 0.0)
 
 

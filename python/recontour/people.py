@@ -57,7 +57,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import json
-import math
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -74,6 +73,7 @@ from recontour.evaluation import (
     Summary,
     _case_inputs,
     _clean,
+    _failed_row,
     _Field,
     _markdown,
     _pick,
@@ -82,6 +82,7 @@ from recontour.evaluation import (
     _plot_recovery,
     _plot_success,
     _pool_compare,
+    _refines_ends,
     _run_pool,
     _score_case,
     _summarize,
@@ -424,7 +425,7 @@ def _run_person(task: _Task) -> tuple[list[CaseResult], int]:
                     original=original,
                     area=shape.area,
                     occluded_error=occ_err,
-                    refine_ends=spec.get("method", "ours") == "ours",
+                    refine_ends=_refines_ends(spec),
                     alternatives=alternatives,
                 )
             )
@@ -436,13 +437,10 @@ def _crashed(task: _Task, why: str) -> tuple[list[CaseResult], int]:
     levels it could not have reached among them: they are not known without running it)."""
     p = task.person
     rows = [
-        CaseResult(
-            p.group, p.number, kind, mode, level, math.nan, name, False, math.nan, math.nan,
-            math.nan, math.nan, False, math.nan, math.nan, 0.0, why,
-        )
+        _failed_row(p.group, p.number, kind, mode, level, name, why)
         for mode, kind, level in _cases(task.modes, task.kinds, task.levels)
         for name, _ in task.methods
-    ]  # fmt: skip
+    ]
     return rows, 0
 
 
