@@ -175,13 +175,15 @@ def test_score_case_measures_the_undetected_true_points_that_barely_show(finds: 
     grid = (120, 120)
     # Three templates: this one, one that finds all of T, and one whose detection failed.
     found_all = _Det(np.zeros((3, 2)), t, occluded, truth.original)
+    case = ev._Inputs(
+        target=t, truth=occluded, achieved=truth.hidden_fraction,
+        target_field=ev._Field(t.astype(np.intp), grid), occluded_error=0.1,
+        original=truth.original, original_field=ev._Field(truth.original.astype(np.intp), grid),
+        area=3600.0,
+    )  # fmt: skip
     row = ev._score_case(
-        task=task, kind="rectangle", level=30, achieved=truth.hidden_fraction, method="m",
-        det=det, seconds=0.0, error="", target=t, truth=occluded,
-        target_field=ev._Field(t.astype(np.intp), grid),
-        original_field=ev._Field(truth.original.astype(np.intp), grid),
-        original=truth.original, area=3600.0, occluded_error=0.1, refine_ends=False,
-        alternatives=[det, found_all, None],
+        task=task, kind="rectangle", level=30, method="m", det=det, seconds=0.0, error="",
+        case=case, refine_ends=False, alternatives=[det, found_all, None],
     )  # fmt: skip
     w = arc_weights(t)
     assert row.templates_succeeding == pytest.approx((1 + (finds == "all")) / 3)

@@ -796,23 +796,19 @@ def _score_case(
     task: _CaseKey,
     kind: str,
     level: int,
-    achieved: float,
     method: str,
     det: DetectionLike | None,
     seconds: float,
     error: str,
-    target: FloatArray,
-    truth: BoolArray,
-    target_field: _Field | None,
-    original_field: _Field,
-    original: FloatArray,
-    area: float,
-    occluded_error: float,
+    case: _Inputs,
     refine_ends: bool,
     alternatives: Sequence[DetectionLike | None] = (),
 ) -> CaseResult:
     """One row of ``cases.csv``; ``alternatives`` are every template's detection (None where
     one failed) of a multi-template method, for ``templates_succeeding``."""
+    target, truth, target_field = case.target, case.truth, case.target_field
+    original, original_field, area = case.original, case.original_field, case.area
+    achieved, occluded_error = case.achieved, case.occluded_error
     weights = arc_weights(target)
     total = float(weights.sum())
     tf = float(weights[truth].sum() / total) if total > 0 else math.nan
@@ -872,25 +868,39 @@ def _score_case(
     )
 
 
+@dataclass(frozen=True)
+class _Inputs:
+    """What a case is scored on (:func:`_score_case`): the target contour, its true flags, the
+    achieved level, the target's grid field and the occluded contour's error (its distance to
+    the ``original`` contour over sqrt(``area``)), and the original with its field."""
+
+    target: FloatArray
+    truth: BoolArray
+    achieved: float
+    target_field: _Field | None
+    occluded_error: float
+    original: FloatArray
+    original_field: _Field
+    area: float
+
+
 def _case_inputs(
     occ: Occlusion | None, shape: Shape, original: FloatArray, original_field: _Field
-) -> tuple[FloatArray, BoolArray, float, _Field, float]:
-    """What a case is scored on: the target contour, its true flags, the achieved level, the
-    target's grid field and the occluded contour's error (its distance to the ``original``
-    contour of ``shape`` over sqrt(area)); for ``occ`` None, the unoccluded original itself
-    (nothing true, error 0)."""
+) -> _Inputs:
+    """A case's :class:`_Inputs` from its occlusion of ``shape`` (whose contour is
+    ``original``); for ``occ`` None, the unoccluded original itself (nothing true, error 0)."""
     if occ is None:
-        return original, np.zeros(len(original), np.bool_), 0.0, original_field, 0.0
+        return _Inputs(
+            original, np.zeros(len(original), np.bool_), 0.0, original_field, 0.0,
+            original, original_field, shape.area,
+        )  # fmt: skip
     target = occ.truth.target
     grid = (int(shape.mask.shape[0]), int(shape.mask.shape[1]))
     error = _distance_via_field(target, original_field, original) / math.sqrt(shape.area)
-    return (
-        target,
-        occ.truth.target_occluded,
-        occ.achieved,
-        _Field(target.astype(np.intp), grid),
-        error,
-    )
+    return _Inputs(
+        target, occ.truth.target_occluded, occ.achieved, _Field(target.astype(np.intp), grid),
+        error, original, original_field, shape.area,
+    )  # fmt: skip
 
 
 def _pool_compare(pool: Any, where: Sequence[int]) -> Compare:
@@ -927,9 +937,8 @@ def _run_task(task: _Task) -> _TaskResult:
                 gen += time.perf_counter() - t0
                 skipped.append((task.class_name, task.member, kind, task.mode, level))
                 continue
-        target, truth, achieved, target_field, occ_err = _case_inputs(
-            occ, shape, original, original_field
-        )
+        case = _case_inputs(occ, shape, original, original_field)
+        target = case.target
         if occ is not None:
             gen += time.perf_counter() - t0
         for name, overrides in task.methods:
@@ -948,18 +957,11 @@ def _run_task(task: _Task) -> _TaskResult:
                     task=task,
                     kind=kind,
                     level=level,
-                    achieved=achieved,
                     method=name,
                     det=det,
                     seconds=seconds,
                     error=error,
-                    target=target,
-                    truth=truth,
-                    target_field=target_field,
-                    original_field=original_field,
-                    original=original,
-                    area=shape.area,
-                    occluded_error=occ_err,
+                    case=case,
                     refine_ends=_refines_ends(options),
                     alternatives=alternatives,
                 )

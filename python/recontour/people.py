@@ -402,29 +402,20 @@ def _run_person(task: _Task) -> tuple[list[CaseResult], int]:
         if mode != "none" and occ is None:
             skipped += 1
             continue
-        target, truth, achieved, target_field, occ_err = _case_inputs(
-            occ, shape, original, original_field
-        )
+        case = _case_inputs(occ, shape, original, original_field)
         for name, items in task.methods:
             spec = dict(items)
-            det, seconds, error, alternatives = _detect(spec, target, task.data)
+            det, seconds, error, alternatives = _detect(spec, case.target, task.data)
             rows.append(
                 _score_case(
                     task=_Case(p.group, p.number, mode),
                     kind=kind,
                     level=level,
-                    achieved=achieved,
                     method=name,
                     det=det,
                     seconds=seconds,
                     error=error,
-                    target=target,
-                    truth=truth,
-                    target_field=target_field,
-                    original_field=original_field,
-                    original=original,
-                    area=shape.area,
-                    occluded_error=occ_err,
+                    case=case,
                     refine_ends=_refines_ends(spec),
                     alternatives=alternatives,
                 )
