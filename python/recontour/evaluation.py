@@ -1653,6 +1653,15 @@ def _plot_gallery(
 # --------------------------------------------------------------------------------------------
 
 
+def _check_levels(levels: Sequence[int]) -> tuple[int, ...]:
+    """Occlusion levels in percent, each once in the order given; ValueError unless each is in
+    1..99 and there is at least one."""
+    level_t = tuple(dict.fromkeys(int(lv) for lv in levels))
+    if not level_t or any(not 0 < lv < 100 for lv in level_t):
+        raise ValueError(f"levels are percents in 1..99, got {list(levels)}")
+    return level_t
+
+
 def _pick(values: Sequence[str] | str | None, allowed: Sequence[str], what: str) -> tuple[str, ...]:
     if values is None:
         return tuple(allowed)
@@ -1704,9 +1713,7 @@ def _plan(
     mode_t = _pick(modes, MODES, "mode")
     kind_t = _pick(kinds, KINDS, "kind")
     method_t = _pick(methods, list(METHODS), "method")
-    level_t = tuple(dict.fromkeys(int(lv) for lv in levels))
-    if not level_t or any(not 0 < lv < 100 for lv in level_t):
-        raise ValueError(f"levels are percents in 1..99, got {list(levels)}")
+    level_t = _check_levels(levels)
     if members is not None and members < 1:
         raise ValueError(f"members must be at least 1, got {members}")
     if workers < 1:

@@ -72,6 +72,7 @@ from recontour.evaluation import (
     DetectionLike,
     Summary,
     _case_inputs,
+    _check_levels,
     _clean,
     _failed_row,
     _Field,
@@ -495,19 +496,17 @@ def evaluate_people(
     mode_t = _pick(modes, MODES, "mode")
     kind_t = _pick(kinds, KINDS, "kind")
     method_t = _pick(methods, list(METHODS), "method")
-    level_t = tuple(dict.fromkeys(int(lv) for lv in levels))
-    if not level_t or any(not 0 < lv < 100 for lv in level_t):
-        raise ValueError(f"levels are percents in 1..99, got {list(levels)}")
+    level_t = _check_levels(levels)
     if people is not None and people < 1:
         raise ValueError(f"people must be at least 1, got {people}")
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
-    found = _everyone(str(Path(data).resolve()), every)
+    root = str(Path(data).resolve())
+    found = _everyone(root, every)
     chosen = [p for p in found if people is None or p.number <= people]
     if not chosen:
         raise ValueError(f"no held-out person in {data} that the sorting rule accepts")
     groups = tuple(dict.fromkeys(p.group for p in chosen))
-    root = str(Path(data).resolve())
     items = tuple((m, tuple(sorted(METHODS[m].items()))) for m in method_t)
     tasks = [_Task(p, mode_t, kind_t, level_t, items, seed, root, every) for p in chosen]
 
