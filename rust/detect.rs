@@ -12,7 +12,9 @@
 //!    outline ([`crate::arcs`]), ends every ICP with a gated one
 //!    ([`crate::register::refine_similarity_gated`]) and ranks by the model points the alignment
 //!    explains (near target edges that run their way) less the model points that contradict any
-//!    one occlusion.
+//!    one occlusion. With [`Params::size_range`] (the object's size known from elsewhere) an
+//!    alignment whose model size falls outside the bounds is dropped like a collapsed one, and
+//!    the placement by moments takes the size within them nearest the target's.
 //! 3. The correspondence is refined (§3.2): a thin plate spline on it warps the aligned model, and
 //!    each point's target becomes the target point nearest its warped position.
 //! 4. [`Method::Paper`]: the aligned model morphs into those targets ([`crate::stiffness`],
@@ -932,7 +934,10 @@ fn best_aligned(
         let (pts, index) = (&model.points, &target.index);
         refine_similarity_gated(pts, index, sim, reflect, ICP_ITERATIONS, ICP_GATE)
     };
-    let collapsed = |sim: &Similarity| collapses(sim, model.scale, target.scale);
+    // Collapsed towards a point, or (with a known size) at a size the object cannot have.
+    let collapsed = |sim: &Similarity| {
+        collapses(sim, model.scale, target.scale) || !within_size(sim, model.scale, params)
+    };
     let dissimilarity = candidates.first().map_or(1.0, |c| c.0.dissimilarity);
     // Screen every candidate by its correspondence alignment, refine the most promising by ICP.
     let mut screened: Vec<(f64, (Match, bool), Similarity)> = candidates
@@ -1052,11 +1057,11 @@ fn best_aligned(
     }
     if params.upright {
         // The model as it stands, moved and scaled onto the target by its moments.
-        let start = moment_alignment(model, target);
+        let start = moment_alignment(model, target, params.size_range);
         let sim = refine_similarity(&model.points, &target.index, start, false, ICP_ITERATIONS);
         let aligned = sim.apply_all(&model.points);
         let fit = fit_of(&sim, &aligned);
-        if best.as_ref().is_none_or(|(f, ..)| fit < *f) {
+        if !collapsed(&sim) && best.as_ref().is_none_or(|(f, ..)| fit < *f) {
             let mt = match_from_alignment(&aligned, tp, dissimilarity);
             best = Some((fit, mt, aligned));
         }
@@ -1065,7 +1070,7 @@ fn best_aligned(
         return Ok((mt, aligned));
     }
     // Every candidate collapsed: place the model by its moments, without rotation.
-    let sim = moment_alignment(model, target);
+    let sim = moment_alignment(model, target, params.size_range);
     let aligned = sim.apply_all(&model.points);
     Ok((match_from_alignment(&aligned, tp, dissimilarity), aligned))
 }
@@ -1086,10 +1091,24 @@ fn collapses(sim: &Similarity, model_scale: f64, target_scale: f64) -> bool {
     !(sim.scale * model_scale > MIN_RELATIVE_SCALE * target_scale)
 }
 
-/// The model moved onto the target's centroid and scaled to its sqrt(area), unrotated.
-fn moment_alignment(model: &Prepared, target: &Prepared) -> Similarity {
+/// Whether `sim` gives a model of sqrt(area) `model_scale` a size within `params.size_range`
+/// (always, without one).
+fn within_size(sim: &Similarity, model_scale: f64, params: &Params) -> bool {
+    params
+        .size_range
+        .is_none_or(|[lo, hi]| (lo..=hi).contains(&(sim.scale * model_scale)))
+}
+
+/// The model moved onto the target's centroid and scaled to its sqrt(area), unrotated; with
+/// `size_range`, to the size within it nearest the target's.
+fn moment_alignment(
+    model: &Prepared,
+    target: &Prepared,
+    size_range: Option<[f64; 2]>,
+) -> Similarity {
     let (cm, ct) = (mean_point(&model.points), mean_point(&target.points));
-    let scale = target.scale / model.scale;
+    let size = size_range.map_or(target.scale, |[lo, hi]| target.scale.clamp(lo, hi));
+    let scale = size / model.scale;
     Similarity {
         scale,
         matrix: Similarity::IDENTITY.matrix,
@@ -1379,7 +1398,7 @@ mod tests {
             .collect();
         let model = Prepared::new(&box_, 60, &radii).unwrap();
         let target = Prepared::new(&turned, 60, &radii).unwrap();
-        let sim = moment_alignment(&model, &target);
+        let sim = moment_alignment(&model, &target, None);
         assert!((sim.scale - 2.0).abs() < 1e-12, "{}", sim.scale);
         assert_eq!(sim.matrix, Similarity::IDENTITY.matrix);
         let (cm, ct) = (mean_point(&model.points), mean_point(&target.points));
@@ -1406,6 +1425,59 @@ mod tests {
         assert!((trimmed_fit(&near, &square, 0.5) - 0.5).abs() < 1e-12);
         // One point: itself.
         assert!((trimmed_fit(&[at(3, 0.0)], &square, 1.0) - 0.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_known_size_bounds_every_alignment() {
+        // The star halved: its own size is 50 sqrt(pi) x ~1.02 / 2. Told the object is 1.4-1.6
+        // times that (an occluded object larger than what is seen), every method places the
+        // model within those bounds, and the moment placement (upright) clamps to them too.
+        let s = star(400, 0.0);
+        let half: Vec<Point> = s
+            .iter()
+            .map(|p| [0.5 * p[0] + 7.0, 0.5 * p[1] - 3.0])
+            .collect();
+        let radii = Params::default().radii;
+        let size = Prepared::new(&half, 100, &radii).unwrap().scale;
+        let (lo, hi) = (1.4 * size, 1.6 * size);
+        let size_of = |pts: &[Point]| crate::contour::signed_area(pts).abs().sqrt();
+        for method in [Method::Ours, Method::Paper, Method::Crude] {
+            for upright in [false, true] {
+                let params = Params {
+                    method,
+                    upright,
+                    size_range: Some([lo, hi]),
+                    ..Params::default()
+                };
+                let det = detect(&s, &half, &params).unwrap();
+                let got = size_of(&det.aligned_model);
+                assert!(
+                    got > lo * (1.0 - 1e-9) && got < hi * (1.0 + 1e-9),
+                    "{method:?} upright {upright}: size {got}, bounds {lo}..{hi}"
+                );
+                // Without the bounds, the model is placed at the target's own size.
+                let free = detect(
+                    &s,
+                    &half,
+                    &Params {
+                        size_range: None,
+                        ..params
+                    },
+                )
+                .unwrap();
+                let got = size_of(&free.aligned_model);
+                assert!(
+                    (got / size - 1.0).abs() < 0.05,
+                    "{method:?}: free size {got}"
+                );
+            }
+        }
+        let model = Prepared::new(&s, 100, &radii).unwrap();
+        let target = Prepared::new(&half, 100, &radii).unwrap();
+        let sim = moment_alignment(&model, &target, Some([lo, hi]));
+        assert!((sim.scale * model.scale - lo).abs() < 1e-9 * lo);
+        let sim = moment_alignment(&model, &target, Some([0.1 * size, 0.2 * size]));
+        assert!((sim.scale * model.scale - 0.2 * size).abs() < 1e-9 * size);
     }
 
     #[test]

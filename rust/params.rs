@@ -195,6 +195,14 @@ pub struct Params {
     /// judged unoccluded more often (0.77 -> 0.83) but the paper's six gained nothing and
     /// recall fell (add 0.59 -> 0.53).
     pub residual_sigmas: f64,
+    /// Bounds `[lo, hi]` on the aligned model's size, the square root of its area in the
+    /// target's units; `None`: any size. Where the object's unoccluded size is known from
+    /// elsewhere (a tracked person's size in the frames before), alignments that place the
+    /// model smaller or larger are not considered, and the placement by moments (`upright`,
+    /// and the fallback when every candidate collapses) takes the size within the bounds
+    /// nearest the target's own. One image cannot tell the visible half of an object from a
+    /// smaller whole one, nor an object and its occluder from a larger one; a known size can.
+    pub size_range: Option<[f64; 2]>,
 }
 
 impl Default for Params {
@@ -239,6 +247,7 @@ impl Default for Params {
             cut_inlier_factor: 1.4,
             added_inlier_factor: 0.6,
             cut_edges: false,
+            size_range: None,
         }
     }
 }
@@ -433,6 +442,14 @@ impl Params {
                 format!("must be in [0, pi] radians, got {}", self.junction_angle),
             ));
         }
+        if let Some([lo, hi]) = self.size_range {
+            if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+                return Err(invalid(
+                    "size_range",
+                    format!("must be finite bounds with 0 < lo <= hi, got [{lo}, {hi}]"),
+                ));
+            }
+        }
         if self.residual_low > self.residual_high {
             return Err(invalid(
                 "residual_low",
@@ -504,6 +521,27 @@ mod tests {
                     ..Params::default()
                 },
                 "tn_fraction",
+            ),
+            (
+                Params {
+                    size_range: Some([2.0, 1.0]),
+                    ..Params::default()
+                },
+                "size_range",
+            ),
+            (
+                Params {
+                    size_range: Some([0.0, 1.0]),
+                    ..Params::default()
+                },
+                "size_range",
+            ),
+            (
+                Params {
+                    size_range: Some([1.0, f64::INFINITY]),
+                    ..Params::default()
+                },
+                "size_range",
             ),
         ];
         for (p, field) in cases {

@@ -127,6 +127,10 @@ fn params_from(d: &Bound<'_, PyDict>) -> PyResult<Params> {
             "cut_inlier_factor" => p.cut_inlier_factor = get!(f64, "a float"),
             "added_inlier_factor" => p.added_inlier_factor = get!(f64, "a float"),
             "cut_edges" => p.cut_edges = get!(bool, "a bool"),
+            "size_range" => {
+                p.size_range = get!(Option<(f64, f64)>, "None or a pair of floats (lo, hi)")
+                    .map(|(lo, hi)| [lo, hi])
+            }
             _ => return Err(PyTypeError::new_err(format!("unknown parameter {key:?}"))),
         }
     }
@@ -185,6 +189,7 @@ fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("cut_inlier_factor", p.cut_inlier_factor)?;
     d.set_item("added_inlier_factor", p.added_inlier_factor)?;
     d.set_item("cut_edges", p.cut_edges)?;
+    d.set_item("size_range", py.None())?;
     Ok(d)
 }
 
@@ -400,15 +405,17 @@ fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
         .map_err(|e| PyValueError::new_err(format!("cannot start {threads:?} threads: {e}")))
 }
 
-/// Detection over many (model, target) pairs in parallel; results in input order.
+/// Detection over many (model, target) pairs in parallel; results in input order. A target's
+/// entry of `size_ranges` (`Params::size_range`, the target's own) replaces the params' one.
 #[pyfunction]
-#[pyo3(signature = (models, targets, params, *, threads = None))]
+#[pyo3(signature = (models, targets, params, *, threads = None, size_ranges = None))]
 fn detect_many<'py>(
     py: Python<'py>,
     models: Vec<PyReadonlyArray2<'py, f64>>,
     targets: Vec<PyReadonlyArray2<'py, f64>>,
     params: &Bound<'py, PyDict>,
     threads: Option<usize>,
+    size_ranges: Option<Vec<Option<(f64, f64)>>>,
 ) -> PyResult<Bound<'py, PyList>> {
     let p = params_from(params)?;
     if models.len() != 1 && models.len() != targets.len() {
@@ -418,6 +425,32 @@ fn detect_many<'py>(
             targets.len()
         )));
     }
+    let own: Vec<Option<Params>> = match size_ranges {
+        None => vec![None; targets.len()],
+        Some(ranges) if ranges.len() != targets.len() => {
+            return Err(PyValueError::new_err(format!(
+                "give one size range (or None) per target: {} for {} targets",
+                ranges.len(),
+                targets.len()
+            )))
+        }
+        Some(ranges) => ranges
+            .into_iter()
+            .enumerate()
+            .map(|(i, r)| {
+                r.map(|(lo, hi)| {
+                    let q = Params {
+                        size_range: Some([lo, hi]),
+                        ..p.clone()
+                    };
+                    q.validate()
+                        .map(|()| q)
+                        .map_err(|e| ContourError::new_err(format!("size_ranges[{i}]: {e}")))
+                })
+                .transpose()
+            })
+            .collect::<PyResult<_>>()?,
+    };
     let models = point_lists("models", &models)?;
     let targets = point_lists("targets", &targets)?;
     let pool = pool(threads)?;
@@ -437,7 +470,7 @@ fn detect_many<'py>(
                         .as_ref()
                         .map_err(Clone::clone)?;
                     let target = Prepared::new(t, p.target_points(), &p.radii)?;
-                    detect_prepared(model, &target, &p)
+                    detect_prepared(model, &target, own[i].as_ref().unwrap_or(&p))
                 })
                 .collect()
         })
@@ -577,14 +610,25 @@ impl ModelSet {
     }
 
     /// `detect` of `target` against each model of `indices` with the set's parameters (the
-    /// target described once, the models not again), as dicts like `detect`'s, in that order.
+    /// target described once, the models not again), as dicts like `detect`'s, in that order;
+    /// `size_range` (the target's own, `Params::size_range`) replaces the set's.
+    #[pyo3(signature = (target, indices, size_range=None))]
     fn detect<'py>(
         &self,
         py: Python<'py>,
         target: PyReadonlyArray2<'py, f64>,
         indices: Vec<usize>,
+        size_range: Option<(f64, f64)>,
     ) -> PyResult<Bound<'py, PyList>> {
+        let sized = size_range.map(|(lo, hi)| Params {
+            size_range: Some([lo, hi]),
+            ..self.params.clone()
+        });
+        if let Some(p) = &sized {
+            p.validate().map_err(err)?;
+        }
         let found = self.each(py, &target, &indices, |i, model, target, p| {
+            let p = sized.as_ref().unwrap_or(p);
             detect_prepared(model, target, p).map_err(|e| model_error(i, e))
         })?;
         detection_list(py, &found)

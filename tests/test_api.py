@@ -981,3 +981,88 @@ def test_an_added_run_s_ends_are_decided_against_the_registered_model() -> None:
     np.testing.assert_array_equal(
         _refined_ends(cut, contour, carried, 0.01), _cut_ends(contour, carried, 4)
     )
+
+
+# ------------------------------------------------------------------------------------------
+# A known size (Params.size_range, size_range, detect_many's size_ranges)
+# ------------------------------------------------------------------------------------------
+
+
+def _size(points: np.ndarray) -> float:
+    return float(np.sqrt(abs(signed_area(points))))
+
+
+def test_size_range_is_the_size_divided_and_multiplied_by_the_tolerance() -> None:
+    assert recontour.size_range(100.0) == (80.0, 125.0)
+    assert recontour.SIZE_TOLERANCE == 1.25
+    lo, hi = recontour.size_range(50, tolerance=2)
+    assert (lo, hi) == (25.0, 100.0)
+    assert recontour.size_range(7.0, tolerance=1) == (7.0, 7.0)
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(recontour.ContourError, match="size must be a positive"):
+            recontour.size_range(bad)
+    with pytest.raises(recontour.ContourError, match="tolerance must be"):
+        recontour.size_range(10.0, tolerance=0.9)
+
+
+def test_a_known_size_bounds_the_aligned_model() -> None:
+    """Told the object is twice the size it shows, the detector aligns the model at that size;
+    without it, at the size it shows."""
+    pair = demo_pair()
+    shown = _size(recontour.resample(pair.model, 100))
+    free = recontour.detect(pair.model, pair.model)
+    assert _size(free.aligned_model) == pytest.approx(shown, rel=0.02)
+    assert not free.occluded
+    lo, hi = recontour.size_range(2 * shown, tolerance=1.1)
+    sized = recontour.detect(pair.model, pair.model, size_range=(lo, hi))
+    assert lo * (1 - 1e-9) <= _size(sized.aligned_model) <= hi * (1 + 1e-9)
+
+
+def test_detect_many_takes_a_size_range_per_target() -> None:
+    pair = demo_pair()
+    targets = [pair.target, pair.model]
+    shown = _size(recontour.resample(pair.model, 100))
+    ranges = [None, recontour.size_range(2 * shown, tolerance=1.1)]
+    many = recontour.detect_many(pair.model, targets, size_ranges=ranges)
+    assert many[0].regions == recontour.detect(pair.model, pair.target).regions
+    want = recontour.detect(pair.model, pair.model, size_range=ranges[1])
+    np.testing.assert_array_equal(many[1].aligned_model, want.aligned_model)
+    # The params' range is every target's but where a target has its own.
+    lo, hi = recontour.size_range(shown / 2, tolerance=1.1)
+    both = recontour.detect_many(pair.model, targets, size_ranges=ranges, size_range=(lo, hi))
+    assert lo * (1 - 1e-9) <= _size(both[0].aligned_model) <= hi * (1 + 1e-9)
+    np.testing.assert_array_equal(both[1].aligned_model, want.aligned_model)
+
+
+def test_bad_size_ranges_say_what_is_wrong() -> None:
+    pair = demo_pair()
+    with pytest.raises(recontour.ContourError, match="size_range"):
+        recontour.detect(pair.model, pair.target, size_range=(2.0, 1.0))
+    with pytest.raises(recontour.ContourError, match="size_range"):
+        recontour.detect(pair.model, pair.target, size_range=(0.0, 1.0))
+    with pytest.raises(TypeError, match="size_range must be None or a pair"):
+        recontour.detect(pair.model, pair.target, size_range="big")
+    targets = [pair.target, pair.model]
+    with pytest.raises(ValueError, match=r"one size range .* per target: 1 for 2"):
+        recontour.detect_many(pair.model, targets, size_ranges=[None])
+    with pytest.raises(recontour.ContourError, match=r"size_ranges\[1\]: .*size_range"):
+        recontour.detect_many(pair.model, targets, size_ranges=[None, (3.0, 1.0)])
+    with pytest.raises(TypeError, match=r"size_ranges\[0\] must be None or a pair"):
+        recontour.detect_many(pair.model, targets, size_ranges=[5.0, None])
+
+
+def test_a_model_set_detects_with_a_target_s_own_size_range() -> None:
+    from recontour._api import _params
+
+    pair = demo_pair()
+    shown = _size(recontour.resample(pair.model, 100))
+    bounds = recontour.size_range(2 * shown, tolerance=1.1)
+    pool = _core.ModelSet([recontour.as_contour(pair.model)], _params(None, {}))
+    target = recontour.as_contour(pair.model)
+    (sized,) = pool.detect(target, [0], bounds)
+    want = recontour.detect(pair.model, pair.model, size_range=bounds)
+    np.testing.assert_array_equal(sized["aligned_model"], want.aligned_model)
+    (free,) = pool.detect(target, [0])
+    assert _size(free["aligned_model"]) == pytest.approx(shown, rel=0.02)
+    with pytest.raises(recontour.ContourError, match="size_range"):
+        pool.detect(target, [0], (2.0, 1.0))

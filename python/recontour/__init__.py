@@ -15,6 +15,7 @@ from recontour._api import (
     HIDDEN_QUORUM,
     RECOVERY_MARGIN,
     RECOVERY_WEIGHT,
+    SIZE_TOLERANCE,
     BestDetection,
     ContourError,
     Detection,
@@ -34,6 +35,7 @@ from recontour._api import (
     recovered_dissimilarity,
     resample,
     shortlist,
+    size_range,
 )
 from recontour._core import __version__
 from recontour.models import NOT_A_PERSON, PedestrianModel, pedestrian_models, select_model
@@ -51,6 +53,7 @@ __all__ = [
     "NOT_A_PERSON",
     "RECOVERY_MARGIN",
     "RECOVERY_WEIGHT",
+    "SIZE_TOLERANCE",
     "BestDetection",
     "ContourError",
     "Detection",
@@ -74,5 +77,6 @@ __all__ = [
     "resample",
     "select_model",
     "shortlist",
+    "size_range",
     "track",
 ]

@@ -45,6 +45,7 @@ __all__ = [
     "occluder_added",
     "resample",
     "shortlist",
+    "size_range",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -153,6 +154,12 @@ class Params:
         template cannot tell a member whose part is shorter from one whose part was cut (a
         shorter hammer handle reads as cut); with several templates (:func:`detect_best`, as
         the evaluation's ``ours-13``) one in the member's own proportions explains it.
+    size_range : tuple of (float, float) or None
+        Bounds ``(lo, hi)`` on the aligned model's size, the square root of its area in the
+        target's units (None: any size). Where the object's unoccluded size is known from
+        elsewhere (a tracked person's size in the frames before), alignments that place the
+        model smaller or larger are not considered: one image cannot tell the visible half of
+        an object from a smaller whole one, nor an object and its occluder from a larger one.
     """
 
     n: int = 100
@@ -194,6 +201,7 @@ class Params:
     cut_inlier_factor: float = 1.4
     added_inlier_factor: float = 0.6
     cut_edges: bool = False
+    size_range: tuple[float, float] | None = None
 
     def replace(self, **changes: Any) -> Params:
         """A copy with some fields changed (unknown names raise :class:`TypeError`)."""
@@ -203,11 +211,55 @@ class Params:
         """The parameters as the dict the compiled core takes."""
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         d["radii"] = tuple(float(r) for r in self.radii)
+        if self.size_range is not None:
+            d["size_range"] = _pair(self.size_range, "size_range")
         return d
 
 
 #: The names of :class:`Params`' fields: what ``**overrides`` may hold.
 PARAM_NAMES = frozenset(f.name for f in dataclasses.fields(Params))
+
+#: :func:`size_range`'s default: the aligned model may be this many times smaller or larger than
+#: the size given. On the real people held out of the pose models (``recontour evaluate people``,
+#: ``poses-13``), the aligned model's size lies within 0.94-1.14 of an unoccluded person's own
+#: (5th-95th percentile), and the gain a known size brings holds when the size given is 10 %
+#: off at 1.25 but not at 1.1 (first four people of each group: README, *Held-out pedestrians*).
+SIZE_TOLERANCE = 1.25
+
+
+def size_range(size: float, *, tolerance: float = SIZE_TOLERANCE) -> tuple[float, float]:
+    """:attr:`Params.size_range` for an object of known size: ``(size / tolerance, size *
+    tolerance)``.
+
+    Parameters
+    ----------
+    size : float
+        The object's unoccluded size, the square root of its area in the target's units (a
+        tracked person's in the frames before, say).
+    tolerance : float, keyword-only
+        How many times smaller or larger the aligned model may be, at least 1.
+
+    Returns
+    -------
+    tuple of (float, float)
+
+    Raises
+    ------
+    ContourError
+        If ``size`` is not a positive finite number or ``tolerance`` is below 1.
+
+    Examples
+    --------
+    >>> from recontour import detect, size_range
+    >>> size_range(100.0)
+    (80.0, 125.0)
+    """
+    size, tolerance = float(size), float(tolerance)
+    if not (math.isfinite(size) and size > 0):
+        raise ContourError(f"size must be a positive finite number (sqrt of an area), got {size}")
+    if not (math.isfinite(tolerance) and tolerance >= 1):
+        raise ContourError(f"tolerance must be a finite number >= 1, got {tolerance}")
+    return size / tolerance, size * tolerance
 
 
 def _params(params: Params | None, overrides: dict[str, Any]) -> dict[str, Any]:
@@ -493,6 +545,7 @@ def detect_many(
     *,
     params: Params | None = None,
     threads: int | None = None,
+    size_ranges: Sequence[tuple[float, float] | None] | None = None,
     **overrides: Any,
 ) -> list[Detection]:
     """:func:`detect` over many targets in parallel (Rust threads, the GIL released).
@@ -507,6 +560,9 @@ def detect_many(
         Parameters, shared by every pair.
     threads : int, optional
         Worker threads (default: one per core).
+    size_ranges : sequence of (float, float) or None, optional
+        One per target: its own :attr:`Params.size_range` (the objects of a video frame each
+        of a size known from the frames before, :func:`size_range`), or None for the params'.
     **overrides
         Fields of :class:`Params` to change.
 
@@ -524,8 +580,25 @@ def detect_many(
     target_list = [as_contour(t, name=f"targets[{i}]") for i, t in enumerate(targets)]
     if not target_list:
         return []
-    out = _core.detect_many(model_list, target_list, _params(params, overrides), threads=threads)
+    ranges = None
+    if size_ranges is not None:
+        ranges = [
+            None if r is None else _pair(r, f"size_ranges[{i}]") for i, r in enumerate(size_ranges)
+        ]
+    p = _params(params, overrides)
+    out = _core.detect_many(model_list, target_list, p, threads=threads, size_ranges=ranges)
     return [_detection(d) for d in out]
+
+
+def _pair(value: Any, name: str) -> tuple[float, float]:
+    """``value`` as a pair of floats, or a :class:`TypeError` naming it."""
+    try:
+        lo, hi = value
+        return float(lo), float(hi)
+    except (TypeError, ValueError):
+        raise TypeError(
+            f"{name} must be None or a pair of floats (lo, hi), got {value!r}"
+        ) from None
 
 
 def _check_threads(threads: object) -> None:

@@ -45,6 +45,7 @@ def detect_many(
     params: dict[str, Any],
     *,
     threads: int | None = None,
+    size_ranges: list[tuple[float, float] | None] | None = None,
 ) -> list[dict[str, Any]]: ...
 def detect_each(
     models: list[NDArray[np.float64]],
@@ -66,5 +67,10 @@ class ModelSet:
     def dissimilarities(
         self, target: NDArray[np.float64], indices: list[int]
     ) -> NDArray[np.float64]: ...
-    def detect(self, target: NDArray[np.float64], indices: list[int]) -> list[dict[str, Any]]: ...
+    def detect(
+        self,
+        target: NDArray[np.float64],
+        indices: list[int],
+        size_range: tuple[float, float] | None = None,
+    ) -> list[dict[str, Any]]: ...
     def match_all(self, target: NDArray[np.float64]) -> list[dict[str, Any]]: ...
