@@ -114,12 +114,18 @@ def test_the_pose_models_are_ranked_with_their_own_options(
     monkeypatch.setattr(recover_module, "detect_best", spy)
     r = recover_shape(images["hat"])
     want = {"count": len(pose_models()), "shortlist": SHORTLIST, "method": "ours"}
-    assert calls == [{**want, **MULTI_TEMPLATE, **PEOPLE_RANKING}]
+    assert calls == [{**want, "size_range": None, **MULTI_TEMPLATE, **PEOPLE_RANKING}]
     assert PEOPLE_RANKING["tolerance"] != recontour.detect_best.__kwdefaults__["tolerance"]
     calls.clear()
-    recover_shape(images["hat"], templates=[m.points for m in pose_models()[:3]])
-    assert calls == [{"count": 3, "shortlist": 3, "method": "ours", **MULTI_TEMPLATE}]
+    three = [m.points for m in pose_models()[:3]]
+    recover_shape(images["hat"], templates=three)
+    want = {"count": 3, "shortlist": 3, "method": "ours", "size_range": None}
+    assert calls == [{**want, **MULTI_TEMPLATE}]
     assert r.model in {m.name for m in pose_models()}
+    # A known size reaches the detector as the aligned model's size range.
+    calls.clear()
+    recover_shape(images["hat"], templates=three, size=150.0)
+    assert calls == [{**want, **MULTI_TEMPLATE, "size_range": recontour.size_range(150.0)}]
 
 
 def test_one_template_finds_a_cut(images: dict[str, Path]) -> None:
@@ -171,6 +177,9 @@ def test_bad_inputs(images: dict[str, Path], tmp_path: Path) -> None:
         recover_shape(images["person"], templates=images["person"])  # type: ignore[arg-type]
     with pytest.raises(ContourError, match="not both"):
         recover_shape(images["person"], templates=[square], models=pedestrian_models())
+    for size in (0.0, -3.0, float("nan")):
+        with pytest.raises(ContourError, match="size must be a positive"):
+            recover_shape(images["person"], size=size)
     with pytest.raises(ContourError, match="at least 3 distinct points"):
         recover_shape(images["person"], templates=[[[0.0, 0.0], [1.0, 1.0]]])
     # A shape no detector takes is named, as target or template, before anything runs.
@@ -256,4 +265,28 @@ def test_cli_errors(
         main(["recover", str(images["bag"]), "--models", str(images["empty"]), "-o", str(out)]) == 2
     )
     _error(capsys)
+    assert main(["recover", str(images["hat"]), "--size", "0", "-o", str(out)]) == 2
+    assert "--size: size must be a positive" in _error(capsys)
     assert not out.exists()  # nothing written for a bad input
+
+
+def test_cli_size_is_recover_shape_s(
+    images: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--size PX`` gives what ``recover_shape(size=PX)`` gives, which differs from no size
+    (the hat's person told to be half again as large)."""
+    person = contour_from_mask(_person())
+    assert person is not None
+    size = 1.5 * float(np.sqrt(abs(signed_area(person))))
+    out = tmp_path / "out"
+    argv = ["recover", str(images["hat"]), "--size", str(size), "--no-plots", "-o", str(out)]
+    assert main(argv) == 0
+    capsys.readouterr()
+    record = json.loads((out / "hat.json").read_text())
+    want = recover_shape(images["hat"], size=size)
+    assert record["occluded_points"] == np.flatnonzero(want.occluded).tolist()
+    assert record["recovered"] == want.recovered.tolist()
+    plain = recover_shape(images["hat"])
+    assert not np.array_equal(want.recovered.shape, plain.recovered.shape) or not np.allclose(
+        want.recovered, plain.recovered
+    )

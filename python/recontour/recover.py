@@ -42,6 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from recontour._api import (
     END_TOLERANCE,
+    SIZE_TOLERANCE,
     ContourError,
     Detection,
     _is_single_contour,
@@ -51,6 +52,7 @@ from recontour._api import (
     occluded_points,
     recovered_contour,
     resample,
+    size_range,
 )
 from recontour._geometry import arc_weights, cyclic_runs
 from recontour.cli import UserError, models_option
@@ -176,6 +178,7 @@ def recover_shape(
     templates: Sequence[str | Path | ArrayLike] = (),
     models: Sequence[Any] | None = None,
     method: Method = "ours",
+    size: float | None = None,
 ) -> Recovery:
     """Find where a shape is occluded and recover its contour.
 
@@ -196,6 +199,13 @@ def recover_shape(
     method : {"ours", "paper", "crude"}, keyword-only
         The detector (see :class:`recontour.Params`); the paper's and the crude method's flags
         are carried over to the traced contour as they are.
+    size : float, keyword-only
+        The object's unoccluded size, if known from elsewhere (another view of it, a track of
+        it): the square root of its area, in the target's pixels. The aligned template is held
+        within :func:`recontour.size_range` of it, so that the visible part of an object is not
+        read as a smaller whole (a cut) nor the object and its occluder as a larger one. On the
+        real people held out of the pose models it finds more of the added parts (``recontour
+        evaluate people``: ``poses-13-sized`` against ``poses-13``).
 
     Returns
     -------
@@ -206,8 +216,9 @@ def recover_shape(
     FileNotFoundError
         If an image cannot be read.
     ValueError
-        If an image holds no shape, a contour is malformed, ``method`` is unknown, or both
-        ``templates`` and ``models`` are given (:class:`recontour.ContourError`).
+        If an image holds no shape, a contour is malformed, ``method`` is unknown, ``size`` is
+        not a positive number, or both ``templates`` and ``models`` are given
+        (:class:`recontour.ContourError`).
 
     Examples
     --------
@@ -228,9 +239,10 @@ def recover_shape(
         )
     if models is not None and len(templates):
         raise ContourError("give templates or models, not both (models are used without templates)")
+    bounds = None if size is None else size_range(size)
     contour, _ = _shape(target, "target")
     shapes = [_shape(t, f"template {i}") for i, t in enumerate(templates)]
-    return _recover(contour, shapes, models, method)
+    return _recover(contour, shapes, models, method, bounds=bounds)
 
 
 def _recover(
@@ -239,31 +251,35 @@ def _recover(
     models: Sequence[Any] | None,
     method: Method,
     ranking: Mapping[str, Any] | None = None,
+    *,
+    bounds: tuple[float, float] | None = None,
 ) -> Recovery:
     """:func:`recover_shape` on a traced contour and its templates as (contour, label) pairs;
-    ``ranking``: :func:`recontour.detect_best`'s ranking options for several templates."""
+    ``ranking``: :func:`recontour.detect_best`'s ranking options for several templates;
+    ``bounds``: the aligned model's size bounds, :attr:`recontour.Params.size_range`."""
+    options: dict[str, Any] = {"method": method, "size_range": bounds}
     if len(shapes) > 1:
         best = detect_best(
             [s for s, _ in shapes],
             contour,
             shortlist=min(SHORTLIST, len(shapes)),
-            method=method,
+            **options,
             **MULTI_TEMPLATE,
             **(ranking or {}),
         )
         det, label = best.detection, shapes[best.index][1]
     elif shapes:
-        det, label = detect(shapes[0][0], contour, method=method), shapes[0][1]
+        det, label = detect(shapes[0][0], contour, **options), shapes[0][1]
     elif models is None:
         from recontour.models import pose_models
 
         poses = [(m.points, m.name) for m in pose_models()]
-        return _recover(contour, poses, None, method, PEOPLE_RANKING)
+        return _recover(contour, poses, None, method, PEOPLE_RANKING, bounds=bounds)
     else:
         from recontour.models import select_model
 
         chosen, _ = select_model(contour, models)
-        det, label = detect(chosen.points, contour, method=method), chosen.name
+        det, label = detect(chosen.points, contour, **options), chosen.name
     tolerance = END_TOLERANCE if method == "ours" else None
     flags = occluded_points(det, contour, end_tolerance=tolerance)
     recovered = recovered_contour(det, contour, end_tolerance=tolerance)
@@ -345,6 +361,14 @@ def register(subparsers: Any) -> None:
         metavar="OUTDIR",
         help="output folder (created if needed)",
     )
+    p.add_argument(
+        "--size",
+        type=float,
+        metavar="PX",
+        help="the object's unoccluded size, if known: the square root of its area in pixels "
+        f"(the aligned template is held within 1/{SIZE_TOLERANCE:g} to {SIZE_TOLERANCE:g} "
+        "times it)",
+    )
     p.add_argument("--no-plots", action="store_true", help="write NAME.json only")
     p.set_defaults(func=_run)
 
@@ -353,6 +377,10 @@ def _run(args: argparse.Namespace) -> int:
     if args.models is not None and args.template:
         raise UserError("give --template or --models, not both")
     models = models_option(args.models)
+    try:
+        bounds = None if args.size is None else size_range(args.size)
+    except ContourError as exc:
+        raise UserError(f"--size: {exc}") from None
     for path in (*args.images, *args.template):
         if not path.is_file():
             raise UserError(f"no such file: {path}")
@@ -377,7 +405,7 @@ def _run(args: argparse.Namespace) -> int:
             raise UserError(f"{image}: its only template is itself")
         try:
             contour = read[own][0] if own in read else _shape(image, image.name)[0]
-            results.append(_recover(contour, templates, models, args.method))
+            results.append(_recover(contour, templates, models, args.method, bounds=bounds))
         except (FileNotFoundError, ValueError) as exc:  # unreadable image, no shape in it
             raise UserError(f"{image}: {exc}") from None
     out: Path = args.out
