@@ -16,6 +16,7 @@ import recontour
 from _data import ROOT
 from recontour import evaluation as ev
 from recontour import people
+from recontour._geometry import signed_area
 from recontour.cli import UserError
 from recontour.models import HELD_OUT, pedestrian_models, pose_models, rank_models
 from recontour.occlusion import KINDS as SHAPE_KINDS
@@ -106,6 +107,69 @@ def test_the_pose_templates_path_is_detect_best_over_the_pose_models() -> None:
         np.testing.assert_array_equal(det.target_occluded, best.detection.target_occluded)
         np.testing.assert_array_equal(det.recovered, best.detection.recovered)
         assert det.dissimilarity == best.detection.dissimilarity
+
+
+def test_the_sized_pose_templates_hold_the_aligned_model_to_the_person_s_size() -> None:
+    """``poses-13-sized`` is ``poses-13`` with ``size_range`` from the person's size: the same
+    as detect_best over the pose models given that range, every template's alignment in it."""
+    spec = people.METHODS["poses-13-sized"]
+    assert {k: v for k, v in spec.items() if k != "known_size"} == people.METHODS["poses-13"]
+    options = {k: v for k, v in spec.items() if k not in ("detector", "templates", "known_size")}
+    target = _walker()
+    size = 1.6 * float(np.sqrt(abs(signed_area(target))))  # a larger person, partly hidden
+    det, _, error, alternatives = people._detect(spec, target, "unused", size)
+    assert error == "" and det is not None
+    lo, hi = recontour.size_range(size)
+    for a in alternatives:
+        assert lo * (1 - 1e-9) <= np.sqrt(abs(signed_area(a.aligned_model))) <= hi * (1 + 1e-9)
+    best = recontour.detect_best(
+        [m.points for m in pose_models()], target, shortlist=13, size_range=(lo, hi), **options
+    )
+    np.testing.assert_array_equal(det.target_occluded, best.detection.target_occluded)
+    np.testing.assert_array_equal(det.recovered, best.detection.recovered)
+    # Without a size the spec is poses-13's.
+    free, *_ = people._detect(spec, target, "unused")
+    plain, *_ = people._detect(people.METHODS["poses-13"], target, "unused")
+    assert free is not None and plain is not None
+    np.testing.assert_array_equal(free.target_occluded, plain.target_occluded)
+
+
+@needs_people
+def test_a_known_size_reads_a_person_cut_at_the_hips_as_cut() -> None:
+    """A real walker (side-coat 9, held out of the pose models) with the lower 40 % of the mask
+    cut away: without a size the pose models align to the visible body at the wrong scale and
+    flag its outline (the complement); with the person's size the cut edge is flagged and the
+    legs recovered."""
+    from recontour._geometry import distances_to_polygon
+    from recontour.io import contour_from_mask
+    from recontour.recover import recover_shape
+
+    person = next(
+        p for p in people.held_out_people(ROOT) if (p.group, p.number) == ("side-coat", 9)
+    )
+    full = contour_from_mask(person.mask)
+    assert full is not None
+    size = float(np.sqrt(abs(signed_area(full))))
+    rows = int(0.6 * person.mask.shape[0])
+    cut = person.mask.copy()
+    cut[rows:] = 0
+    contour = contour_from_mask(cut)
+    assert contour is not None
+
+    def error(points: np.ndarray) -> float:
+        both = distances_to_polygon(points, full).mean() + distances_to_polygon(full, points).mean()
+        return float(both / 2 / size)
+
+    for known, cut_flagged, other_flagged in ((None, 0.2, 0.3), (size, 0.8, 0.05)):
+        r = recover_shape(contour, size=known)
+        on_edge = np.abs(r.contour[:, 1] - (rows - 0.5)) < 1.5
+        if known is None:  # the complement: body flagged, the cut edge not
+            assert r.occluded[on_edge].mean() <= cut_flagged
+            assert r.occluded[~on_edge].mean() >= other_flagged
+        else:
+            assert r.occluded[on_edge].mean() >= cut_flagged
+            assert r.occluded[~on_edge].mean() <= other_flagged
+            assert error(r.recovered) < 0.3 * error(contour)
 
 
 # ------------------------------------------------------------------------------------------

@@ -35,6 +35,11 @@ Methods (:data:`METHODS`):
   LAII-dissimilar, :func:`recontour.detect_best` with the MPEG-7 benchmark's ``ours-13``
   settings and the ranking for people (:data:`recontour.recover.PEOPLE_RANKING`): what
   ``recontour recover IMAGE`` does;
+* ``poses-13-sized``: the same with the person's unoccluded size known, as a track of the
+  person knows it from the frames before (the aligned model held within
+  :func:`recontour.size_range` of the square root of the person's own area, given exactly here:
+  the first four people of each group lose nothing of the gain when it is 10 % off);
+  ``recontour recover IMAGE --size S``;
 * ``exemplars-13``: the training silhouettes themselves as templates instead of the six
   averages (every :data:`EXEMPLAR_EVERY`-th accepted silhouette not held out, read from the data
   folder at run time, never shipped), the 13 least LAII-dissimilar, :func:`recontour.detect_best`
@@ -57,6 +62,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import json
+import math
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -67,6 +73,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recontour import occlusion as occ_mod
+from recontour._geometry import signed_area
 from recontour.evaluation import (
     CaseResult,
     DetectionLike,
@@ -126,6 +133,13 @@ METHODS: dict[str, dict[str, Any]] = {
     "models-default": {"detector": "model"},
     "paper": {"detector": "model", "method": "paper"},
     "poses-13": {"detector": "poses", "templates": 13, **MULTI_TEMPLATE, **PEOPLE_RANKING},
+    "poses-13-sized": {
+        "detector": "poses",
+        "templates": 13,
+        **MULTI_TEMPLATE,
+        **PEOPLE_RANKING,
+        "known_size": True,
+    },
     "exemplars-13": {"detector": "exemplars", "templates": 13, **MULTI_TEMPLATE, **PEOPLE_RANKING},
 }
 
@@ -279,16 +293,21 @@ def _template_set(
 
 
 def _detect(
-    spec: Mapping[str, Any], target: FloatArray, data: str
+    spec: Mapping[str, Any], target: FloatArray, data: str, size: float | None = None
 ) -> tuple[DetectionLike | None, float, str, list[DetectionLike]]:
     """One method's detection of a target, its seconds, an error message if it failed, and for
     a method with several templates every template's detection (for the perfect choice's
-    ceiling, :func:`recontour.evaluation._choice_ceiling`; empty otherwise)."""
-    from recontour import Params, detect
+    ceiling, :func:`recontour.evaluation._choice_ceiling`; empty otherwise). A spec with
+    ``known_size`` holds the aligned model within :func:`recontour.size_range` of ``size``, the
+    unoccluded person's (as a track of the person would know it)."""
+    from recontour import Params, detect, size_range
     from recontour.models import select_model
     from recontour.pipeline import TrackConfig, detect_person
 
-    options = {k: v for k, v in spec.items() if k not in ("detector", "steady", "templates")}
+    skip = ("detector", "steady", "templates", "known_size")
+    options = {k: v for k, v in spec.items() if k not in skip}
+    if spec.get("known_size") and size is not None:
+        options["size_range"] = size_range(size)
     alternatives: list[DetectionLike] = []
     t0 = time.perf_counter()
     try:
@@ -325,10 +344,11 @@ def _detect_among(
 
     ranking = {RANKING_ARGUMENTS[k]: v for k, v in options.items() if k in RANKING_ARGUMENTS}
     params = {k: v for k, v in options.items() if k not in RANKING_ARGUMENTS}
+    size_range = params.pop("size_range", None)  # the target's own: not the set's
     pool, shapes = _template_set(data, tuple(sorted(params.items())))
     t = np.ascontiguousarray(target, dtype=np.float64)
     chosen = [int(i) for i in _least(pool.dissimilarities(t, list(range(len(shapes)))), count)]
-    dets = [_detection(d) for d in pool.detect(t, chosen)]
+    dets = [_detection(d) for d in pool.detect(t, chosen, size_range)]
     at, _, _ = _best(
         dets, [shapes[i] for i in chosen], range(len(chosen)), _params(None, params),
         compare=_pool_compare(pool, chosen), **ranking,
@@ -396,6 +416,7 @@ def _run_person(task: _Task) -> tuple[list[CaseResult], int]:
     grid = (int(shape.mask.shape[0]), int(shape.mask.shape[1]))
     original_field = _Field(shape.contour, grid)
     original = shape.contour.astype(np.float64)
+    size = math.sqrt(abs(signed_area(original)))  # what a track of the person would know
     rows: list[CaseResult] = []
     skipped = 0
     for mode, kind, level in _cases(task.modes, task.kinds, task.levels):
@@ -406,7 +427,7 @@ def _run_person(task: _Task) -> tuple[list[CaseResult], int]:
         case = _case_inputs(occ, shape, original, original_field)
         for name, items in task.methods:
             spec = dict(items)
-            det, seconds, error, alternatives = _detect(spec, case.target, task.data)
+            det, seconds, error, alternatives = _detect(spec, case.target, task.data, size)
             rows.append(
                 _score_case(
                     task=_Case(p.group, p.number, mode),
