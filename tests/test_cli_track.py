@@ -63,6 +63,20 @@ def test_unreadable_and_empty_video(tmp_path: Path, capsys: pytest.CaptureFixtur
     _error(capsys)
 
 
+def test_the_tracker_s_options_reach_the_run(
+    clip: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from recontour import pipeline
+
+    seen: list[dict[str, object]] = []
+    monkeypatch.setattr(pipeline, "run", lambda *a, **kw: seen.append(kw))
+    for flags in ([], ["--no-known-size", "--tie-margin", "0", "--join-gap", "0.3"]):
+        assert main(["track", str(clip), "-o", str(tmp_path / "o"), "-q", *flags]) == 0
+    assert [kw["known_size"] for kw in seen] == [True, False]
+    assert (seen[1]["tie_margin"], seen[1]["join_gap"]) == (0.0, 0.3)
+    assert seen[0]["tie_margin"] == pipeline.TrackConfig().tie_margin
+
+
 def test_mask_folder_without_images(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     (tmp_path / "masks").mkdir()
     (tmp_path / "masks" / "notes.txt").write_text("no images here")

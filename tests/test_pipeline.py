@@ -176,6 +176,30 @@ def test_a_person_cut_by_the_pole_is_joined_across_it(scene, results) -> None:  
         TrackConfig(join_gap=-1.0)
 
 
+def test_a_known_size_holds_the_models_to_the_person_s(scene, results) -> None:  # type: ignore[no-untyped-def]
+    # Behind the pole a walker's region is a part of them (or their joined pieces); aligned at
+    # the size the track saw them at alone, the models find the pole's cut in more frames and
+    # the recovered contour lies nearer the hidden one, with no more false alarms (measured:
+    # pole 9 -> 10 of 12, 10.2 -> 8.7 px, 0 of 57 either way).
+    assert TrackConfig().known_size
+    sized = score(scene, results)
+    free = score(scene, track(scene.frames, known_size=False, **SETTINGS))
+    assert sized.pole_found >= free.pole_found
+    assert sized.recovery_error < free.recovery_error - 1.0
+    assert sized.false_alarms <= free.false_alarms
+
+
+def test_a_track_s_size_is_the_median_of_its_steady_frames() -> None:
+    from recontour.pipeline import STEADY_SIZE_FRAMES, _kalman, _Track
+
+    t = _Track(0, _kalman((0.0, 0.0)), (0, 0, 1, 1))
+    for k, size in enumerate([10.0, 30.0, 11.0, 12.0]):
+        assert t.steady_size(3) is None if k < STEADY_SIZE_FRAMES else t.steady_size(3) == 11.0
+        t.steady_sizes.append(size)
+    assert t.steady_size(3) == 12.0  # the last three: 30, 11, 12
+    assert t.steady_size(4) == 11.5
+
+
 def _cut_person(pole: slice) -> np.ndarray:
     person = np.zeros((140, 200), np.uint8)
     person[20:120, 40:80] = 255

@@ -31,7 +31,10 @@ Per frame:
 6. **Occlusion.** :func:`recontour.detect` with the chosen model finds the occluded part of the
    contour and recovers the hidden part. Where other models match about as well
    (``tie_margin``), each is tried and the detection that flags the fewest points is taken:
-   an occluder is found against any model, a limb one model does not explain is not.
+   an occluder is found against any model, a limb one model does not explain is not. Once a
+   track has been seen alone and steady, its models are aligned at about the person's size
+   then (``known_size``): a pole's half of a person is not a smaller whole one, nor a merged
+   pair a larger person.
 
 Outputs (:func:`run`, ``recontour track``): ``tracks.jsonl`` (one line per frame, flushed frame by
 frame), ``annotated.mp4`` and ``summary.json``; the JSON lines schema is in :func:`run`.
@@ -55,7 +58,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from recontour._api import recovered_contour
-from recontour._geometry import cyclic_runs
+from recontour._geometry import cyclic_runs, signed_area
 from recontour.cli import UserError, models_option
 
 __all__ = [
@@ -214,6 +217,21 @@ class TrackConfig:
         and 546. Letting the track keep the near-tied model whose detection was taken lost pole
         frames (546 of 913 at 0.05). The numbers given for the settings above were measured
         without this rule (0).
+    known_size : bool
+        Hold the model aligned to a person within :func:`recontour.size_range` of the person's
+        own size (``Params.size_range``): the median square root of their outline's area over
+        the last ``3 * area_window`` frames in which they were alone and steady, once there are
+        :data:`STEADY_SIZE_FRAMES` of them. One frame cannot tell the half of a person a pole
+        leaves from a smaller whole one, nor two people merged from a larger one; the track
+        can. Measured against off on five generated scenes (the demo's, the pipeline test's
+        and three with other walkers and poles): the pole found in 45 -> 50 of 59 frames
+        (demo 19 -> 20 of 21), the hidden contour nearer the recovered one in four (demo 11.4
+        -> 11.2 px, the test's scene 10.2 -> 8.7, 9.8 -> 8.0, 16.3 -> 13.6; the fifth 10.5 ->
+        10.5), false alarms the same in all five (16 of 132 on the demo); vtest.mp4: merged
+        groups reported occluded 242 -> 249 of 269, lone steady people 1404 -> 1419 of 2716,
+        at the same speed. A tolerance of 1.12 instead of 1.25 recovered better still but
+        raised the demo's false alarms to 25; 1.5 found the pole less often (47 of 59). The
+        numbers given for the settings above were measured without it.
     """
 
     history: int = 200
@@ -244,6 +262,7 @@ class TrackConfig:
     join_gap: float = 0.5
     join_min_area: int = 20
     tie_margin: float = 0.05
+    known_size: bool = True
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tie_margin) and self.tie_margin >= 0):
@@ -721,6 +740,7 @@ class _Track:
     template_frame: int = -1
     occlusions: list[bool] = field(default_factory=list)
     sizes: list[tuple[int, int]] = field(default_factory=list)
+    steady_sizes: list[float] = field(default_factory=list)
 
     def predict(self) -> tuple[float, float]:
         p = self.kalman.predict()
@@ -748,9 +768,21 @@ class _Track:
         w, h = self.largest_size(window, 1.0)
         return x + vx - w / 2, y + vy - h / 2, w, h
 
+    def steady_size(self, window: int) -> float | None:
+        """The median size (sqrt of the contour's area) of the last ``window`` frames in which
+        the person was alone and steady, or None before :data:`STEADY_SIZE_FRAMES` of them."""
+        recent = self.steady_sizes[-window:]
+        return float(np.median(recent)) if len(recent) >= STEADY_SIZE_FRAMES else None
+
     def median_area(self, window: int) -> float:
         recent = self.areas[-window:]
         return float(np.median(recent)) if recent else 0.0
+
+
+#: A person of a frame waiting for detection: the region, its tracks (the main one first), the
+#: chosen model and its dissimilarity, the region's event, the models to detect against and the
+#: person's known size (:attr:`TrackConfig.known_size`; None: unknown).
+_Pending = tuple[Region, list[_Track], Any, float, str | None, list[Any], float | None]
 
 
 def _kalman(centre: tuple[float, float]) -> Any:
@@ -978,7 +1010,9 @@ def _detect_split(pending: Sequence[Any], params: Any, cfg: TrackConfig) -> list
     """Detections for a frame's pending targets, in order; those without an area event get
     thresholds ``steady_factor`` times higher (see :attr:`TrackConfig.steady_factor`).
 
-    Each pending target is ``(contour, reference, event)``."""
+    Each pending target is ``(contour, reference, event, size)``; a size (the person's, see
+    :attr:`TrackConfig.known_size`) holds the aligned model within
+    :func:`recontour.size_range` of it."""
     base = detector_params(cfg, params)
     strict = _steady(base, cfg)
     steady_factor = cfg.steady_factor
@@ -986,7 +1020,10 @@ def _detect_split(pending: Sequence[Any], params: Any, cfg: TrackConfig) -> list
     for group, p in ((False, base), (True, strict)):
         idx = [i for i, q in enumerate(pending) if (q[2] is None and steady_factor != 1.0) == group]
         if idx:
-            found = _detect_all([pending[i][1] for i in idx], [pending[i][0] for i in idx], p)
+            sizes = [pending[i][3] for i in idx]
+            found = _detect_all(
+                [pending[i][1] for i in idx], [pending[i][0] for i in idx], p, sizes
+            )
             for i, det in zip(idx, found, strict=True):
                 out[i] = det
     return out
@@ -1002,14 +1039,30 @@ def _flagged(det: Any) -> int:
     return int(np.count_nonzero(det.target_occluded)) if det.occluded else 0
 
 
-def _detect_all(models: Sequence[Any], targets: Sequence[FloatArray], params: Any) -> list[Any]:
+def _detect_all(
+    models: Sequence[Any],
+    targets: Sequence[FloatArray],
+    params: Any,
+    sizes: Sequence[float | None] | None = None,
+) -> list[Any]:
     """Detection of every (model, target) pair of a frame, in parallel on Rust threads
-    (:func:`recontour.detect_many`, the GIL released)."""
+    (:func:`recontour.detect_many`, the GIL released); a target's size (None: unknown) holds
+    its aligned model within :func:`recontour.size_range` of it."""
     import recontour
 
     if not targets:
         return []
-    return recontour.detect_many(list(models), list(targets), params=params, allow_mirror=False)
+    ranges = None
+    if sizes is not None and any(s is not None for s in sizes):
+        ranges = [None if s is None else recontour.size_range(s) for s in sizes]
+    return recontour.detect_many(
+        list(models), list(targets), params=params, allow_mirror=False, size_ranges=ranges
+    )
+
+
+#: :attr:`TrackConfig.known_size`: a track's size is known once it has been seen alone and steady
+#: in this many frames.
+STEADY_SIZE_FRAMES = 3
 
 
 #: Frames decoded and separated from the background that wait for the one being tracked (a
@@ -1158,7 +1211,7 @@ def track(
         regions = _regions(components, cfg.min_area)
         assigned = tracker.associate(regions)
         targets: list[Target] = []
-        pending: list[tuple[Region, list[_Track], Any, float, str | None, list[Any]]] = []
+        pending: list[_Pending] = []
         rejected = 0
         seen: set[int] = set()
         for region, group in zip(regions, assigned, strict=True):
@@ -1198,12 +1251,15 @@ def track(
                 references: list[Any] = [main.template]
             else:  # the chosen model and those as good as it (see TrackConfig.tie_margin)
                 references = _tied(ranked, previous, cfg)
+            size = main.steady_size(3 * cfg.area_window) if cfg.known_size else None
             if event is None and len(group) == 1:
                 main.template, main.template_frame = region.contour, index
-            pending.append((region, group, model, dissimilarity, event, references))
-        jobs = [(q[0].contour, ref, q[4]) for q in pending for ref in q[5]]
+                main.steady_sizes.append(math.sqrt(abs(signed_area(region.contour))))
+                del main.steady_sizes[: -3 * cfg.area_window]
+            pending.append((region, group, model, dissimilarity, event, references, size))
+        jobs = [(q[0].contour, ref, q[4], q[6]) for q in pending for ref in q[5]]
         found_all = iter(_detect_split(jobs, params, cfg))
-        for region, group, model, dissimilarity, event, references in pending:
+        for region, group, model, dissimilarity, event, references, _ in pending:
             det = min((next(found_all) for _ in references), key=_flagged)  # first of equals
             contour = np.asarray(det.target_points, dtype=np.float64)
             found = _confirmed(group[0], bool(det.occluded), cfg)
@@ -1559,6 +1615,12 @@ def register(subparsers: Any) -> None:
         help="models within a fraction M of the best one's dissimilarity are near ties: the one "
         "whose detection flags the fewest points is taken (default 0.05; 0: the best alone)",
     )
+    p.add_argument(
+        "--no-known-size",
+        action="store_true",
+        help="align the models at any size (by default a person's is held near their own size "
+        "in the frames they were seen alone)",
+    )
     p.add_argument("--no-video", action="store_true", help="do not write annotated.mp4")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run_cli)
@@ -1604,6 +1666,7 @@ def _run_cli(args: argparse.Namespace) -> int:
             confirm_window=confirm_window,
             join_gap=args.join_gap,
             tie_margin=args.tie_margin,
+            known_size=not args.no_known_size,
         )
     except SourceError as exc:
         raise UserError(str(exc)) from None
