@@ -70,7 +70,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recontour import occlusion as occ_mod
-from recontour._geometry import carry_flags, distances_to_polygon, nearest_points
+from recontour._geometry import carry_flags, distances_to_polygon, nearest_points, signed_area
 from recontour._stats import cluster_interval
 from recontour.io import read_mask, read_shape
 from recontour.occlusion import KINDS, LEVELS, MODES, Occlusion, Shape, arc_weights
@@ -115,18 +115,34 @@ ArrayLikeFloat = NDArray[np.floating] | Sequence[float]
 #: the one ``recontour.detect_best`` keeps (least ``recontour.misfits``, the recovered contour
 #: deciding between near-equals: ``recontour.recovered_dissimilarity``; an occlusion the other
 #: templates do not see there giving way to an unoccluded reading nearly as good:
-#: ``recontour.AGREEMENT``).
+#: ``recontour.AGREEMENT``). The key ``known_size`` (not a parameter either) gives the detector
+#: the member's unoccluded size (``size_range`` from the square root of its area,
+#: ``recontour.size_range``): an oracle for one image, what a tracker knows of a person.
 METHODS: dict[str, dict[str, Any]] = {
     "paper": {"method": "paper"},  # the paper's method as written
     "ours": {"method": "ours"},  # the improved method (recontour's default)
     # ... with thirteen templates per class, the edges cuts leave across protrusions, and the
     # target resampled to 150 points (the models to 100)
     "ours-13": {"method": "ours", "templates": 13, "cut_edges": True, "target_n": 150},
+    # ... and the member's unoccluded size known (not run by default: DEFAULT_METHODS)
+    "ours-13-sized": {
+        "method": "ours",
+        "templates": 13,
+        "cut_edges": True,
+        "target_n": 150,
+        "known_size": True,
+    },
     "crude": {"method": "crude"},  # §3's crude method: match, threshold displacements
     "no-morph": {"method": "paper", "morph": False},  # ablation: only (aligned model, target)
     "uniform": {"method": "paper", "stiffness": "uniform"},  # ablation: every spring alpha
     "raw-eq8": {"method": "paper", "robust_change": False},  # ablation: eq. 8 without eq. 9
 }
+
+#: The methods a run takes by default: all but those given the member's size (an oracle, and
+#: a second thirteen-template method would take the six-class run past ten minutes).
+DEFAULT_METHODS: Final[tuple[str, ...]] = tuple(
+    m for m in METHODS if not METHODS[m].get("known_size")
+)
 
 #: The paper's six classes.
 DEFAULT_CLASSES: Final[tuple[str, ...]] = (
@@ -628,25 +644,28 @@ def _evaluate_best(
     overrides: Mapping[str, Any],
     *,
     members: Sequence[str] = (),
+    bounds: tuple[float, float] | None = None,
 ) -> tuple[DetectionLike | None, float, str, list[DetectionLike | None]]:
     """The detection ``recontour.detect_best`` would keep over several templates (least
     misfit, the recovered contour deciding between near-equals); a failed detection never
     wins. The ranking's time counts in the case's seconds. When ``members`` (the class's)
     holds every template, the ranking compares with their :func:`_pool`, the same numbers.
-    Also every template's detection, in order (None where it failed)."""
+    Also every template's detection, in order (None where it failed). ``bounds``: the
+    target's ``size_range``."""
     from recontour._api import _best, _params
 
     models = [_template(path) for path in templates]
     dets: list[DetectionLike] = []
     own: list[int] = []
     seconds, error = 0.0, ""
-    pooled = _pooled_detections(detector, templates, target, overrides, members)
+    pooled = _pooled_detections(detector, templates, target, overrides, members, bounds)
+    sized = overrides if bounds is None else {**overrides, "size_range": bounds}
     if pooled is not None:
         dets, seconds = pooled
         own = list(range(len(dets)))
     else:
         for i, model in enumerate(models):
-            det, s, why = _evaluate_one(detector, model, target, overrides)
+            det, s, why = _evaluate_one(detector, model, target, sized)
             seconds += s
             if det is None:
                 error = error or why
@@ -678,6 +697,7 @@ def _pooled_detections(
     target: FloatArray,
     overrides: Mapping[str, Any],
     members: Sequence[str],
+    bounds: tuple[float, float] | None = None,
 ) -> tuple[list[DetectionLike], float] | None:
     """Every template's detection of ``target`` and their time, through the class's
     :func:`_pool` (the target described once, the templates not again; the same detections as
@@ -694,7 +714,7 @@ def _pooled_detections(
     t0 = time.perf_counter()
     try:
         found = pool.detect(
-            np.ascontiguousarray(target, dtype=np.float64), [index[p] for p in templates]
+            np.ascontiguousarray(target, dtype=np.float64), [index[p] for p in templates], bounds
         )
     except Exception:  # a malformed target or a failed detection: one by one, reported
         return None
@@ -915,10 +935,13 @@ def _pool_compare(pool: Any, where: Sequence[int]) -> Compare:
 
 def _run_task(task: _Task) -> _TaskResult:
     """Generate and evaluate the cases of one (class, member, mode) with every method."""
+    from recontour._api import size_range
+
     detector = _resolve_detector(task.detector)
     model = _template(task.template)
     shape, original_field = _prepared(task.path)
     original = shape.contour.astype(np.float64)
+    size = math.sqrt(abs(signed_area(original)))  # a method's ``known_size``
     rows: list[CaseResult] = []
     skipped: list[tuple[str, int, str, str, int]] = []
     gen = 0.0
@@ -944,14 +967,16 @@ def _run_task(task: _Task) -> _TaskResult:
         for name, overrides in task.methods:
             options = dict(overrides)
             count = int(options.pop("templates", 1))
+            bounds = size_range(size) if options.pop("known_size", False) else None
             alternatives: list[DetectionLike | None] = []
             if count > 1:
                 templates = _templates(task, count, target, options)
                 det, seconds, error, alternatives = _evaluate_best(
-                    detector, templates, target, options, members=task.members
+                    detector, templates, target, options, members=task.members, bounds=bounds
                 )
             else:
-                det, seconds, error = _evaluate_one(detector, model, target, options)
+                sized = options if bounds is None else {**options, "size_range": bounds}
+                det, seconds, error = _evaluate_one(detector, model, target, sized)
             rows.append(
                 _score_case(
                     task=task,
@@ -1712,7 +1737,7 @@ def _plan(
         chosen = _pick([c.strip() for c in wanted], known, "class")
     mode_t = _pick(modes, MODES, "mode")
     kind_t = _pick(kinds, KINDS, "kind")
-    method_t = _pick(methods, list(METHODS), "method")
+    method_t = DEFAULT_METHODS if methods is None else _pick(methods, list(METHODS), "method")
     level_t = _check_levels(levels)
     if members is not None and members < 1:
         raise ValueError(f"members must be at least 1, got {members}")
@@ -1758,7 +1783,7 @@ def evaluate_mpeg7(
     members : int, optional
         Use the first ``members`` non-template members of each class (default: all 19).
     methods : sequence of str, optional
-        Names in :data:`METHODS` (default: all of them).
+        Names in :data:`METHODS` (default: :data:`DEFAULT_METHODS`, all but ``ours-13-sized``).
     workers : int, optional
         Processes (default 2); 1 runs in this process.
     seed : int, optional
@@ -2108,11 +2133,13 @@ def register(subparsers: Any) -> None:
         help="mpeg7: first K non-template members per class (default: all); people: first K "
         "people of each group",
     )
+    from recontour.people import METHODS as PEOPLE_METHODS
+
     p.add_argument(
         "--methods",
         default=None,
-        help=f"configurations (default: all; mpeg7 {','.join(METHODS)}; people "
-        "models,models-steady,models-default,paper,poses-13,exemplars-13)",
+        help=f"configurations (mpeg7: {','.join(METHODS)}, default all but ours-13-sized; "
+        f"people: {','.join(PEOPLE_METHODS)}, default all)",
     )
     p.add_argument(
         "--template", type=int, default=None, metavar="N", help="mpeg7: template member (default 1)"
@@ -2175,7 +2202,7 @@ def run(args: argparse.Namespace) -> int:
         levels=_levels(args, LEVELS),
         kinds=_csv_list(args.kinds) if args.kinds is not None else list(KINDS),
         members=args.members,
-        methods=_csv_list(args.methods) if args.methods is not None else list(METHODS),
+        methods=_csv_list(args.methods) if args.methods is not None else list(DEFAULT_METHODS),
         workers=args.workers,
         template=args.template if args.template is not None else 1,
     )
