@@ -13,6 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import recontour
+from recontour._geometry import signed_area
 from recontour.shapes import demo_pair
 
 #: Run ends are quantised to one resampled point, 1/n of the outline, at each end; at n = 100 that
@@ -69,4 +70,40 @@ def test_occluded_part_is_invariant(
     det = recontour.detect(pair.model, moved, n=N)
     base = occluded_along(target, BASE[mode], np.eye(3))
     now = occluded_along(target, det, np.linalg.inv(forward))
+    assert overlap(base, now) >= 0.9, (overlap(base, now), det.regions)
+
+
+#: The base cases told the object's size (the model's own: the target is a deformed copy).
+SIZES = {mode: float(np.sqrt(abs(signed_area(p.model)))) for mode, p in PAIRS.items()}
+BASE_SIZED = {
+    mode: recontour.detect(p.model, p.target, n=N, size_range=recontour.size_range(SIZES[mode]))
+    for mode, p in PAIRS.items()
+}
+
+
+@pytest.mark.parametrize("mode", ["add", "cut"])
+@settings(max_examples=25, deadline=None)
+@given(
+    angle=st.floats(0.0, 2 * np.pi),
+    scale=st.floats(0.3, 4.0),
+    tx=st.floats(-1e3, 1e3),
+    ty=st.floats(-1e3, 1e3),
+    shift=st.integers(0, 10_000),
+)
+def test_a_known_size_moves_with_the_target(
+    mode: str, angle: float, scale: float, tx: float, ty: float, shift: int
+) -> None:
+    """``size_range`` is in the target's units: scaled with the target, it finds the same part,
+    and the aligned model's size stays within it."""
+    assert BASE_SIZED[mode].occluded
+    pair = PAIRS[mode]
+    c, s = np.cos(angle), np.sin(angle)
+    forward = np.array([[scale * c, -scale * s, tx], [scale * s, scale * c, ty], [0, 0, 1]])
+    moved = (np.c_[pair.target, np.ones(len(pair.target))] @ forward.T)[:, :2]
+    moved = np.roll(moved, shift % len(moved), axis=0)
+    lo, hi = recontour.size_range(scale * SIZES[mode])
+    det = recontour.detect(pair.model, moved, n=N, size_range=(lo, hi))
+    assert lo * (1 - 1e-9) <= np.sqrt(abs(signed_area(det.aligned_model))) <= hi * (1 + 1e-9)
+    base = occluded_along(pair.target, BASE_SIZED[mode], np.eye(3))
+    now = occluded_along(pair.target, det, np.linalg.inv(forward))
     assert overlap(base, now) >= 0.9, (overlap(base, now), det.regions)
