@@ -134,6 +134,19 @@ def test_the_sized_pose_templates_hold_the_aligned_model_to_the_person_s_size() 
     np.testing.assert_array_equal(free.target_occluded, plain.target_occluded)
 
 
+def test_the_sized_tracker_detector_is_detect_person_with_the_size_range() -> None:
+    target = _walker()
+    size = 1.5 * float(np.sqrt(abs(signed_area(target))))
+    det, _, error, _ = people._detect(people.METHODS["models-sized"], target, "", size)
+    assert error == "" and det is not None
+    bounds = recontour.size_range(size)
+    want, _ = detect_person(target, params=recontour.Params(size_range=bounds))
+    np.testing.assert_array_equal(det.aligned_model, want.aligned_model)
+    assert bounds[0] <= np.sqrt(abs(signed_area(det.aligned_model))) <= bounds[1]
+    plain, _ = detect_person(target)
+    assert not np.allclose(plain.aligned_model, want.aligned_model)
+
+
 @needs_people
 def test_a_known_size_reads_a_person_cut_at_the_hips_as_cut() -> None:
     """A real walker (side-coat 9, held out of the pose models) with the lower 40 % of the mask

@@ -26,6 +26,8 @@ Methods (:data:`METHODS`):
   changed (a merge, growth or shrinkage);
 * ``models-steady``: the same as for a person alone and steady (thresholds
   ``TrackConfig.steady_factor`` times higher);
+* ``models-sized``: ``models`` with the person's unoccluded size known, as the tracker knows it
+  once it has seen them alone (``TrackConfig.known_size``; the size given exactly here);
 * ``models-default``: the least dissimilar model with the library's default settings, as
   ``recover_shape(image, models=pedestrian_models())`` detects (``recontour recover IMAGE``
   did without templates until it took the pose models);
@@ -130,6 +132,7 @@ LEVELS: Final[tuple[int, ...]] = (20, 30, 40, 50, 60)
 METHODS: dict[str, dict[str, Any]] = {
     "models": {"detector": "person"},
     "models-steady": {"detector": "person", "steady": True},
+    "models-sized": {"detector": "person", "known_size": True},
     "models-default": {"detector": "model"},
     "paper": {"detector": "model", "method": "paper"},
     "poses-13": {"detector": "poses", "templates": 13, **MULTI_TEMPLATE, **PEOPLE_RANKING},
