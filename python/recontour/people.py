@@ -40,7 +40,7 @@ Methods (:data:`METHODS`):
 * ``poses-13-sized``: the same with the person's unoccluded size known, as a track of the
   person knows it from the frames before (the aligned model held within
   :func:`recontour.size_range` of the square root of the person's own area, given exactly here:
-  the first four people of each group lose nothing of the gain when it is 10 % off);
+  on the first four people of each group the gain holds when it is 10 % off);
   ``recontour recover IMAGE --size S``;
 * ``exemplars-13``: the training silhouettes themselves as templates instead of the six
   averages (every :data:`EXEMPLAR_EVERY`-th accepted silhouette not held out, read from the data
@@ -347,11 +347,11 @@ def _detect_among(
 
     ranking = {RANKING_ARGUMENTS[k]: v for k, v in options.items() if k in RANKING_ARGUMENTS}
     params = {k: v for k, v in options.items() if k not in RANKING_ARGUMENTS}
-    size_range = params.pop("size_range", None)  # the target's own: not the set's
+    bounds = params.pop("size_range", None)  # the target's own: not the set's
     pool, shapes = _template_set(data, tuple(sorted(params.items())))
     t = np.ascontiguousarray(target, dtype=np.float64)
     chosen = [int(i) for i in _least(pool.dissimilarities(t, list(range(len(shapes)))), count)]
-    dets = [_detection(d) for d in pool.detect(t, chosen, size_range)]
+    dets = [_detection(d) for d in pool.detect(t, chosen, bounds)]
     at, _, _ = _best(
         dets, [shapes[i] for i in chosen], range(len(chosen)), _params(None, params),
         compare=_pool_compare(pool, chosen), **ranking,
