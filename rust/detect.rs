@@ -1429,9 +1429,9 @@ mod tests {
 
     #[test]
     fn a_known_size_bounds_every_alignment() {
-        // The star halved: its own size is 50 sqrt(pi) x ~1.02 / 2. Told the object is 1.4-1.6
-        // times that (an occluded object larger than what is seen), every method places the
-        // model within those bounds, and the moment placement (upright) clamps to them too.
+        // The star halved. Told the object is 1.4-1.6 times the size it shows (an occluded
+        // object larger than what is seen), every method places the model within those bounds,
+        // and the moment placement (upright) clamps to them too.
         let s = star(400, 0.0);
         let half: Vec<Point> = s
             .iter()
