@@ -45,25 +45,34 @@ def test_the_base_cases_are_occluded() -> None:
         assert det.target_occluded.mean() > 0.15, mode
 
 
-@pytest.mark.parametrize("mode", ["add", "cut"])
-@settings(max_examples=60, deadline=None)
-@given(
+#: A similarity and a start point: rotation, scale, translation, and the shift of the start.
+MOVES = dict(
     angle=st.floats(0.0, 2 * np.pi),
     scale=st.floats(0.3, 4.0),
     tx=st.floats(-1e3, 1e3),
     ty=st.floats(-1e3, 1e3),
-    reverse=st.booleans(),
     shift=st.integers(0, 10_000),
 )
+
+
+def moved_by(
+    target: np.ndarray, angle: float, scale: float, tx: float, ty: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """``target`` rotated, scaled and moved, and the 3x3 homogeneous map that did it."""
+    c, s = np.cos(angle), np.sin(angle)
+    forward = np.array([[scale * c, -scale * s, tx], [scale * s, scale * c, ty], [0, 0, 1]])
+    return (np.c_[target, np.ones(len(target))] @ forward.T)[:, :2], forward
+
+
+@pytest.mark.parametrize("mode", ["add", "cut"])
+@settings(max_examples=60, deadline=None)
+@given(reverse=st.booleans(), **MOVES)
 def test_occluded_part_is_invariant(
     mode: str, angle: float, scale: float, tx: float, ty: float, reverse: bool, shift: int
 ) -> None:
     pair = PAIRS[mode]
     target = pair.target
-    c, s = np.cos(angle), np.sin(angle)
-    forward = np.array([[scale * c, -scale * s, tx], [scale * s, scale * c, ty], [0, 0, 1]])
-    moved = np.c_[target, np.ones(len(target))] @ forward.T
-    moved = moved[:, :2]
+    moved, forward = moved_by(target, angle, scale, tx, ty)
     if reverse:
         moved = moved[::-1]
     moved = np.roll(moved, shift % len(moved), axis=0)
@@ -83,13 +92,7 @@ BASE_SIZED = {
 
 @pytest.mark.parametrize("mode", ["add", "cut"])
 @settings(max_examples=25, deadline=None)
-@given(
-    angle=st.floats(0.0, 2 * np.pi),
-    scale=st.floats(0.3, 4.0),
-    tx=st.floats(-1e3, 1e3),
-    ty=st.floats(-1e3, 1e3),
-    shift=st.integers(0, 10_000),
-)
+@given(**MOVES)
 def test_a_known_size_moves_with_the_target(
     mode: str, angle: float, scale: float, tx: float, ty: float, shift: int
 ) -> None:
@@ -97,9 +100,7 @@ def test_a_known_size_moves_with_the_target(
     and the aligned model's size stays within it."""
     assert BASE_SIZED[mode].occluded
     pair = PAIRS[mode]
-    c, s = np.cos(angle), np.sin(angle)
-    forward = np.array([[scale * c, -scale * s, tx], [scale * s, scale * c, ty], [0, 0, 1]])
-    moved = (np.c_[pair.target, np.ones(len(pair.target))] @ forward.T)[:, :2]
+    moved, forward = moved_by(pair.target, angle, scale, tx, ty)
     moved = np.roll(moved, shift % len(moved), axis=0)
     lo, hi = recontour.size_range(scale * SIZES[mode])
     det = recontour.detect(pair.model, moved, n=N, size_range=(lo, hi))
