@@ -222,8 +222,9 @@ PARAM_NAMES = frozenset(f.name for f in dataclasses.fields(Params))
 #: :func:`size_range`'s default: the aligned model may be this many times smaller or larger than
 #: the size given. On the real people held out of the pose models (``recontour evaluate people``,
 #: ``poses-13``), the aligned model's size lies within 0.94-1.14 of an unoccluded person's own
-#: (5th-95th percentile over every third of the 88), and the gain a known size brings holds when the size given is 10 %
-#: off at 1.25 but not at 1.1 (first four people of each group: README, *Held-out pedestrians*).
+#: (5th-95th percentile over every third of the 88), and the gain a known size brings holds
+#: when the size given is 10 % off at 1.25 but not at 1.1 (first four people of each group:
+#: README, *Held-out pedestrians*).
 SIZE_TOLERANCE = 1.25
 
 
