@@ -45,6 +45,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import recontour
+from recontour._geometry import signed_area
 
 ROOT = Path(__file__).resolve().parent.parent
 MPEG7 = ROOT.parent / "shared" / "data" / "mpeg7"
@@ -313,6 +314,37 @@ def bench_ranking(repeat: int) -> list[Row]:
             "ratio < 1: the ranking costs",
         ),
     ]
+
+
+def bench_known_size(repeat: int) -> list[Row]:
+    """``detect`` told the object's size (``size_range``, as the tracker is once it has seen a
+    person alone) against the same detection without it, timed in turn: the demo's added and
+    cut pairs, whose object is the model's size (the target is a deformed copy); alignments
+    outside the bounds are dropped before their ICP."""
+    from recontour.shapes import demo_pair
+
+    rows = []
+    for mode in ("add", "cut"):
+        pair = demo_pair(mode=mode)
+        model, target = np.asarray(pair.model, np.float64), np.asarray(pair.target, np.float64)
+        bounds = recontour.size_range(float(np.sqrt(abs(signed_area(model)))))
+        sized, free = median_times(
+            [
+                lambda m=model, t=target, b=bounds: recontour.detect(m, t, size_range=b),
+                lambda m=model, t=target: recontour.detect(m, t),
+            ],
+            repeat,
+        )
+        rows.append(
+            row(
+                f"detect of the demo's {mode} pair with the object's size known",
+                sized * 1e3,
+                free * 1e3,
+                "ms",
+                note="baseline: no size_range, timed in turn with it; ratio > 1: the bounds save",
+            )
+        )
+    return rows
 
 
 def bench_detect_many(
@@ -768,6 +800,7 @@ def main(argv: list[str] | None = None) -> int:
     rows += bench_select_model(repeat)
     rows += bench_shortlist(pairs, repeat)
     rows += bench_ranking(repeat)
+    rows += bench_known_size(repeat)
     rows += bench_detect_many(pairs, max(3, repeat // 5), 2 if args.quick else 8)
     rows += bench_overhead(repeat)
     rows += bench_shape_context(
