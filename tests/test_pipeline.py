@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from recontour._geometry import signed_area
 from recontour.cli import UserError
 from recontour.models import PedestrianModel, pedestrian_models
 from recontour.pipeline import (
@@ -183,7 +184,23 @@ def test_a_known_size_holds_the_models_to_the_person_s(scene, results) -> None: 
     # pole 9 -> 10 of 12, 10.2 -> 8.7 px, 0 of 57 either way).
     assert TrackConfig().known_size
     sized = score(scene, results)
-    free = score(scene, track(scene.frames, known_size=False, **SETTINGS))
+    free_results = list(track(scene.frames, known_size=False, **SETTINGS))
+    free = score(scene, free_results)
+    assert all(t.size is None for r in free_results for t in r.targets)
+    # Each target reports the size its models were aligned at, once its track had one: about
+    # its outline's own size when it is alone, steady and not occluded (behind the pole the
+    # outline is smaller: that is what the size is for).
+    steady = [
+        t
+        for r in results
+        for t in r.targets
+        if t.size is not None and t.event is None and not t.occluded
+    ]
+    assert steady
+    for t in steady:
+        own = np.sqrt(abs(signed_area(t.contour)))
+        assert 0.8 * own <= t.size <= 1.25 * own
+        assert t.as_json()["size"] == round(t.size, 2)
     assert sized.pole_found >= free.pole_found
     assert sized.recovery_error < free.recovery_error - 1.0
     assert sized.false_alarms <= free.false_alarms

@@ -311,6 +311,10 @@ class Target:
     event : str or None
         ``"merge"``, ``"grow"`` or ``"shrink"`` when the region's area jumped, ``"split"`` when
         its pieces were joined across an occluder (see module doc).
+    size : float or None
+        The person's size the models were aligned at (the square root of their outline's area
+        in the frames they were seen alone, :attr:`TrackConfig.known_size`), or None when it
+        was not known yet (or ``known_size`` is off).
     """
 
     id: int
@@ -324,6 +328,7 @@ class Target:
     occluded_points: NDArray[np.bool_]
     merged_ids: tuple[int, ...] = ()
     event: str | None = None
+    size: float | None = None
 
     def as_json(self) -> dict[str, Any]:
         """The JSON lines record (see :func:`run`)."""
@@ -338,6 +343,7 @@ class Target:
             "recovered": np.round(self.recovered, 1).tolist(),
             "merged_ids": list(self.merged_ids),
             "event": self.event,
+            "size": None if self.size is None else round(self.size, 2),
         }
 
 
@@ -1259,7 +1265,7 @@ def track(
             pending.append((region, group, model, dissimilarity, event, references, size))
         jobs = [(q[0].contour, ref, q[4], q[6]) for q in pending for ref in q[5]]
         found_all = iter(_detect_split(jobs, params, cfg))
-        for region, group, model, dissimilarity, event, references, _ in pending:
+        for region, group, model, dissimilarity, event, references, size in pending:
             det = min((next(found_all) for _ in references), key=_flagged)  # first of equals
             contour = np.asarray(det.target_points, dtype=np.float64)
             found = _confirmed(group[0], bool(det.occluded), cfg)
@@ -1282,6 +1288,7 @@ def track(
                     occluded_points=occluded_points,
                     merged_ids=tuple(t.id for t in group[1:]),
                     event=event,
+                    size=size,
                 )
             )
         tracker.end_frame(seen)
@@ -1426,14 +1433,15 @@ def run(
         {"frame": 0, "targets": [{"id": 3, "bbox": [x, y, w, h], "model": "right-walking",
           "dissimilarity": 0.071, "occluded": true, "regions": [[12, 31]],
           "contour": [[x, y], ...], "recovered": [[x, y], ...],
-          "merged_ids": [], "event": "shrink"}]}
+          "merged_ids": [], "event": "shrink", "size": 43.61}]}
 
       ``regions`` are half-open, cyclic index runs on ``contour`` (``[95, 5]`` wraps past the
       end); ``contour`` is the region's contour as matched (resampled), ``recovered`` the
       recovered whole contour at the traced outline's resolution (the outline itself when
       nothing is occluded; :attr:`Target.recovered`); ``merged_ids``
       lists other people hidden in the same region; ``event`` is ``"merge"``, ``"grow"``,
-      ``"shrink"``, ``"split"`` or null (see the module doc);
+      ``"shrink"``, ``"split"`` or null (see the module doc); ``size`` the person's size the
+      models were aligned at, or null (:attr:`Target.size`);
     - ``annotated.mp4`` (unless ``video`` is false): see :func:`annotate`;
     - ``summary.json``: :class:`Summary`.
 
