@@ -602,3 +602,12 @@ def test_join_fragments_joins_the_nearest_piece_first_and_counts_every_piece() -
     _, both = join_fragments(pair, boxes, sizes, [4000.0] * 2, [8] * 2, min_area=20)
     assert both[50:120, 66:72].all() and both[20:40, 46:52].all()
     assert both.sum() == 70 * 6 + 20 * 6
+
+
+def test_a_region_at_the_frame_s_border_gives_no_size() -> None:
+    from recontour.pipeline import _at_edge
+
+    shape = (240, 320)  # h, w
+    assert not _at_edge((10, 10, 30, 100), shape)
+    for box in ((0, 10, 30, 100), (10, 0, 30, 100), (290, 10, 30, 100), (10, 140, 30, 100)):
+        assert _at_edge(box, shape), box

@@ -220,18 +220,21 @@ class TrackConfig:
     known_size : bool
         Hold the model aligned to a person within :func:`recontour.size_range` of the person's
         own size (``Params.size_range``): the median square root of their outline's area over
-        the last ``3 * area_window`` frames in which they were alone and steady, once there are
+        the last ``3 * area_window`` frames in which they were alone and steady, and clear of
+        the frame's border (where the frame may cut them), once there are
         :data:`STEADY_SIZE_FRAMES` of them. One frame cannot tell the half of a person a pole
         leaves from a smaller whole one, nor two people merged from a larger one; the track
         can. Measured against off on five generated scenes (the demo's, the pipeline test's
-        and three with other walkers and poles): the pole found in 45 -> 50 of 59 frames
+        and three with other walkers and poles): the pole found in 45 -> 51 of 59 frames
         (demo 19 -> 20 of 21), the hidden contour nearer the recovered one in four (demo 11.4
-        -> 11.2 px, the test's scene 10.2 -> 8.7, 9.8 -> 8.0, 16.3 -> 13.6; the fifth 10.5 ->
-        10.5), false alarms the same in all five (16 of 132 on the demo); vtest.mp4: merged
-        groups reported occluded 242 -> 249 of 269, lone steady people 1404 -> 1419 of 2716,
-        at the same speed. A tolerance of 1.12 instead of 1.25 recovered better still but
-        raised the demo's false alarms to 25; 1.5 found the pole less often (47 of 59). The
-        numbers given for the settings above were measured without it.
+        -> 11.2 px, the test's scene 10.2 -> 8.7, 9.8 -> 7.9, 16.3 -> 13.6; the fifth 10.46 ->
+        10.50), false alarms the same in all five (16 of 132 on the demo); vtest.mp4: merged
+        groups reported occluded 242 -> 249 of 269, lone steady people 1404 -> 1420 of 2716,
+        at the same speed. Sizes taken at the frame's border too: pole 50 of 59 (one scene's
+        9 -> 8 of 9), vtest one fewer person flagged. A tolerance of 1.12 instead of 1.25
+        recovered better still but raised the demo's false alarms to 25; 1.5 found the pole
+        less often (47 of 59; both measured with sizes at the border). The numbers given for
+        the settings above were measured without it.
     """
 
     history: int = 200
@@ -1071,6 +1074,13 @@ def _detect_all(
 STEADY_SIZE_FRAMES = 3
 
 
+def _at_edge(bbox: Sequence[int], shape: Sequence[int]) -> bool:
+    """Whether a box (x, y, w, h) touches the border of a frame of ``shape`` (h, w): a region
+    there may be a person the frame cuts, whose size is not theirs."""
+    x, y, w, h = bbox
+    return x <= 0 or y <= 0 or x + w >= shape[1] or y + h >= shape[0]
+
+
 #: Frames decoded and separated from the background that wait for the one being tracked (a
 #: thread of their own works on one more, see :func:`_ahead`; 0: none, all in one thread).
 PREFETCH = 2
@@ -1260,7 +1270,8 @@ def track(
             size = main.steady_size(3 * cfg.area_window) if cfg.known_size else None
             if event is None and len(group) == 1:
                 main.template, main.template_frame = region.contour, index
-                main.steady_sizes.append(math.sqrt(abs(signed_area(region.contour))))
+                if not _at_edge(region.bbox, foreground.shape[:2]):  # the frame cuts it
+                    main.steady_sizes.append(math.sqrt(abs(signed_area(region.contour))))
                 del main.steady_sizes[: -3 * cfg.area_window]
             pending.append((region, group, model, dissimilarity, event, references, size))
         jobs = [(q[0].contour, ref, q[4], q[6]) for q in pending for ref in q[5]]
