@@ -231,7 +231,7 @@ class TrackConfig:
         10.50), false alarms the same in all five (16 of 132 on the demo); vtest.mp4: merged
         groups reported occluded 242 -> 249 of 269, lone steady people 1404 -> 1420 of 2716,
         at the same speed. Sizes taken at the frame's border too: pole 50 of 59 (one scene's
-        9 -> 8 of 9), vtest one fewer person flagged. A tolerance of 1.12 instead of 1.25
+        9 -> 8 of 9), vtest one detection fewer flagged. A tolerance of 1.12 instead of 1.25
         recovered better still but raised the demo's false alarms to 25; 1.5 found the pole
         less often (47 of 59; both measured with sizes at the border). The numbers given for
         the settings above were measured without it.
