@@ -405,6 +405,16 @@ fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
         .map_err(|e| PyValueError::new_err(format!("cannot start {threads:?} threads: {e}")))
 }
 
+/// `params` with a target's own `size_range` (`Params::size_range`), validated.
+fn sized(params: &Params, (lo, hi): (f64, f64)) -> crate::Result<Params> {
+    let p = Params {
+        size_range: Some([lo, hi]),
+        ..params.clone()
+    };
+    p.validate()?;
+    Ok(p)
+}
+
 /// Detection over many (model, target) pairs in parallel; results in input order. A target's
 /// entry of `size_ranges` (`Params::size_range`, the target's own) replaces the params' one.
 #[pyfunction]
@@ -438,13 +448,8 @@ fn detect_many<'py>(
             .into_iter()
             .enumerate()
             .map(|(i, r)| {
-                r.map(|(lo, hi)| {
-                    let q = Params {
-                        size_range: Some([lo, hi]),
-                        ..p.clone()
-                    };
-                    q.validate()
-                        .map(|()| q)
+                r.map(|r| {
+                    sized(&p, r)
                         .map_err(|e| ContourError::new_err(format!("size_ranges[{i}]: {e}")))
                 })
                 .transpose()
@@ -620,15 +625,12 @@ impl ModelSet {
         indices: Vec<usize>,
         size_range: Option<(f64, f64)>,
     ) -> PyResult<Bound<'py, PyList>> {
-        let sized = size_range.map(|(lo, hi)| Params {
-            size_range: Some([lo, hi]),
-            ..self.params.clone()
-        });
-        if let Some(p) = &sized {
-            p.validate().map_err(err)?;
-        }
+        let own = size_range
+            .map(|r| sized(&self.params, r))
+            .transpose()
+            .map_err(err)?;
         let found = self.each(py, &target, &indices, |i, model, target, p| {
-            let p = sized.as_ref().unwrap_or(p);
+            let p = own.as_ref().unwrap_or(p);
             detect_prepared(model, target, p).map_err(|e| model_error(i, e))
         })?;
         detection_list(py, &found)
