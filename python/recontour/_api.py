@@ -21,6 +21,7 @@ from recontour import _core
 from recontour._core import ContourError
 from recontour._geometry import (
     carry_flags,
+    contour_size,
     cyclic_runs,
     distances_to_polygon,
     inside_polygon,
@@ -767,7 +768,7 @@ def misfit(
     _check_unit(hidden_cost, "hidden_cost")
     model = np.asarray(detection.aligned_model, dtype=np.float64)
     target = np.asarray(detection.target_points, dtype=np.float64)
-    size = math.sqrt(abs(signed_area(model)))
+    size = contour_size(model)
     if not size > 0:
         return 1.0
     if side == "target":
@@ -856,7 +857,7 @@ def _refined_ends(
     registered = _path_end(detection)
     if registered is None:
         return flags
-    scale = math.sqrt(abs(signed_area(points)))
+    scale = contour_size(points)
     ends = np.flatnonzero(flags != np.roll(flags, -1))
     near = np.zeros(n, np.bool_)
     for k in range(-reach + 1, reach + 1):

@@ -18,6 +18,12 @@ def signed_area(points: ArrayLike) -> float:
     return 0.5 * (float(np.dot(x, np.roll(y, -1))) - float(np.dot(np.roll(x, -1), y)))
 
 
+def contour_size(points: ArrayLike) -> float:
+    """A closed contour's size: the square root of its area (the scale the detector's
+    residuals and :attr:`recontour.Params.size_range` are measured in)."""
+    return float(np.sqrt(abs(signed_area(points))))
+
+
 def distances_to_polygon(points: ArrayLike, polygon: ArrayLike) -> FloatArray:
     """Each point's distance to a closed polygon's segments (exact; the compiled core's grid
     index, O(len(points) + len(polygon)) for points near a resampled contour); NaN for a

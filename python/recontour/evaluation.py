@@ -70,7 +70,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recontour import occlusion as occ_mod
-from recontour._geometry import carry_flags, distances_to_polygon, nearest_points, signed_area
+from recontour._geometry import carry_flags, contour_size, distances_to_polygon, nearest_points
 from recontour._stats import cluster_interval
 from recontour.io import read_mask, read_shape
 from recontour.occlusion import KINDS, LEVELS, MODES, Occlusion, Shape, arc_weights
@@ -659,13 +659,12 @@ def _evaluate_best(
     own: list[int] = []
     seconds, error = 0.0, ""
     pooled = _pooled_detections(detector, templates, target, overrides, members, bounds)
-    sized = overrides if bounds is None else {**overrides, "size_range": bounds}
     if pooled is not None:
         dets, seconds = pooled
         own = list(range(len(dets)))
     else:
         for i, model in enumerate(models):
-            det, s, why = _evaluate_one(detector, model, target, sized)
+            det, s, why = _evaluate_one(detector, model, target, overrides, bounds)
             seconds += s
             if det is None:
                 error = error or why
@@ -726,7 +725,12 @@ def _evaluate_one(
     model: FloatArray,
     target: FloatArray,
     overrides: Mapping[str, Any],
+    bounds: tuple[float, float] | None = None,
 ) -> tuple[DetectionLike | None, float, str]:
+    """One detection, its seconds and an error message if it failed; ``bounds``: the target's
+    ``size_range``."""
+    if bounds is not None:
+        overrides = {**overrides, "size_range": bounds}
     t0 = time.perf_counter()
     try:
         det = detector(model, target, **overrides)
@@ -941,7 +945,7 @@ def _run_task(task: _Task) -> _TaskResult:
     model = _template(task.template)
     shape, original_field = _prepared(task.path)
     original = shape.contour.astype(np.float64)
-    size = math.sqrt(abs(signed_area(original)))  # a method's ``known_size``
+    size = contour_size(original)  # a method's ``known_size``
     rows: list[CaseResult] = []
     skipped: list[tuple[str, int, str, str, int]] = []
     gen = 0.0
@@ -975,8 +979,7 @@ def _run_task(task: _Task) -> _TaskResult:
                     detector, templates, target, options, members=task.members, bounds=bounds
                 )
             else:
-                sized = options if bounds is None else {**options, "size_range": bounds}
-                det, seconds, error = _evaluate_one(detector, model, target, sized)
+                det, seconds, error = _evaluate_one(detector, model, target, options, bounds)
             rows.append(
                 _score_case(
                     task=task,

@@ -64,7 +64,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import json
-import math
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -75,7 +74,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recontour import occlusion as occ_mod
-from recontour._geometry import signed_area
+from recontour._geometry import contour_size
 from recontour.evaluation import (
     CaseResult,
     DetectionLike,
@@ -419,7 +418,7 @@ def _run_person(task: _Task) -> tuple[list[CaseResult], int]:
     grid = (int(shape.mask.shape[0]), int(shape.mask.shape[1]))
     original_field = _Field(shape.contour, grid)
     original = shape.contour.astype(np.float64)
-    size = math.sqrt(abs(signed_area(original)))  # what a track of the person would know
+    size = contour_size(original)  # what a track of the person would know
     rows: list[CaseResult] = []
     skipped = 0
     for mode, kind, level in _cases(task.modes, task.kinds, task.levels):

@@ -58,7 +58,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from recontour._api import recovered_contour
-from recontour._geometry import cyclic_runs, signed_area
+from recontour._geometry import contour_size, cyclic_runs
 from recontour.cli import UserError, models_option
 
 __all__ = [
@@ -1271,7 +1271,7 @@ def track(
             if event is None and len(group) == 1:
                 main.template, main.template_frame = region.contour, index
                 if not _at_edge(region.bbox, foreground.shape[:2]):  # the frame cuts it
-                    main.steady_sizes.append(math.sqrt(abs(signed_area(region.contour))))
+                    main.steady_sizes.append(contour_size(region.contour))
                 del main.steady_sizes[: -3 * cfg.area_window]
             pending.append((region, group, model, dissimilarity, event, references, size))
         jobs = [(q[0].contour, ref, q[4], q[6]) for q in pending for ref in q[5]]
