@@ -4,7 +4,9 @@ Each person is an articulated figure (head, neck, torso, two arms of two segment
 thigh, shin and foot) driven by a simple gait cycle: thighs swing sinusoidally, knees flex in
 the swing phase, arms swing against the legs, the body bobs twice per cycle. Seen from the side
 (facing left or right, walking across) or from the front (walking towards the camera, growing
-as it comes). People are drawn in depth order over a static background with poles in front of
+as it comes). Or a person is a real silhouette sequence (:class:`SilhouetteWalker`: gait masks,
+one a frame, walking the same paths; :mod:`recontour.tracking` scores the tracker on held-out
+ones). People are drawn in depth order over a static background with poles in front of
 everything, so that they cross each other (their foreground regions merge) and pass behind a
 pole (their region is cut).
 
@@ -30,9 +32,11 @@ from recontour._geometry import distances_to_polygon
 from recontour.io import contour_from_mask
 
 __all__ = [
+    "Figure",
     "PersonTruth",
     "Scene",
     "SceneScore",
+    "SilhouetteWalker",
     "Walker",
     "default_walkers",
     "figure_parts",
@@ -102,17 +106,156 @@ class Walker:
 
     def at(self, frame: int) -> tuple[float, float, float, float]:
         """Feet x, ground y, height and gait phase (radians) at a frame."""
-        travelled = self.speed * frame
-        x, y = self.start
-        h = self.height
-        if self.view == "front":
-            y += travelled
-            h += self.growth * travelled
-        else:
-            x += travelled if self.view == "right" else -travelled
+        x, y, h = _walked(self.view, self.start, self.height, self.speed, self.growth, frame)
         phase = 2 * math.pi * (self.phase + frame / self.period)
         return x, y, h, phase
 
+    def paint(
+        self,
+        canvas: NDArray[np.uint8],
+        frame: int,
+        *,
+        offset: tuple[float, float] = (0.0, 0.0),
+        mono: int | None = None,
+    ) -> None:
+        """Draw the figure at a frame on ``canvas`` in its colours, or all in grey level
+        ``mono`` (its mask), moved by ``offset`` pixels."""
+        x, y, h, phase = self.at(frame)
+        parts = figure_parts(self.view, h, phase, stride=self.stride)
+        colours = {"trousers": self.trousers, "shirt": self.shirt, "skin": _SKIN}
+        if mono is not None:
+            colours = {key: (mono, mono, mono) for key in colours}
+        _draw(canvas, parts, (x + offset[0], y + offset[1]), colours)
+
+
+def _walked(
+    view: str,
+    start: tuple[float, float],
+    height: float,
+    speed: float,
+    growth: float,
+    frame: int,
+) -> tuple[float, float, float]:
+    """Feet x, ground y and height of a person walking ``speed`` px a frame: across for side
+    views (towards +x facing right), down and growing by ``growth`` per px for front views."""
+    travelled = speed * frame
+    x, y = start
+    if view == "front":
+        return x, y + travelled, height + growth * travelled
+    return x + (travelled if view == "right" else -travelled), y, height
+
+
+#: Skin colour (BGR) of every figure's head and hands.
+_SKIN = (120, 150, 200)
+#: Shares of a silhouette walker's height, from the top, painted as skin (the head) and as
+#: shirt (down to the hips); the rest is trousers.
+_HEAD_SHARE = 0.13
+_SHIRT_SHARE = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class SilhouetteWalker:
+    """A person of a scene drawn from a real silhouette sequence (gait masks, say), walking.
+
+    Each frame of the scene shows the sequence's next silhouette (``step`` of them a frame,
+    cycling), scaled to the walker's height with its feet on the ground and its upper body
+    centred on the walker's x, painted in flat colours: a head, a shirt down to the hips,
+    trousers below. The masks are cropped to their pixels, so any framing will do; a sequence
+    facing the other way is ``mirror``-ed.
+
+    Attributes
+    ----------
+    masks : tuple of ndarray of shape (h, w), bool
+        The silhouettes, upright, in walking order.
+    view : str
+        ``"right"``, ``"left"`` or ``"front"``: which way it walks (as :class:`Walker`).
+    start : (float, float)
+        Where the feet are (x, ground y) at frame 0, in pixels.
+    height : float
+        Height at frame 0, in pixels.
+    speed : float
+        Pixels per frame along the walk.
+    step : float
+        Silhouettes per frame (the sequence's frame rate over the scene's).
+    first : int
+        The silhouette shown at frame 0.
+    mirror : bool
+        Flip the silhouettes left to right.
+    shirt, trousers : (int, int, int)
+        BGR colours.
+    growth : float
+        Front views: height gained per pixel walked down.
+    """
+
+    masks: tuple[Mask, ...]
+    view: str
+    start: tuple[float, float]
+    height: float
+    speed: float
+    step: float = 1.0
+    first: int = 0
+    mirror: bool = False
+    shirt: tuple[int, int, int] = (40, 40, 170)
+    trousers: tuple[int, int, int] = (90, 50, 30)
+    growth: float = 0.0
+    _crops: tuple[tuple[NDArray[np.uint8], float], ...] = field(init=False, repr=False, default=())
+
+    def __post_init__(self) -> None:
+        if self.view not in ("left", "right", "front"):
+            raise ValueError(f"view must be 'left', 'right' or 'front', not {self.view!r}")
+        if self.height <= 0 or self.step <= 0:
+            raise ValueError("height and step must be positive")
+        if not len(self.masks):
+            raise ValueError("masks is empty: give at least one silhouette")
+        crops = []
+        for i, given in enumerate(self.masks):
+            m = np.asarray(given, bool)
+            if m.ndim != 2 or not m.any():
+                raise ValueError(f"masks[{i}] is not a 2-D mask with a silhouette in it")
+            ys, xs = np.nonzero(m)
+            crop = m[ys.min() : ys.max() + 1, xs.min() : xs.max() + 1]
+            if self.mirror:
+                crop = crop[:, ::-1]
+            upper = np.nonzero(crop[: max(1, crop.shape[0] // 2)])[1]
+            image = np.ascontiguousarray(crop, np.uint8) * np.uint8(255)
+            crops.append((image, float(upper.mean()) + 0.5))
+        object.__setattr__(self, "_crops", tuple(crops))
+
+    def at(self, frame: int) -> tuple[float, float, float, float]:
+        """Feet x, ground y, height and the silhouette's index (a float) at a frame."""
+        x, y, h = _walked(self.view, self.start, self.height, self.speed, self.growth, frame)
+        return x, y, h, float(self.first + self.step * frame)
+
+    def paint(
+        self,
+        canvas: NDArray[np.uint8],
+        frame: int,
+        *,
+        offset: tuple[float, float] = (0.0, 0.0),
+        mono: int | None = None,
+    ) -> None:
+        """Draw the walker at a frame on ``canvas`` (as :meth:`Walker.paint`)."""
+        x, y, h, index = self.at(frame)
+        crop, centre = self._crops[math.floor(index) % len(self._crops)]
+        s = h / crop.shape[0]
+        left, top = x + offset[0] - s * centre, y + offset[1] - h
+        rows, cols = canvas.shape[:2]
+        warp = np.array([[s, 0.0, left], [0.0, s, top]])
+        inside = cv2.warpAffine(crop, warp, (cols, rows), flags=cv2.INTER_LINEAR) >= 128
+        if mono is not None:
+            canvas[inside] = mono
+            return
+        share = (np.arange(rows, dtype=float)[:, None] - top) / h
+        for colour, part in (
+            (self.trousers, share >= _SHIRT_SHARE),
+            (self.shirt, (share >= _HEAD_SHARE) & (share < _SHIRT_SHARE)),
+            (_SKIN, share < _HEAD_SHARE),
+        ):
+            canvas[inside & part] = colour
+
+
+#: A person of a scene: a procedural figure or a real silhouette sequence.
+Figure = Walker | SilhouetteWalker
 
 _Segment = tuple[tuple[float, float], tuple[float, float], float]
 
@@ -313,7 +456,7 @@ class Scene:
     background: NDArray[np.uint8]
     truth: list[list[PersonTruth]]
     poles: list[tuple[int, int, int, int]]
-    walkers: list[Walker] = field(default_factory=list)
+    walkers: list[Figure] = field(default_factory=list)
     fps: float = 10.0
 
     @property
@@ -488,7 +631,7 @@ def make_scene(
     *,
     frames: int = 96,
     size: tuple[int, int] = (320, 240),
-    walkers: Sequence[Walker] | None = None,
+    walkers: Sequence[Figure] | None = None,
     poles: Sequence[tuple[int, int, int, int]] = ((104, 0, 14, 240),),
     noise: float = 2.0,
     warmup: int = 6,
@@ -537,24 +680,22 @@ def make_scene(
     truth: list[list[PersonTruth]] = []
     for i in range(frames):
         canvas = background.copy()
-        states: list[tuple[int, Walker, tuple[float, float, float, float]]] = (
+        states: list[tuple[int, Figure, tuple[float, float, float, float]]] = (
             [(k, w, w.at(i - warmup)) for k, w in enumerate(people)] if i >= warmup else []
         )
         # far (small ground y) first
         states.sort(key=lambda s: s[2][1])
-        masks: list[tuple[int, Walker, Mask, float]] = []
-        for k, w, (x, y, h, phase) in states:
-            parts = figure_parts(w.view, h, phase, stride=w.stride)
-            colours = {"trousers": w.trousers, "shirt": w.shirt, "skin": (120, 150, 200)}
+        masks: list[tuple[int, Figure, Mask, float]] = []
+        for k, w, (_, _, h, _) in states:
             # drawn on a padded layer, to know how much the frame's border cuts off
             pad = int(h)
             layer = np.zeros((height + 2 * pad, width + 2 * pad), np.uint8)
-            _draw(layer, parts, (x + pad, y + pad), {key: (255, 255, 255) for key in colours})
+            w.paint(layer, i - warmup, offset=(pad, pad), mono=255)
             whole = int(np.count_nonzero(layer))
             mask = layer[pad : pad + height, pad : pad + width] > 0
             if not mask.any():
                 continue
-            _draw(canvas, parts, (x, y), colours)
+            w.paint(canvas, i - warmup)
             masks.append((k, w, mask, 1.0 - float(mask.sum()) / max(whole, 1)))
         canvas[pole_mask] = background[pole_mask]
         frame = canvas.astype(np.int16) + rng.normal(0.0, noise, canvas.shape).round().astype(
@@ -602,6 +743,9 @@ class SceneScore:
         Times the track of a person's detection changed from one frame to the next. A region
         of several people is reported once, under one track, with the others in its
         ``merged_ids``: a person whose track is among the region's keeps it (no switch).
+    fragments : int
+        Detections beyond the first of one person in one frame (a person split into pieces,
+        by a pole say, that were not joined); a person is scored on their largest one.
     pole_frames : int
         Person-frames in which a pole hides at least ``min_hidden`` of the person, nothing else
         hides any of it, and the person is detected.
@@ -609,6 +753,11 @@ class SceneScore:
         Of those, the ones detected as occluded.
     pole_located : float
         Of the occluded points found in those, the share within ``tolerance`` px of the pole.
+    crossing_frames : int
+        Person-frames in which other people hide at least ``min_hidden`` of the person, nothing
+        else hides any of it, and one detection's region holds most of what is visible of it.
+    crossing_found : int
+        Of those, the ones whose region is detected as occluded.
     clear_frames : int
         Detected person-frames with nothing hidden at all and no other person in the region.
     false_alarms : int
@@ -623,9 +772,12 @@ class SceneScore:
     people: int = 0
     people_found: int = 0
     id_switches: int = 0
+    fragments: int = 0
     pole_frames: int = 0
     pole_found: int = 0
     pole_located: float = 0.0
+    crossing_frames: int = 0
+    crossing_found: int = 0
     clear_frames: int = 0
     false_alarms: int = 0
     recovery_error: float = 0.0
@@ -645,7 +797,8 @@ def score(
 ) -> SceneScore:
     """Score pipeline results (:class:`recontour.pipeline.FrameResult`) against the truth.
 
-    Each detection is given to the person whose visible pixels fill most of its contour.
+    Each detection is given to the person whose visible pixels fill most of its contour; of a
+    person's several detections in one frame the largest is scored, the rest count as fragments.
 
     Parameters
     ----------
@@ -675,15 +828,23 @@ def score(
         people = scene.truth[result.frame]
         for p in people:
             present[p.id] = present.get(p.id, 0) + 1
+        # each detection goes to the person most of whose visible pixels it holds; a person
+        # with several (split into pieces that were not joined) is scored on the largest
+        mine: dict[int, list[tuple[int, Any, list[tuple[int, PersonTruth]]]]] = {}
         for target in result.targets:
             region = np.zeros((h, w), np.uint8)
             cv2.fillPoly(region, [np.round(target.contour).astype(np.int32)], 1)
             inside = region.astype(bool)
             overlaps = [(int((p.visible & inside).sum()), p) for p in people]
             overlaps = [o for o in overlaps if o[0] > 0]
-            if not overlaps:
-                continue
-            overlaps.sort(key=lambda o: -o[0])
+            if overlaps:
+                overlaps.sort(key=lambda o: -o[0])
+                mine.setdefault(overlaps[0][1].id, []).append((overlaps[0][0], target, overlaps))
+        crossing: dict[int, bool] = {}
+        for pieces in mine.values():
+            pieces.sort(key=lambda piece: -piece[0])
+            out.fragments += len(pieces) - 1
+            _, target, overlaps = pieces[0]
             person = overlaps[0][1]
             covered[person.id] = covered.get(person.id, 0) + 1
             # a merged region is reported under one track, the others in its merged_ids: a
@@ -692,6 +853,15 @@ def score(
             if kept not in (target.id, *target.merged_ids):
                 out.id_switches += int(kept is not None)
                 last_id[person.id] = target.id
+            for n, p in overlaps:
+                hidden_by_people = all(o.startswith("person:") for o in p.occluders)
+                if (
+                    p.occluders
+                    and hidden_by_people
+                    and p.hidden_fraction >= min_hidden
+                    and n > 0.5 * p.visible.sum()
+                ):
+                    crossing[p.id] = bool(target.occluded)
             alone = len([o for o in overlaps if o[0] > 0.05 * person.visible.sum()]) == 1
             if person.hidden_fraction == 0.0 and alone:
                 out.clear_frames += 1
@@ -711,6 +881,8 @@ def score(
                     if len(hidden):
                         rec_err.append(float(distances_to_polygon(hidden, target.recovered).mean()))
                         vis_err.append(float(distances_to_polygon(hidden, target.contour).mean()))
+        out.crossing_frames += len(crossing)
+        out.crossing_found += sum(crossing.values())
     out.people = len(present)
     out.people_found = sum(1 for k, n in present.items() if covered.get(k, 0) >= 0.5 * n)
     out.pole_located = float(np.mean(located)) if located else 0.0
