@@ -2088,29 +2088,35 @@ def register(subparsers: Any) -> None:
     """Add the ``evaluate`` subcommand to the ``recontour`` command's subparsers."""
     p: argparse.ArgumentParser = subparsers.add_parser(
         "evaluate",
-        help="run a benchmark (occluded MPEG-7, or held-out pedestrians): table, CSV and plots",
+        help="run a benchmark (occluded MPEG-7, held-out pedestrians, or the tracker on held-out "
+        "walkers): tables, CSV and plots",
         description=(
             "mpeg7: occlude every non-template member of each class (rectangle, ellipse, blob, "
             "two and three shapes; 20-80% of the contour; add and cut modes), detect with every "
             "method. people: the same occlusions of the real people held out of the pedestrian "
             "models' build (recontour.people), detected as the tracker does and otherwise. Both "
-            "write cases.csv, summary.json, summary.md and PNG plots to --out."
+            "write cases.csv, summary.json, summary.md and PNG plots to --out. tracking: the "
+            "held-out walking sequences in generated scenes with poles and each other "
+            "(recontour.tracking), tracked with each configuration and scored against the exact "
+            "truth; writes summary.json and summary.md."
         ),
     )
-    p.add_argument("benchmark", choices=["mpeg7", "people"], help="the benchmark to run")
+    p.add_argument(
+        "benchmark", choices=["mpeg7", "people", "tracking"], help="the benchmark to run"
+    )
     p.add_argument(
         "--data",
         type=Path,
         default=None,
         help="mpeg7: the CE-Shape-1 folder (default: $RECONTOUR_DATA/mpeg7, else "
-        "../shared/data/mpeg7); people: the data folder with pennfudan/ and gait/ (default: "
-        "$RECONTOUR_DATA, else ../shared/data)",
+        "../shared/data/mpeg7); people, tracking: the data folder with pennfudan/ and gait/ "
+        "(default: $RECONTOUR_DATA, else ../shared/data)",
     )
     p.add_argument(
         "--out",
         type=Path,
         default=None,
-        help="output folder (default: out/evaluate-mpeg7 or out/evaluate-people)",
+        help="output folder (default: out/evaluate-mpeg7, -people or -tracking)",
     )
     p.add_argument(
         "--classes",
@@ -2137,12 +2143,14 @@ def register(subparsers: Any) -> None:
         "people of each group",
     )
     from recontour.people import METHODS as PEOPLE_METHODS
+    from recontour.tracking import CONFIGS as TRACKING_CONFIGS
 
     p.add_argument(
         "--methods",
         default=None,
         help=f"configurations (mpeg7: {','.join(METHODS)}, default all but ours-13-sized; "
-        f"people: {','.join(PEOPLE_METHODS)}, default all)",
+        f"people: {','.join(PEOPLE_METHODS)}, default all; tracking: "
+        f"{','.join(TRACKING_CONFIGS)}, default all)",
     )
     p.add_argument(
         "--template", type=int, default=None, metavar="N", help="mpeg7: template member (default 1)"
@@ -2190,6 +2198,8 @@ def run(args: argparse.Namespace) -> int:
     """Run ``recontour evaluate``; returns the exit code."""
     if args.benchmark == "people":
         return _run_people(args)
+    if args.benchmark == "tracking":
+        return _run_tracking(args)
     from recontour.cli import UserError
 
     if args.every is not None:
@@ -2223,14 +2233,11 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_people(args: argparse.Namespace) -> int:
-    """``recontour evaluate people``."""
-    from recontour import people
+def _data_folder(args: argparse.Namespace) -> Path:
+    """The data folder of the people and tracking benchmarks (``pennfudan/`` and ``gait/``
+    inside): ``--data``, else ``$RECONTOUR_DATA``, else ``../shared/data``."""
     from recontour.cli import UserError
 
-    for flag, value in (("--classes", args.classes), ("--template", args.template)):
-        if value is not None:
-            raise UserError(f"{flag} is for the mpeg7 benchmark; people come in groups")
     if args.data is not None:
         data: Path | None = args.data
     elif os.environ.get("RECONTOUR_DATA"):
@@ -2241,6 +2248,48 @@ def _run_people(args: argparse.Namespace) -> int:
         raise UserError("no data folder: pass --data PATH (or set RECONTOUR_DATA)")
     if not Path(data).is_dir():
         raise UserError(f"no such data folder: {data}")
+    return Path(data)
+
+
+def _run_tracking(args: argparse.Namespace) -> int:
+    """``recontour evaluate tracking``."""
+    from recontour import tracking
+    from recontour.cli import UserError
+
+    for flag, value in (
+        ("--classes", args.classes),
+        ("--template", args.template),
+        ("--levels", args.levels),
+        ("--kinds", args.kinds),
+        ("--members", args.members),
+        ("--every", args.every),
+    ):
+        if value is not None:
+            raise UserError(f"{flag} is not an option of the tracking benchmark (whole scenes)")
+    data = _data_folder(args)
+    configs = _csv_list(args.methods) if args.methods is not None else None
+    try:
+        _pick(configs, list(tracking.CONFIGS), "configuration")
+        tracking.held_out_sequences(data)
+    except (ValueError, FileNotFoundError) as exc:
+        raise UserError(str(exc)) from None
+    _check_core()
+    out = args.out if args.out is not None else Path("out/evaluate-tracking")
+    report = tracking.evaluate_tracking(data, out, configs=configs, progress=not args.quiet)
+    print(tracking.markdown(report))
+    print(f"wrote summary.json and summary.md to {out}")
+    return 0
+
+
+def _run_people(args: argparse.Namespace) -> int:
+    """``recontour evaluate people``."""
+    from recontour import people
+    from recontour.cli import UserError
+
+    for flag, value in (("--classes", args.classes), ("--template", args.template)):
+        if value is not None:
+            raise UserError(f"{flag} is for the mpeg7 benchmark; people come in groups")
+    data = _data_folder(args)
     options: dict[str, Any] = dict(
         modes=_csv_list(args.modes),
         levels=_levels(args, people.LEVELS),

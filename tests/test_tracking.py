@@ -1,0 +1,102 @@
+"""The tracking benchmark (recontour.tracking): real silhouette walkers in generated scenes, and
+the tracker scored on them."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from _data import ROOT
+from recontour import evaluation as ev
+from recontour import tracking
+from recontour.cli import UserError
+from recontour.models import HELD_OUT
+
+HAVE_GAIT = (ROOT / "gait").is_dir()
+needs_gait = pytest.mark.skipif(not HAVE_GAIT, reason=f"gait silhouettes not found under {ROOT}")
+
+
+def test_figures_group_needs_no_data_and_scores_the_tracker() -> None:
+    # the demo's layout with the procedural figures: the tracker finds the pole and the
+    # crossing, and flags few clear frames (bounds a tracker that flags everything, or
+    # nothing, would miss)
+    seen: list[tuple[str, str, str]] = []
+    report = tracking.evaluate_tracking(
+        None,
+        configs=["default"],
+        groups=["figures"],
+        layouts=["crossing"],
+        progress=False,
+        on_result=lambda c, g, layout, _: seen.append((c, g, layout)),
+    )
+    assert seen == [("default", "figures", "crossing")]
+    s = report["configs"]["default"]["figures"]["total"]
+    assert s["people"] == 3 and s["people_found"] == 3 and s["frames"] == 96
+    assert s["pole_frames"] >= 15 and s["pole_found"] >= 0.5 * s["pole_frames"]
+    assert s["crossing_frames"] >= 15 and s["crossing_found"] >= 0.7 * s["crossing_frames"]
+    assert s["clear_frames"] >= 100 and s["false_alarms"] <= 0.35 * s["clear_frames"]
+    assert 0.1 < s["pole_located"] <= 1.0 and s["recovery_error"] > 0
+    assert "| default | figures |" in tracking.markdown(report)
+
+
+def test_unknown_names_are_refused() -> None:
+    with pytest.raises(ValueError, match="unknown configuration"):
+        tracking.evaluate_tracking(None, configs=["fast"], groups=["figures"])
+    with pytest.raises(ValueError, match="unknown layout"):
+        tracking.scenes(None, groups=["figures"], layouts=["beach"])
+    with pytest.raises(ValueError, match="unknown group"):
+        tracking.scenes(None, groups=["cartoons"])
+    with pytest.raises(ValueError, match="needs the data folder"):
+        tracking.scenes(None, groups=["real"])
+
+
+def test_sequences_are_held_out() -> None:
+    for rel, _ in tracking.SEQUENCES.values():
+        assert any(rel.startswith(h.rstrip("/")) for h in HELD_OUT), rel
+    for slots, _ in tracking.LAYOUTS.values():
+        assert all(s.sequence in tracking.SEQUENCES for s in slots)
+
+
+@needs_gait
+def test_real_sequences_and_scenes(tmp_path: Path) -> None:
+    seqs = tracking.held_out_sequences(ROOT)
+    assert len(seqs["side-coat"]) == 63
+    assert all(len(seqs[f"front-{k}"]) == 53 for k in range(1, 5))
+    a = tracking.scenes(ROOT, groups=["real"], layouts=["two-poles"], frames=30)
+    b = tracking.scenes(ROOT, groups=["real"], layouts=["two-poles"], frames=30)
+    for fa, fb in zip(
+        a[("real", "two-poles")].frames, b[("real", "two-poles")].frames, strict=True
+    ):
+        np.testing.assert_array_equal(fa, fb)
+    report = tracking.evaluate_tracking(
+        ROOT, tmp_path, configs=["default"], groups=["real"], layouts=["crossing"], progress=False
+    )
+    s = report["configs"]["default"]["real"]["total"]
+    assert s["pole_frames"] >= 15 and s["pole_found"] >= 0.5 * s["pole_frames"]
+    assert s["crossing_found"] >= 0.7 * s["crossing_frames"] > 0
+    assert s["false_alarms"] <= 0.4 * s["clear_frames"]
+    saved = json.loads((tmp_path / "summary.json").read_text())
+    assert saved["configs"]["default"]["real"]["total"] == s
+    assert (tmp_path / "summary.md").read_text().startswith("# The tracker on real people")
+
+
+def _parse(argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    ev.register(parser.add_subparsers(dest="command", required=True))
+    return parser.parse_args(argv)
+
+
+def test_cli_user_errors(tmp_path: Path) -> None:
+    for argv, match in (
+        (["--data", str(tmp_path / "nowhere")], "no such data folder"),
+        (["--data", str(tmp_path)], "no such file or folder"),
+        (["--data", str(tmp_path), "--levels", "20"], "--levels is not an option"),
+        (["--data", str(tmp_path), "--members", "2"], "--members is not an option"),
+        (["--data", str(tmp_path), "--methods", "ours-13"], "unknown configuration ours-13"),
+    ):
+        with pytest.raises(UserError, match=match):
+            ev.run(_parse(["evaluate", "tracking", *argv]))
