@@ -95,6 +95,12 @@ class SourceError(ValueError):
 class TrackConfig:
     """Every setting of the pipeline.
 
+    The settings' notes below quote the generated scenes' scores (:func:`recontour.walkers.score`)
+    as they were measured; their false alarms counted a person cut by the frame's border as a
+    clear frame until the score left those out (the demo's 16 of 132 are 9 of 116 now).
+    ``recontour evaluate tracking`` (:mod:`recontour.tracking`) measures the settings again, on
+    real walkers too.
+
     Attributes
     ----------
     history : int

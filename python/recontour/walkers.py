@@ -759,7 +759,8 @@ class SceneScore:
     crossing_found : int
         Of those, the ones whose region is detected as occluded.
     clear_frames : int
-        Detected person-frames with nothing hidden at all and no other person in the region.
+        Detected person-frames with nothing hidden at all, not cut by the frame's border, and no
+        other person in the region.
     false_alarms : int
         Of those, the ones detected as occluded.
     recovery_error : float
@@ -863,7 +864,7 @@ def score(
                 ):
                     crossing[p.id] = bool(target.occluded)
             alone = len([o for o in overlaps if o[0] > 0.05 * person.visible.sum()]) == 1
-            if person.hidden_fraction == 0.0 and alone:
+            if not person.occluders and alone:
                 out.clear_frames += 1
                 out.false_alarms += int(target.occluded)
             only_pole = person.occluders == ("pole",)
