@@ -70,11 +70,13 @@ def test_the_tracker_s_options_reach_the_run(
 
     seen: list[dict[str, object]] = []
     monkeypatch.setattr(pipeline, "run", lambda *a, **kw: seen.append(kw))
-    for flags in ([], ["--no-known-size", "--tie-margin", "0", "--join-gap", "0.3"]):
-        assert main(["track", str(clip), "-o", str(tmp_path / "o"), "-q", *flags]) == 0
+    flags = ["--no-known-size", "--tie-margin", "0", "--join-gap", "0.3", "--own-recovery", "0"]
+    for extra in ([], flags):
+        assert main(["track", str(clip), "-o", str(tmp_path / "o"), "-q", *extra]) == 0
     assert [kw["known_size"] for kw in seen] == [True, False]
-    assert (seen[1]["tie_margin"], seen[1]["join_gap"]) == (0.0, 0.3)
+    assert (seen[1]["tie_margin"], seen[1]["join_gap"], seen[1]["own_recovery"]) == (0.0, 0.3, 0)
     assert seen[0]["tie_margin"] == pipeline.TrackConfig().tie_margin
+    assert seen[0]["own_recovery"] == pipeline.TrackConfig().own_recovery
 
 
 def test_mask_folder_without_images(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -106,6 +108,14 @@ def test_bad_confirm(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[s
         argv = ["track", str(clip), "-o", str(tmp_path / "o"), "--confirm", k, n]
         assert main(argv) == 2
         assert "--confirm K N needs 1 <= K <= N" in _error(capsys)
+    assert not (tmp_path / "o").exists()
+
+
+def test_bad_own_recovery(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for value in ("-1", "25"):
+        argv = ["track", str(clip), "-o", str(tmp_path / "o"), "--own-recovery", value]
+        assert main(argv) == 2
+        assert "--own-recovery must be between 0 and 24" in _error(capsys)
     assert not (tmp_path / "o").exists()
 
 

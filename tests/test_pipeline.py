@@ -180,11 +180,11 @@ def test_a_person_cut_by_the_pole_is_joined_across_it(scene, results) -> None:  
 def test_a_known_size_holds_the_models_to_the_person_s(scene, results) -> None:  # type: ignore[no-untyped-def]
     # Behind the pole a walker's region is a part of them (or their joined pieces); aligned at
     # the size the track saw them at alone, the models find the pole's cut in more frames and
-    # the recovered contour lies nearer the hidden one, with no more false alarms (measured:
-    # pole 9 -> 10 of 12, 10.2 -> 8.7 px, 0 of 57 either way).
+    # the model's recovered contour lies nearer the hidden one, with no more false alarms
+    # (measured: pole 9 -> 10 of 12, 10.2 -> 8.7 px, 0 of 57 either way).
     assert TrackConfig().known_size
-    sized = score(scene, results)
-    free_results = list(track(scene.frames, known_size=False, **SETTINGS))
+    sized = score(scene, track(scene.frames, own_recovery=0, **SETTINGS))
+    free_results = list(track(scene.frames, known_size=False, own_recovery=0, **SETTINGS))
     free = score(scene, free_results)
     assert all(t.size is None for r in free_results for t in r.targets)
     # Each target reports the size its models were aligned at, once its track had one: about
@@ -204,6 +204,24 @@ def test_a_known_size_holds_the_models_to_the_person_s(scene, results) -> None: 
     assert sized.pole_found >= free.pole_found
     assert sized.recovery_error < free.recovery_error - 1.0
     assert sized.false_alarms <= free.false_alarms
+
+
+def test_own_outlines_recover_what_the_pole_hides(scene, results) -> None:  # type: ignore[no-untyped-def]
+    # The walkers were seen whole before the pole: recovered from their own outlines the hidden
+    # contour lies nearer the recovered one than from the models (measured: 3.9 against 8.7
+    # px), and nearer than the observed outline (7.8 px); what is found occluded is the same.
+    assert TrackConfig().own_recovery > 0
+    own = score(scene, results)
+    model_results = list(track(scene.frames, own_recovery=0, **SETTINGS))
+    model = score(scene, model_results)
+    assert own.recovery_error < model.recovery_error - 2.0
+    assert own.recovery_error < own.visible_error - 2.0
+    for a, b in zip(results, model_results, strict=True):
+        for ta, tb in zip(a.targets, b.targets, strict=True):
+            assert ta.occluded == tb.occluded
+            np.testing.assert_array_equal(ta.occluded_points, tb.occluded_points)
+    with pytest.raises(ValueError, match="own_recovery must be at least 0 and at most"):
+        TrackConfig(own_recovery=30)
 
 
 def test_a_track_s_size_is_the_median_of_its_steady_frames() -> None:

@@ -34,7 +34,8 @@ Per frame:
    an occluder is found against any model, a limb one model does not explain is not. Once a
    track has been seen alone and steady, its models are aligned at about the person's size
    then (``known_size``): a pole's half of a person is not a smaller whole one, nor a merged
-   pair a larger person.
+   pair a larger person. The hidden part of a person found occluded is recovered from their
+   own recent outlines where the track has them (``own_recovery``), from the model otherwise.
 
 Outputs (:func:`run`, ``recontour track``): ``tracks.jsonl`` (one line per frame, flushed frame by
 frame), ``annotated.mp4`` and ``summary.json``; the JSON lines schema is in :func:`run`.
@@ -241,6 +242,31 @@ class TrackConfig:
         recovered better still but raised the demo's false alarms to 25; 1.5 found the pole
         less often (47 of 59; both measured with sizes at the border). The numbers given for
         the settings above were measured without it.
+    own_recovery : int
+        Recover a reported occlusion's hidden part from the person's own outlines instead of
+        the model's: of their last ``own_outlines`` outlines (frames in which they were alone,
+        steady, clear of the frame's border and found unoccluded), the ``own_recovery`` least
+        LAII-dissimilar to the region are detected against (:func:`recontour.detect_best`, the
+        tracker's detector settings, the known size), and the winner's recovered contour is
+        taken when it finds an occlusion too; the model's otherwise, and until the track has
+        that many outlines. 0: always the model's. The six average models spliced across a pole
+        do not follow a real walker's outline there; the person's own outline in the same phase
+        of the gait does. Measured by ``recontour evaluate tracking`` against 0: where the
+        walker had been seen whole before the pole (its ``crossing`` and ``two-poles``
+        layouts), the hidden outline lies 6.9 and 7.0 px from the recovered contour instead of
+        10.7 and 9.9 (from the observed one 10.3 and 9.1); the procedural figures' 3.9 and 7.2
+        instead of 7.5 and 11.5; the demo 7.0 instead of 11.2 (observed 9.2). What is found
+        occluded is the same; the time is not (the benchmark's scenes 33 instead of 87 frames
+        a second; vtest.mp4, where most reported detections get it, 12.9 instead of 40-43).
+        Fewer candidates cost less and gain less (those two real layouts: 1 of 12 kept, 9.7
+        and 7.9 px; 4 of 12, 9.6 and 8.1; 6 of 24, 8.9 and 6.9; 8 ranked by misfit alone, 8.4
+        and 7.2); 32 kept, the same as 24. Using the own detection as a veto (no occlusion
+        reported where the own outlines explain the region) halved the false alarms (real
+        walkers 62 -> 36 of 329, figures 56 -> 18 of 315) but lost pole frames (149 -> 130 of
+        196, 135 -> 102 of 209): outlines kept from a pole frame the detector missed explain
+        the next ones.
+    own_outlines : int
+        Outlines of a person kept for ``own_recovery`` (the last ones).
     """
 
     history: int = 200
@@ -272,12 +298,19 @@ class TrackConfig:
     join_min_area: int = 20
     tie_margin: float = 0.05
     known_size: bool = True
+    own_recovery: int = 8
+    own_outlines: int = 24
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tie_margin) and self.tie_margin >= 0):
             raise ValueError(f"tie_margin must be finite and at least 0; got {self.tie_margin!r}")
         if not (math.isfinite(self.join_gap) and self.join_gap >= 0):
             raise ValueError(f"join_gap must be finite and at least 0; got {self.join_gap!r}")
+        if not 0 <= self.own_recovery <= self.own_outlines:
+            raise ValueError(
+                "own_recovery must be at least 0 and at most own_outlines; got "
+                f"own_recovery={self.own_recovery}, own_outlines={self.own_outlines}"
+            )
         if not (1 <= self.confirm_frames <= self.confirm_window):
             raise ValueError(
                 "confirm_frames must be at least 1 and at most confirm_window; got "
@@ -311,7 +344,8 @@ class Target:
     recovered : ndarray of shape (k, 2)
         The recovered contour at the resolution of the region's own outline (every pixel of
         it, :func:`recontour.recovered_contour`): its visible points as traced, the spliced
-        model in place of each occluded part; the traced outline itself when nothing is
+        model in place of each occluded part (the person's own earlier outline where the track
+        has them, :attr:`TrackConfig.own_recovery`); the traced outline itself when nothing is
         occluded.
     occluded_points : ndarray of shape (m,), bool
         Per ``contour`` point, whether it is on the occluded part.
@@ -756,6 +790,7 @@ class _Track:
     occlusions: list[bool] = field(default_factory=list)
     sizes: list[tuple[int, int]] = field(default_factory=list)
     steady_sizes: list[float] = field(default_factory=list)
+    own_outlines: list[FloatArray] = field(default_factory=list)
 
     def predict(self) -> tuple[float, float]:
         p = self.kalman.predict()
@@ -794,10 +829,24 @@ class _Track:
         return float(np.median(recent)) if recent else 0.0
 
 
-#: A person of a frame waiting for detection: the region, its tracks (the main one first), the
-#: chosen model and its dissimilarity, the region's event, the models to detect against and the
-#: person's known size (:attr:`TrackConfig.known_size`; None: unknown).
-_Pending = tuple[Region, list[_Track], Any, float, str | None, list[Any], float | None]
+@dataclass(eq=False)
+class _Pending:
+    """A person of a frame waiting for detection."""
+
+    region: Region
+    #: its tracks, the main one first
+    group: list[_Track]
+    #: the chosen model and its dissimilarity
+    model: Any
+    dissimilarity: float
+    #: the region's event (None: alone and steady)
+    event: str | None
+    #: the models to detect against
+    references: list[Any]
+    #: the person's known size (:attr:`TrackConfig.known_size`; None: unknown)
+    size: float | None
+    #: alone, steady and clear of the frame's border: the frame's outline is the person's own
+    steady: bool
 
 
 def _kalman(centre: tuple[float, float]) -> Any:
@@ -1080,6 +1129,32 @@ def _detect_all(
 STEADY_SIZE_FRAMES = 3
 
 
+def _own_recovery(
+    outlines: Sequence[FloatArray],
+    contour: FloatArray,
+    recovered: FloatArray,
+    size: float | None,
+    params: Any,
+    cfg: TrackConfig,
+) -> FloatArray:
+    """The recovered contour of a person found occluded, from their own outlines
+    (:attr:`TrackConfig.own_recovery`): the detection :func:`recontour.detect_best` keeps of
+    the ``own_recovery`` outlines least dissimilar to ``contour``; ``recovered`` (the model's)
+    when that finds no occlusion."""
+    import recontour
+
+    best = recontour.detect_best(
+        outlines,
+        contour,
+        params=params,
+        shortlist=cfg.own_recovery,
+        size_range=None if size is None else recontour.size_range(size),
+    )
+    if not best.detection.occluded:
+        return recovered
+    return recovered_contour(best.detection, contour)
+
+
 def _at_edge(bbox: Sequence[int], shape: Sequence[int]) -> bool:
     """Whether a box (x, y, w, h) touches the border of a frame of ``shape`` (h, w): a region
     there may be a person the frame cuts, whose size is not theirs."""
@@ -1274,21 +1349,32 @@ def track(
             else:  # the chosen model and those as good as it (see TrackConfig.tie_margin)
                 references = _tied(ranked, previous, cfg)
             size = main.steady_size(3 * cfg.area_window) if cfg.known_size else None
+            steady = False
             if event is None and len(group) == 1:
                 main.template, main.template_frame = region.contour, index
-                if not _at_edge(region.bbox, foreground.shape[:2]):  # the frame cuts it
+                # the frame may cut a person at its border
+                steady = not _at_edge(region.bbox, foreground.shape[:2])
+                if steady:
                     main.steady_sizes.append(contour_size(region.contour))
                 del main.steady_sizes[: -3 * cfg.area_window]
-            pending.append((region, group, model, dissimilarity, event, references, size))
-        jobs = [(q[0].contour, ref, q[4], q[6]) for q in pending for ref in q[5]]
+            pending.append(
+                _Pending(region, group, model, dissimilarity, event, references, size, steady)
+            )
+        jobs = [(q.region.contour, ref, q.event, q.size) for q in pending for ref in q.references]
         found_all = iter(_detect_split(jobs, params, cfg))
-        for region, group, model, dissimilarity, event, references, size in pending:
-            det = min((next(found_all) for _ in references), key=_flagged)  # first of equals
+        for q in pending:
+            region, group, event = q.region, q.group, q.event
+            det = min((next(found_all) for _ in q.references), key=_flagged)  # first of equals
             contour = np.asarray(det.target_points, dtype=np.float64)
             found = _confirmed(group[0], bool(det.occluded), cfg)
+            outlines = group[0].own_outlines
             if found:
                 occluded_points = np.asarray(det.target_occluded, dtype=bool)
                 recovered = recovered_contour(det, region.contour)
+                if cfg.own_recovery and len(outlines) >= cfg.own_recovery:
+                    recovered = _own_recovery(
+                        outlines, region.contour, recovered, q.size, params, cfg
+                    )
             else:
                 occluded_points = np.zeros(len(contour), bool)
                 recovered = np.array(region.contour, dtype=np.float64)
@@ -1296,8 +1382,8 @@ def track(
                 Target(
                     id=group[0].id,
                     bbox=region.bbox,
-                    model=model.name,
-                    dissimilarity=dissimilarity,
+                    model=q.model.name,
+                    dissimilarity=q.dissimilarity,
                     occluded=found,
                     regions=cyclic_runs(occluded_points),
                     contour=contour,
@@ -1305,9 +1391,12 @@ def track(
                     occluded_points=occluded_points,
                     merged_ids=tuple(t.id for t in group[1:]),
                     event=event,
-                    size=size,
+                    size=q.size,
                 )
             )
+            if q.steady and not det.occluded:
+                outlines.append(np.array(region.contour, dtype=np.float64))
+                del outlines[: -cfg.own_outlines]
         tracker.end_frame(seen)
         targets.sort(key=lambda t: t.id)
         yield FrameResult(index, targets, foreground, image, rejected)
@@ -1646,6 +1735,14 @@ def register(subparsers: Any) -> None:
         help="align the models at any size (by default a person's is held near their own size "
         "in the frames they were seen alone)",
     )
+    p.add_argument(
+        "--own-recovery",
+        type=int,
+        default=TrackConfig.own_recovery,
+        metavar="K",
+        help="recover a person's hidden part from the K of their own recent unoccluded "
+        f"outlines most like the region (default {TrackConfig.own_recovery}; 0: from the model)",
+    )
     p.add_argument("--no-video", action="store_true", help="do not write annotated.mp4")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run_cli)
@@ -1665,6 +1762,8 @@ def _run_cli(args: argparse.Namespace) -> int:
         raise UserError("--join-gap must be finite and at least 0")
     if not (math.isfinite(args.tie_margin) and args.tie_margin >= 0):
         raise UserError("--tie-margin must be finite and at least 0")
+    if not 0 <= args.own_recovery <= TrackConfig.own_outlines:
+        raise UserError(f"--own-recovery must be between 0 and {TrackConfig.own_outlines}")
     models = models_option(args.models)
     source = args.masks if args.masks is not None else args.video
     # fail on a bad source before creating any output
@@ -1692,6 +1791,7 @@ def _run_cli(args: argparse.Namespace) -> int:
             join_gap=args.join_gap,
             tie_margin=args.tie_margin,
             known_size=not args.no_known_size,
+            own_recovery=args.own_recovery,
         )
     except SourceError as exc:
         raise UserError(str(exc)) from None
