@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import shutil
 import sys
 import tempfile
@@ -142,6 +143,12 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="let `recontour track` write annotated.mp4 too (default --no-video)",
     )
+    ap.add_argument(
+        "--track-args",
+        default="",
+        metavar="ARGS",
+        help="more options for `recontour track`, one string (e.g. '--own-recovery 0')",
+    )
     ap.add_argument("--out", type=Path, help="write the results as JSON here")
     args = ap.parse_args(argv)
     if not args.video.exists():
@@ -182,6 +189,7 @@ def main(argv: list[str] | None = None) -> int:
             exe = shutil.which("recontour")
             base = [exe] if exe else [py, "-m", "recontour.cli"]
             cmd = [*base, "track", str(args.video), "-o", str(tmp), "-q"]
+            cmd += shlex.split(args.track_args)
             if not args.write_video:
                 cmd.append("--no-video")
             ours = run_measured(cmd)
