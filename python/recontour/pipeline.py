@@ -253,18 +253,20 @@ class TrackConfig:
         do not follow a real walker's outline there; the person's own outline in the same phase
         of the gait does. Measured by ``recontour evaluate tracking`` against 0: where the
         walker had been seen whole before the pole (its ``crossing`` and ``two-poles``
-        layouts), the hidden outline lies 6.9 and 7.0 px from the recovered contour instead of
-        10.7 and 9.9 (from the observed one 10.3 and 9.1); the procedural figures' 3.9 and 7.2
-        instead of 7.5 and 11.5; the demo 7.0 instead of 11.2 (observed 9.2). What is found
-        occluded is the same; the time is not (the benchmark's scenes 33 instead of 87 frames
-        a second; vtest.mp4, where most reported detections get it, 12.9 instead of 40-43).
-        Fewer candidates cost less and gain less (those two real layouts: 1 of 12 kept, 9.7
+        layouts), the hidden outline lies 7.1 and 7.0 px from the recovered contour instead of
+        10.7 and 9.9 (from the observed one 10.3 and 9.1); the procedural figures' 3.4 and 7.3
+        instead of 7.5 and 11.5; the demo 6.9 instead of 11.2 (observed 9.2). What is found
+        occluded is the same; the time is not (the benchmark's scenes 42 instead of 98 frames
+        a second; vtest.mp4, where most reported detections get it, 16.6 instead of 40.8; 12.6
+        with mirrored matches allowed, as good within 0.5 px). Measured with them allowed:
+        fewer candidates cost less and gain less (those two real layouts: 1 of 12 kept, 9.7
         and 7.9 px; 4 of 12, 9.6 and 8.1; 6 of 24, 8.9 and 6.9; 8 ranked by misfit alone, 8.4
         and 7.2); 32 kept, the same as 24. Using the own detection as a veto (no occlusion
         reported where the own outlines explain the region) halved the false alarms (real
         walkers 62 -> 36 of 329, figures 56 -> 18 of 315) but lost pole frames (149 -> 130 of
         196, 135 -> 102 of 209): outlines kept from a pole frame the detector missed explain
-        the next ones.
+        the next ones; vetoing only readings of something added (limbs), on steady frames:
+        false alarms 62 -> 44 and 56 -> 44, pole frames 149 -> 141 and 135 -> 115.
     own_outlines : int
         Outlines of a person kept for ``own_recovery`` (the last ones).
     """
@@ -1148,6 +1150,7 @@ def _own_recovery(
         contour,
         params=params,
         shortlist=cfg.own_recovery,
+        allow_mirror=False,  # the person's own outlines face the same way (as _detect_all)
         size_range=None if size is None else recontour.size_range(size),
     )
     if not best.detection.occluded:
