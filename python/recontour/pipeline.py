@@ -1134,15 +1134,14 @@ STEADY_SIZE_FRAMES = 3
 def _own_recovery(
     outlines: Sequence[FloatArray],
     contour: FloatArray,
-    recovered: FloatArray,
     size: float | None,
     params: Any,
     cfg: TrackConfig,
-) -> FloatArray:
+) -> FloatArray | None:
     """The recovered contour of a person found occluded, from their own outlines
-    (:attr:`TrackConfig.own_recovery`): the detection :func:`recontour.detect_best` keeps of
-    the ``own_recovery`` outlines least dissimilar to ``contour``; ``recovered`` (the model's)
-    when that finds no occlusion."""
+    (:attr:`TrackConfig.own_recovery`): that of the detection :func:`recontour.detect_best`
+    keeps of the ``own_recovery`` outlines least dissimilar to ``contour``; None when that one
+    finds no occlusion."""
     import recontour
 
     best = recontour.detect_best(
@@ -1153,9 +1152,7 @@ def _own_recovery(
         allow_mirror=False,  # the person's own outlines face the same way (as _detect_all)
         size_range=None if size is None else recontour.size_range(size),
     )
-    if not best.detection.occluded:
-        return recovered
-    return recovered_contour(best.detection, contour)
+    return recovered_contour(best.detection, contour) if best.detection.occluded else None
 
 
 def _at_edge(bbox: Sequence[int], shape: Sequence[int]) -> bool:
@@ -1373,11 +1370,10 @@ def track(
             outlines = group[0].own_outlines
             if found:
                 occluded_points = np.asarray(det.target_occluded, dtype=bool)
-                recovered = recovered_contour(det, region.contour)
+                mine = None
                 if cfg.own_recovery and len(outlines) >= cfg.own_recovery:
-                    recovered = _own_recovery(
-                        outlines, region.contour, recovered, q.size, params, cfg
-                    )
+                    mine = _own_recovery(outlines, region.contour, q.size, params, cfg)
+                recovered = recovered_contour(det, region.contour) if mine is None else mine
             else:
                 occluded_points = np.zeros(len(contour), bool)
                 recovered = np.array(region.contour, dtype=np.float64)
