@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import csv
 import dataclasses
 import json
@@ -15,6 +14,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from _cli import evaluate_args
 from _data import MPEG7 as DATA
 from _data import needs_mpeg7 as needs_data
 from recontour import evaluation as ev
@@ -715,26 +715,20 @@ def test_workers_that_cannot_start_stop_the_run_with_a_reason(tmp_path: Path) ->
 # ------------------------------------------------------------------------------------------
 
 
-def _parse(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="recontour")
-    ev.register(parser.add_subparsers(dest="command", required=True))
-    return parser.parse_args(argv)
-
-
 def test_cli_user_errors(tmp_path: Path) -> None:
     from recontour.cli import UserError
 
-    args = _parse(
+    args = evaluate_args(
         ["evaluate", "mpeg7", "--data", str(tmp_path / "nowhere"), "--out", str(tmp_path)]
     )
     assert args.func is ev.run
     with pytest.raises(UserError, match="no such data folder"):
         ev.run(args)
     if DATA is not None:
-        args = _parse(["evaluate", "mpeg7", "--data", str(DATA), "--classes", "unicorn"])
+        args = evaluate_args(["evaluate", "mpeg7", "--data", str(DATA), "--classes", "unicorn"])
         with pytest.raises(UserError, match="unknown class unicorn"):
             ev.run(args)
-        args = _parse(["evaluate", "mpeg7", "--data", str(DATA), "--levels", "20,x"])
+        args = evaluate_args(["evaluate", "mpeg7", "--data", str(DATA), "--levels", "20,x"])
         with pytest.raises(UserError, match="levels"):
             ev.run(args)
 
@@ -744,7 +738,7 @@ def test_cli_user_errors(tmp_path: Path) -> None:
 def test_cli_real_detector_small_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """A few real cases through the command and two worker processes, against loose bounds."""
     assert DATA is not None
-    args = _parse(
+    args = evaluate_args(
         [
             "evaluate", "mpeg7", "--data", str(DATA), "--out", str(tmp_path),
             "--classes", "bottle,bell", "--members", "2", "--levels", "40,60",

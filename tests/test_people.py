@@ -3,7 +3,6 @@ it measures (recontour.pipeline.detect_person)."""
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 from pathlib import Path
@@ -13,6 +12,7 @@ import numpy as np
 import pytest
 
 import recontour
+from _cli import evaluate_args
 from _data import ROOT
 from recontour import evaluation as ev
 from recontour import people
@@ -338,12 +338,6 @@ def test_worker_processes_give_the_rows_of_one_process(tmp_path: Path) -> None:
 # ------------------------------------------------------------------------------------------
 
 
-def _parse(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser()
-    ev.register(parser.add_subparsers(dest="command", required=True))
-    return parser.parse_args(argv)
-
-
 def test_cli_user_errors(tmp_path: Path) -> None:
     for argv, match in (
         (["--data", str(tmp_path / "nowhere")], "no such data folder"),
@@ -354,14 +348,14 @@ def test_cli_user_errors(tmp_path: Path) -> None:
         (["--data", str(tmp_path), "--every", "0"], "--every must be at least 1"),
     ):
         with pytest.raises(UserError, match=match):
-            ev.run(_parse(["evaluate", "people", *argv]))
+            ev.run(evaluate_args(["evaluate", "people", *argv]))
     with pytest.raises(UserError, match="--every is for the people"):
-        ev.run(_parse(["evaluate", "mpeg7", "--data", str(tmp_path), "--every", "2"]))
+        ev.run(evaluate_args(["evaluate", "mpeg7", "--data", str(tmp_path), "--every", "2"]))
 
 
 @needs_people
 def test_cli_small_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    args = _parse(
+    args = evaluate_args(
         [
             "evaluate", "people", "--data", str(ROOT), "--out", str(tmp_path),
             "--members", "1", "--levels", "30", "--kinds", "ellipse", "--modes", "add",

@@ -3,13 +3,13 @@ the tracker scored on them."""
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from _cli import evaluate_args
 from _data import ROOT
 from recontour import evaluation as ev
 from recontour import tracking
@@ -84,12 +84,6 @@ def test_real_sequences_and_scenes(tmp_path: Path) -> None:
     assert (tmp_path / "summary.md").read_text().startswith("# The tracker on real people")
 
 
-def _parse(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser()
-    ev.register(parser.add_subparsers(dest="command", required=True))
-    return parser.parse_args(argv)
-
-
 def test_cli_user_errors(tmp_path: Path) -> None:
     for argv, match in (
         (["--data", str(tmp_path / "nowhere")], "no such data folder"),
@@ -99,4 +93,4 @@ def test_cli_user_errors(tmp_path: Path) -> None:
         (["--data", str(tmp_path), "--methods", "ours-13"], "unknown configuration ours-13"),
     ):
         with pytest.raises(UserError, match=match):
-            ev.run(_parse(["evaluate", "tracking", *argv]))
+            ev.run(evaluate_args(["evaluate", "tracking", *argv]))
