@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from recontour._geometry import signed_area
+from recontour._geometry import cyclic_runs, signed_area
 from recontour.cli import UserError
 from recontour.models import PedestrianModel, pedestrian_models
 from recontour.pipeline import (
@@ -207,19 +207,25 @@ def test_a_known_size_holds_the_models_to_the_person_s(scene, results) -> None: 
 
 
 def test_own_outlines_recover_what_the_pole_hides(scene, results) -> None:  # type: ignore[no-untyped-def]
-    # The walkers were seen whole before the pole: recovered from their own outlines the hidden
-    # contour lies nearer the recovered one than from the models (measured: 3.9 against 8.7
-    # px), and nearer than the observed outline (7.8 px); what is found occluded is the same.
+    # The walkers were seen whole before the pole: detected again against their own outlines,
+    # the hidden contour lies nearer the recovered one than with the models (measured: 3.7
+    # against 8.7 px) and nearer than the observed outline (7.8 px), and more of the flagged
+    # points lie at the pole (0.73 against 0.32). Who is reported occluded is the same.
     assert TrackConfig().own_recovery > 0
     own = score(scene, results)
     model_results = list(track(scene.frames, own_recovery=0, **SETTINGS))
     model = score(scene, model_results)
     assert own.recovery_error < model.recovery_error - 2.0
     assert own.recovery_error < own.visible_error - 2.0
+    assert own.pole_located > model.pole_located + 0.2
+    changed = 0
     for a, b in zip(results, model_results, strict=True):
         for ta, tb in zip(a.targets, b.targets, strict=True):
             assert ta.occluded == tb.occluded
-            np.testing.assert_array_equal(ta.occluded_points, tb.occluded_points)
+            np.testing.assert_array_equal(ta.contour, tb.contour)
+            changed += int(not np.array_equal(ta.occluded_points, tb.occluded_points))
+            assert ta.regions == cyclic_runs(ta.occluded_points)
+    assert changed
     with pytest.raises(ValueError, match="own_recovery must be at least 0 and at most"):
         TrackConfig(own_recovery=30)
 

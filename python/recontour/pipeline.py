@@ -34,8 +34,9 @@ Per frame:
    an occluder is found against any model, a limb one model does not explain is not. Once a
    track has been seen alone and steady, its models are aligned at about the person's size
    then (``known_size``): a pole's half of a person is not a smaller whole one, nor a merged
-   pair a larger person. The hidden part of a person found occluded is recovered from their
-   own recent outlines where the track has them (``own_recovery``), from the model otherwise.
+   pair a larger person. Where the track has the person's own recent outlines, the occluded
+   part of a person reported occluded is located and recovered against those
+   (``own_recovery``), against the model otherwise.
 
 Outputs (:func:`run`, ``recontour track``): ``tracks.jsonl`` (one line per frame, flushed frame by
 frame), ``annotated.mp4`` and ``summary.json``; the JSON lines schema is in :func:`run`.
@@ -243,22 +244,25 @@ class TrackConfig:
         less often (47 of 59; both measured with sizes at the border). The numbers given for
         the settings above were measured without it.
     own_recovery : int
-        Recover a reported occlusion's hidden part from the person's own outlines instead of
-        the model's: of their last ``own_outlines`` outlines (frames in which they were alone,
+        Locate and recover a reported occlusion from the person's own outlines instead of the
+        model: of their last ``own_outlines`` outlines (frames in which they were alone,
         steady, clear of the frame's border and found unoccluded), the ``own_recovery`` least
         LAII-dissimilar to the region are detected against (:func:`recontour.detect_best`, the
-        tracker's detector settings, the known size), and the winner's recovered contour is
-        taken when it finds an occlusion too; the model's otherwise, and until the track has
-        that many outlines. 0: always the model's. The six average models spliced across a pole
-        do not follow a real walker's outline there; the person's own outline in the same phase
-        of the gait does. Measured by ``recontour evaluate tracking`` against 0: where the
-        walker had been seen whole before the pole (its ``crossing`` and ``two-poles``
+        tracker's detector settings, the known size), and when the winner finds an occlusion
+        too, its flagged points and recovered contour are the ones reported; the model's
+        otherwise, and until the track has that many outlines. 0: always the model's. Whether
+        a person is reported occluded does not change. The six average models spliced across a
+        pole do not follow a real walker's outline there; the person's own outline in the same
+        phase of the gait does. Measured by ``recontour evaluate tracking`` against 0: where
+        the walker had been seen whole before the pole (its ``crossing`` and ``two-poles``
         layouts), the hidden outline lies 7.1 and 7.0 px from the recovered contour instead of
-        10.7 and 9.9 (from the observed one 10.3 and 9.1); the procedural figures' 3.4 and 7.3
-        instead of 7.5 and 11.5; the demo 6.9 instead of 11.2 (observed 9.2). What is found
-        occluded is the same; the time is not (the benchmark's scenes 42 instead of 98 frames
-        a second; vtest.mp4, where most reported detections get it, 16.6 instead of 40.8; 12.6
-        with mirrored matches allowed, as good within 0.5 px). Measured with them allowed:
+        10.7 and 9.9 (from the observed one 10.3 and 9.1), and 0.59 and 0.55 of the flagged
+        points lie at the pole instead of 0.35 and 0.36; the procedural figures' 3.4 and 7.3
+        instead of 7.5 and 11.5 px, 0.74 and 0.62 at the pole instead of 0.33 and 0.27; the
+        demo 6.9 instead of 11.2 px (observed 9.2), 0.64 at the pole instead of 0.32. It costs
+        time (the benchmark's scenes 42 instead of 98 frames a second; vtest.mp4, where most
+        reported detections get it, 16.6 instead of 40.8; 12.6 with mirrored matches allowed,
+        as good within 0.5 px). Measured with them allowed, on the recovered contour alone:
         fewer candidates cost less and gain less (those two real layouts: 1 of 12 kept, 9.7
         and 7.9 px; 4 of 12, 9.6 and 8.1; 6 of 24, 8.9 and 6.9; 8 ranked by misfit alone, 8.4
         and 7.2); 32 kept, the same as 24. Using the own detection as a veto (no occlusion
@@ -347,8 +351,8 @@ class Target:
         The recovered contour at the resolution of the region's own outline (every pixel of
         it, :func:`recontour.recovered_contour`): its visible points as traced, the spliced
         model in place of each occluded part (the person's own earlier outline where the track
-        has them, :attr:`TrackConfig.own_recovery`); the traced outline itself when nothing is
-        occluded.
+        has them, :attr:`TrackConfig.own_recovery`, which then also gives
+        ``occluded_points``); the traced outline itself when nothing is occluded.
     occluded_points : ndarray of shape (m,), bool
         Per ``contour`` point, whether it is on the occluded part.
     merged_ids : tuple of int
@@ -1131,17 +1135,17 @@ def _detect_all(
 STEADY_SIZE_FRAMES = 3
 
 
-def _own_recovery(
+def _own_detection(
     outlines: Sequence[FloatArray],
     contour: FloatArray,
     size: float | None,
     params: Any,
     cfg: TrackConfig,
-) -> FloatArray | None:
-    """The recovered contour of a person found occluded, from their own outlines
-    (:attr:`TrackConfig.own_recovery`): that of the detection :func:`recontour.detect_best`
-    keeps of the ``own_recovery`` outlines least dissimilar to ``contour``; None when that one
-    finds no occlusion."""
+) -> Any:
+    """The detection of a person found occluded against their own outlines
+    (:attr:`TrackConfig.own_recovery`): the one :func:`recontour.detect_best` keeps of the
+    ``own_recovery`` outlines least dissimilar to ``contour``; None when it finds no
+    occlusion."""
     import recontour
 
     best = recontour.detect_best(
@@ -1152,7 +1156,7 @@ def _own_recovery(
         allow_mirror=False,  # the person's own outlines face the same way (as _detect_all)
         size_range=None if size is None else recontour.size_range(size),
     )
-    return recovered_contour(best.detection, contour) if best.detection.occluded else None
+    return best.detection if best.detection.occluded else None
 
 
 def _at_edge(bbox: Sequence[int], shape: Sequence[int]) -> bool:
@@ -1369,11 +1373,14 @@ def track(
             found = _confirmed(group[0], bool(det.occluded), cfg)
             outlines = group[0].own_outlines
             if found:
-                occluded_points = np.asarray(det.target_occluded, dtype=bool)
-                mine = None
+                shown = det  # the detection whose flags and recovered contour are reported
                 if cfg.own_recovery and len(outlines) >= cfg.own_recovery:
-                    mine = _own_recovery(outlines, region.contour, q.size, params, cfg)
-                recovered = recovered_contour(det, region.contour) if mine is None else mine
+                    mine = _own_detection(outlines, region.contour, q.size, params, cfg)
+                    # the same target, resampled alike: the flags index the same points
+                    if mine is not None and len(mine.target_occluded) == len(contour):
+                        shown = mine
+                occluded_points = np.asarray(shown.target_occluded, dtype=bool)
+                recovered = recovered_contour(shown, region.contour)
             else:
                 occluded_points = np.zeros(len(contour), bool)
                 recovered = np.array(region.contour, dtype=np.float64)
