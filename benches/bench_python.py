@@ -347,6 +347,49 @@ def bench_known_size(repeat: int) -> list[Row]:
     return rows
 
 
+def bench_own_recovery(repeat: int) -> list[Row]:
+    """The tracker's detection of a person reported occluded against their own outlines
+    (``TrackConfig.own_recovery``: 8 of their last 24 unoccluded outlines, ranked) against its
+    detection with the chosen model alone, timed in turn: the pipeline test's right walker
+    behind the pole (a generated scene, no data needed), outlines and region taken from a run
+    with ``own_recovery=0``."""
+    from recontour.demo import DEMO_SETTINGS
+    from recontour.models import pedestrian_models
+    from recontour.pipeline import TrackConfig, _own_detection, detector_params, track
+    from recontour.walkers import Walker, make_scene
+
+    walkers = [Walker("right", (40.0, 206.0), 112.0, 3.0, period=14.0)]
+    scene = make_scene(frames=44, walkers=walkers, seed=1)
+    results = list(track(scene.frames, own_recovery=0, **DEMO_SETTINGS))
+    people = [t for r in results for t in r.targets if t.id == 0]
+    outlines = [t.recovered for t in people if not t.occluded and t.event is None][-24:]
+    target = next(t for t in people[len(outlines) :] if t.occluded)
+    cfg = TrackConfig()
+    params = detector_params(cfg)
+    model = next(m.points for m in pedestrian_models() if m.name == target.model)
+    bounds = None if target.size is None else recontour.size_range(target.size)
+    own, alone = median_times(
+        [
+            lambda: _own_detection(outlines, target.recovered, target.size, params, cfg),
+            lambda: recontour.detect(
+                model, target.recovered, params=params, allow_mirror=False, size_range=bounds
+            ),
+        ],
+        repeat,
+    )
+    return [
+        row(
+            f"the tracker's own-outline detection of an occluded walker ({len(outlines)} "
+            "outlines kept, 8 detected and ranked)",
+            own * 1e3,
+            alone * 1e3,
+            "ms",
+            note="baseline: the chosen model's detection alone, timed in turn; ratio < 1: the "
+            "own outlines cost that much more per reported occlusion",
+        )
+    ]
+
+
 def bench_detect_many(
     pairs: list[tuple[FloatArray, FloatArray]], repeat: int, copies: int
 ) -> list[Row]:
@@ -801,6 +844,7 @@ def main(argv: list[str] | None = None) -> int:
     rows += bench_shortlist(pairs, repeat)
     rows += bench_ranking(repeat)
     rows += bench_known_size(repeat)
+    rows += bench_own_recovery(repeat)
     rows += bench_detect_many(pairs, max(3, repeat // 5), 2 if args.quick else 8)
     rows += bench_overhead(repeat)
     rows += bench_shape_context(
