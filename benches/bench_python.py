@@ -349,13 +349,21 @@ def bench_known_size(repeat: int) -> list[Row]:
 
 def bench_own_recovery(repeat: int) -> list[Row]:
     """The tracker's detection of a person reported occluded against their own outlines
-    (``TrackConfig.own_recovery``: 8 of their last 24 unoccluded outlines, ranked) against its
+    (``TrackConfig.own_recovery``: 8 of their last 24 unoccluded outlines, ranked, through the
+    track's compiled set of them, built once as in consecutive occluded frames) against its
     detection with the chosen model alone, timed in turn: the pipeline test's right walker
     behind the pole (a generated scene, no data needed), outlines and region taken from a run
     with ``own_recovery=0``."""
     from recontour.demo import DEMO_SETTINGS
     from recontour.models import pedestrian_models
-    from recontour.pipeline import TrackConfig, _own_detection, detector_params, track
+    from recontour.pipeline import (
+        TrackConfig,
+        _kalman,
+        _own_detection,
+        _Track,
+        detector_params,
+        track,
+    )
     from recontour.walkers import Walker, make_scene
 
     walkers = [Walker("right", (40.0, 206.0), 112.0, 3.0, period=14.0)]
@@ -366,11 +374,14 @@ def bench_own_recovery(repeat: int) -> list[Row]:
     target = next(t for t in people[len(outlines) :] if t.occluded)
     cfg = TrackConfig()
     params = detector_params(cfg)
+    person = _Track(0, _kalman((0.0, 0.0)), target.bbox)
+    for outline in outlines:
+        person.add_own_outline(outline, cfg.own_outlines)
     model = next(m.points for m in pedestrian_models() if m.name == target.model)
     bounds = None if target.size is None else recontour.size_range(target.size)
     own, alone = median_times(
         [
-            lambda: _own_detection(outlines, target.recovered, target.size, params, cfg),
+            lambda: _own_detection(person, target.recovered, target.size, params, cfg),
             lambda: recontour.detect(
                 model, target.recovered, params=params, allow_mirror=False, size_range=bounds
             ),

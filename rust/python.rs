@@ -608,7 +608,7 @@ impl ModelSet {
         target: PyReadonlyArray2<'py, f64>,
         indices: Vec<usize>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let d = self.each(py, &target, &indices, |i, model, target, p| {
+        let d = self.each(py, &target, &indices, None, |i, model, target, p| {
             dissimilarity(i, model, target, p)
         })?;
         Ok(PyArray1::from_vec(py, d))
@@ -616,23 +616,39 @@ impl ModelSet {
 
     /// `detect` of `target` against each model of `indices` with the set's parameters (the
     /// target described once, the models not again), as dicts like `detect`'s, in that order;
-    /// `size_range` (the target's own, `Params::size_range`) replaces the set's.
-    #[pyo3(signature = (target, indices, size_range=None))]
+    /// `size_range` (the target's own, `Params::size_range`) replaces the set's. `threads`
+    /// above 1 runs the detections on that many threads (the same results).
+    #[pyo3(signature = (target, indices, size_range=None, threads=1))]
     fn detect<'py>(
         &self,
         py: Python<'py>,
         target: PyReadonlyArray2<'py, f64>,
         indices: Vec<usize>,
         size_range: Option<(f64, f64)>,
+        threads: usize,
     ) -> PyResult<Bound<'py, PyList>> {
+        if threads == 0 {
+            return Err(PyValueError::new_err("threads must be at least 1, got 0"));
+        }
         let own = size_range
             .map(|r| sized(&self.params, r))
             .transpose()
             .map_err(err)?;
-        let found = self.each(py, &target, &indices, |i, model, target, p| {
-            let p = own.as_ref().unwrap_or(p);
-            detect_prepared(model, target, p).map_err(|e| model_error(i, e))
-        })?;
+        let workers = if threads > 1 {
+            Some(pool(Some(threads))?)
+        } else {
+            None
+        };
+        let found = self.each(
+            py,
+            &target,
+            &indices,
+            workers.as_ref(),
+            |i, model, target, p| {
+                let p = own.as_ref().unwrap_or(p);
+                detect_prepared(model, target, p).map_err(|e| model_error(i, e))
+            },
+        )?;
         detection_list(py, &found)
     }
 
@@ -666,12 +682,14 @@ impl ModelSet {
 
 impl ModelSet {
     /// `f(i, model i, target, params)` for each model of `indices`, in that order, the target
-    /// validated under the GIL and described once without it (its error prefixed "target: ").
+    /// validated under the GIL and described once without it (its error prefixed "target: "),
+    /// on the threads of `workers` when given.
     fn each<T: Send>(
         &self,
         py: Python<'_>,
         target: &PyReadonlyArray2<'_, f64>,
         indices: &[usize],
+        workers: Option<&rayon::ThreadPool>,
         f: impl Fn(usize, &Prepared, &Prepared, &Params) -> PyResult<T> + Sync,
     ) -> PyResult<Vec<T>> {
         if let Some(&bad) = indices.iter().find(|&&i| i >= self.models.len()) {
@@ -684,10 +702,11 @@ impl ModelSet {
         let p = &self.params;
         py.detach(|| {
             let target = described_target(&t, p)?;
-            indices
-                .iter()
-                .map(|&i| f(i, &self.models[i], &target, p))
-                .collect()
+            let one = |&i: &usize| f(i, &self.models[i], &target, p);
+            match workers {
+                Some(w) => w.install(|| indices.par_iter().map(one).collect()),
+                None => indices.iter().map(one).collect(),
+            }
         })
     }
 }

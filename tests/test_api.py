@@ -1066,3 +1066,28 @@ def test_a_model_set_detects_with_a_target_s_own_size_range() -> None:
     assert _size(free["aligned_model"]) == pytest.approx(shown, rel=0.02)
     with pytest.raises(recontour.ContourError, match="size_range"):
         pool.detect(target, [0], (2.0, 1.0))
+
+
+def test_a_model_set_detects_on_threads_with_the_same_results() -> None:
+    # ModelSet.detect(threads=k): the same detections, in the same order, as one thread; and
+    # the model set's best (_best_in_set) is detect_best's, through the compiled set.
+    from recontour._api import _best_in_set, _params
+
+    pair = demo_pair()
+    models = [recontour.as_contour(pair.model), recontour.as_contour(pair.target)]
+    models += [np.ascontiguousarray(m * [1.0, 1.1]) for m in models]
+    params = _params(None, {})
+    pool = _core.ModelSet(models, params)
+    target = recontour.as_contour(pair.target)
+    one = pool.detect(target, [3, 0, 2, 1])
+    two = pool.detect(target, [3, 0, 2, 1], None, 2)
+    for a, b in zip(one, two, strict=True):
+        for key in ("regions", "target_occluded", "recovered", "aligned_model"):
+            np.testing.assert_array_equal(a[key], b[key])
+    with pytest.raises(ValueError, match="threads must be at least 1"):
+        pool.detect(target, [0], None, 0)
+    best, dets = _best_in_set(pool, models, target, 3, params, threads=2)
+    want = recontour.detect_best(models, target, shortlist=3)
+    np.testing.assert_array_equal(best.target_occluded, want.detection.target_occluded)
+    np.testing.assert_array_equal(best.recovered, want.detection.recovered)
+    assert len(dets) == 3

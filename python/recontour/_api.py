@@ -1275,6 +1275,17 @@ def recovered_dissimilarity(
 Compare = Callable[[FloatArray, list[int]], FloatArray]
 
 
+def _pool_compare(pool: Any, where: Sequence[int]) -> Compare:
+    """The ranking's ``compare`` over a compiled model set (``_core.ModelSet``): the
+    dissimilarities of a contour to the set's models ``where[i]`` for the ranking's indices
+    ``i``."""
+
+    def compare(contour: FloatArray, indices: list[int]) -> FloatArray:
+        return np.asarray(pool.dissimilarities(contour, [where[i] for i in indices]))
+
+    return compare
+
+
 def _comparer(models: list[FloatArray], params: dict[str, Any]) -> Compare:
     """``models`` compared with ``_core.dissimilarities`` (described again at each call)."""
 
@@ -1454,6 +1465,36 @@ def _best(
     if consensus > 1 and len(order) > 1:
         at = _consensus(dets, scores, [int(j) for j in order[:consensus]])
     return _agreed(dets, scores, at, agreement, agreement_margin), scores, recovered
+
+
+def _best_in_set(
+    pool: Any,
+    shapes: Sequence[FloatArray],
+    target: FloatArray,
+    count: int,
+    params: dict[str, Any],
+    *,
+    bounds: tuple[float, float] | None = None,
+    threads: int = 1,
+    **ranking: Any,
+) -> tuple[Detection, list[Detection]]:
+    """:func:`detect_best` over the ``count`` models of a compiled set (``pool``, a
+    ``_core.ModelSet`` of ``shapes`` with ``params``) least dissimilar to ``target``: the same
+    detections and ranking, the models described once for every target. ``bounds``: the
+    target's own ``size_range``; ``ranking``: :func:`_best`'s options. Returns the winner and
+    the shortlisted models' detections, in shortlist order."""
+    t = np.ascontiguousarray(target, dtype=np.float64)
+    chosen = [int(i) for i in _least(pool.dissimilarities(t, list(range(len(shapes)))), count)]
+    dets = [_detection(d) for d in pool.detect(t, chosen, bounds, threads)]
+    at, _, _ = _best(
+        dets,
+        [shapes[i] for i in chosen],
+        range(len(chosen)),
+        params,
+        compare=_pool_compare(pool, chosen),
+        **ranking,
+    )
+    return dets[at], dets
 
 
 @dataclass(frozen=True, slots=True)

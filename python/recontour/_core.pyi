@@ -72,5 +72,6 @@ class ModelSet:
         target: NDArray[np.float64],
         indices: list[int],
         size_range: tuple[float, float] | None = None,
+        threads: int = 1,
     ) -> list[dict[str, Any]]: ...
     def match_all(self, target: NDArray[np.float64]) -> list[dict[str, Any]]: ...

@@ -652,7 +652,7 @@ def _evaluate_best(
     holds every template, the ranking compares with their :func:`_pool`, the same numbers.
     Also every template's detection, in order (None where it failed). ``bounds``: the
     target's ``size_range``."""
-    from recontour._api import _best, _params
+    from recontour._api import _best, _params, _pool_compare
 
     models = [_template(path) for path in templates]
     dets: list[DetectionLike] = []
@@ -925,16 +925,6 @@ def _case_inputs(
         target, occ.truth.target_occluded, occ.achieved, _Field(target.astype(np.intp), grid),
         error, original, original_field, shape.area,
     )  # fmt: skip
-
-
-def _pool_compare(pool: Any, where: Sequence[int]) -> Compare:
-    """The ranking's ``compare`` over a compiled model set: the dissimilarities of a contour to
-    the set's models ``where[i]`` for the ranking's indices ``i``."""
-
-    def compare(contour: FloatArray, indices: list[int]) -> FloatArray:
-        return np.asarray(pool.dissimilarities(contour, [where[i] for i in indices]))
-
-    return compare
 
 
 def _run_task(task: _Task) -> _TaskResult:

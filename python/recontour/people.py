@@ -90,7 +90,6 @@ from recontour.evaluation import (
     _plot_figure11,
     _plot_recovery,
     _plot_success,
-    _pool_compare,
     _refines_ends,
     _run_pool,
     _score_case,
@@ -342,21 +341,17 @@ def _detect_among(
     """:func:`recontour.detect_best` over the ``count`` templates of :func:`_template_set`
     least dissimilar to the target, through one compiled set (the same detections, the
     templates described once); also every template's detection."""
-    from recontour._api import RANKING_ARGUMENTS, _best, _detection, _least, _params
+    from recontour._api import RANKING_ARGUMENTS, _best_in_set, _params
 
     ranking = {RANKING_ARGUMENTS[k]: v for k, v in options.items() if k in RANKING_ARGUMENTS}
     params = {k: v for k, v in options.items() if k not in RANKING_ARGUMENTS}
     bounds = params.pop("size_range", None)  # the target's own: not the set's
     pool, shapes = _template_set(data, tuple(sorted(params.items())))
-    t = np.ascontiguousarray(target, dtype=np.float64)
-    chosen = [int(i) for i in _least(pool.dissimilarities(t, list(range(len(shapes)))), count)]
-    dets = [_detection(d) for d in pool.detect(t, chosen, bounds)]
-    at, _, _ = _best(
-        dets, [shapes[i] for i in chosen], range(len(chosen)), _params(None, params),
-        compare=_pool_compare(pool, chosen), **ranking,
-    )  # fmt: skip
+    best, dets = _best_in_set(
+        pool, shapes, target, count, _params(None, params), bounds=bounds, **ranking
+    )
     every: list[DetectionLike] = list(dets)
-    return dets[at], every
+    return best, every
 
 
 @dataclass(frozen=True)

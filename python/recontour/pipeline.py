@@ -47,6 +47,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import queue
 import threading
 import time
@@ -797,6 +798,28 @@ class _Track:
     sizes: list[tuple[int, int]] = field(default_factory=list)
     steady_sizes: list[float] = field(default_factory=list)
     own_outlines: list[FloatArray] = field(default_factory=list)
+    #: outlines ever added to ``own_outlines``, and the compiled set of them built at that count
+    own_added: int = 0
+    own_set: tuple[int, Any, dict[str, Any]] | None = None
+
+    def add_own_outline(self, contour: FloatArray, keep: int) -> None:
+        """Keep ``contour`` as one of the person's last ``keep`` own outlines."""
+        self.own_outlines.append(np.array(contour, dtype=np.float64))
+        del self.own_outlines[:-keep]
+        self.own_added += 1
+
+    def own_model_set(self, params: Any) -> tuple[Any, dict[str, Any]]:
+        """The compiled set (``_core.ModelSet``) of ``own_outlines`` and its parameters (no
+        mirroring: the person's own outlines face the way they do now), built again only
+        after an outline was added."""
+        from recontour import _core
+        from recontour._api import _params
+
+        if self.own_set is None or self.own_set[0] != self.own_added:
+            options = _params(params, {"allow_mirror": False})
+            pool = _core.ModelSet(self.own_outlines, options)
+            self.own_set = (self.own_added, pool, options)
+        return self.own_set[1], self.own_set[2]
 
     def predict(self) -> tuple[float, float]:
         p = self.kalman.predict()
@@ -1136,27 +1159,26 @@ STEADY_SIZE_FRAMES = 3
 
 
 def _own_detection(
-    outlines: Sequence[FloatArray],
-    contour: FloatArray,
-    size: float | None,
-    params: Any,
-    cfg: TrackConfig,
+    track: _Track, contour: FloatArray, size: float | None, params: Any, cfg: TrackConfig
 ) -> Any:
     """The detection of a person found occluded against their own outlines
-    (:attr:`TrackConfig.own_recovery`): the one :func:`recontour.detect_best` keeps of the
-    ``own_recovery`` outlines least dissimilar to ``contour``; None when it finds no
+    (:attr:`TrackConfig.own_recovery`): the one :func:`recontour.detect_best` would keep of
+    the ``own_recovery`` outlines least dissimilar to ``contour`` (through the track's
+    compiled set of them, the same detections), on every core; None when it finds no
     occlusion."""
-    import recontour
+    from recontour._api import _best_in_set, size_range
 
-    best = recontour.detect_best(
-        outlines,
+    pool, options = track.own_model_set(params)
+    best, _ = _best_in_set(
+        pool,
+        track.own_outlines,
         contour,
-        params=params,
-        shortlist=cfg.own_recovery,
-        allow_mirror=False,  # the person's own outlines face the same way (as _detect_all)
-        size_range=None if size is None else recontour.size_range(size),
+        cfg.own_recovery,
+        options,
+        bounds=None if size is None else size_range(size),
+        threads=os.cpu_count() or 1,
     )
-    return best.detection if best.detection.occluded else None
+    return best if best.occluded else None
 
 
 def _at_edge(bbox: Sequence[int], shape: Sequence[int]) -> bool:
@@ -1371,11 +1393,11 @@ def track(
             det = min((next(found_all) for _ in q.references), key=_flagged)  # first of equals
             contour = np.asarray(det.target_points, dtype=np.float64)
             found = _confirmed(group[0], bool(det.occluded), cfg)
-            outlines = group[0].own_outlines
+            person = group[0]
             if found:
                 shown = det  # the detection whose flags and recovered contour are reported
-                if cfg.own_recovery and len(outlines) >= cfg.own_recovery:
-                    mine = _own_detection(outlines, region.contour, q.size, params, cfg)
+                if cfg.own_recovery and len(person.own_outlines) >= cfg.own_recovery:
+                    mine = _own_detection(person, region.contour, q.size, params, cfg)
                     # the same target, resampled alike: the flags index the same points
                     if mine is not None and len(mine.target_occluded) == len(contour):
                         shown = mine
@@ -1401,8 +1423,7 @@ def track(
                 )
             )
             if q.steady and not det.occluded:
-                outlines.append(np.array(region.contour, dtype=np.float64))
-                del outlines[: -cfg.own_outlines]
+                person.add_own_outline(region.contour, cfg.own_outlines)
         tracker.end_frame(seen)
         targets.sort(key=lambda t: t.id)
         yield FrameResult(index, targets, foreground, image, rejected)
