@@ -262,7 +262,8 @@ class TrackConfig:
         instead of 7.5 and 11.5 px, 0.74 and 0.62 at the pole instead of 0.33 and 0.27; the
         demo 6.9 instead of 11.2 px (observed 9.2), 0.64 at the pole instead of 0.32. It costs
         time (the benchmark's scenes 42 instead of 98 frames a second; vtest.mp4, where most
-        reported detections get it, 16.6 instead of 40.8; 12.6 with mirrored matches allowed,
+        reported detections get it, 18.9 instead of 41.6 with the video; 16.6 while the
+        outlines were described again at each call, 12.6 with mirrored matches allowed too,
         as good within 0.5 px). Measured with them allowed, on the recovered contour alone:
         fewer candidates cost less and gain less (those two real layouts: 1 of 12 kept, 9.7
         and 7.9 px; 4 of 12, 9.6 and 8.1; 6 of 24, 8.9 and 6.9; 8 ranked by misfit alone, 8.4
