@@ -71,12 +71,14 @@ def test_the_tracker_s_options_reach_the_run(
     seen: list[dict[str, object]] = []
     monkeypatch.setattr(pipeline, "run", lambda *a, **kw: seen.append(kw))
     flags = ["--no-known-size", "--tie-margin", "0", "--join-gap", "0.3", "--own-recovery", "0"]
+    flags.append("--own-veto")
     for extra in ([], flags):
         assert main(["track", str(clip), "-o", str(tmp_path / "o"), "-q", *extra]) == 0
     assert [kw["known_size"] for kw in seen] == [True, False]
     assert (seen[1]["tie_margin"], seen[1]["join_gap"], seen[1]["own_recovery"]) == (0.0, 0.3, 0)
     assert seen[0]["tie_margin"] == pipeline.TrackConfig().tie_margin
     assert seen[0]["own_recovery"] == pipeline.TrackConfig().own_recovery
+    assert (seen[0]["own_veto"], seen[1]["own_veto"]) == (False, True)
 
 
 def test_mask_folder_without_images(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

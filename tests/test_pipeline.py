@@ -230,6 +230,26 @@ def test_own_outlines_recover_what_the_pole_hides(scene, results) -> None:  # ty
         TrackConfig(own_recovery=30)
 
 
+def test_the_own_veto_only_withdraws_reports(scene, results) -> None:  # type: ignore[no-untyped-def]
+    # With own_veto a lone person's detection that their own outlines explain is not reported:
+    # every target reported occluded with it is reported occluded without it, never the other
+    # way (the confirmation counts the model's detections either way). This scene has no false
+    # alarms to withdraw; the veto costs it pole frames (measured: 10 -> 7 of 12).
+    assert not TrackConfig().own_veto
+    vetoed = list(track(scene.frames, own_veto=True, **SETTINGS))
+    withdrawn = 0
+    for a, b in zip(results, vetoed, strict=True):
+        for ta, tb in zip(a.targets, b.targets, strict=True):
+            assert ta.id == tb.id
+            assert ta.occluded or not tb.occluded
+            if ta.occluded and not tb.occluded:
+                withdrawn += 1
+                assert not tb.merged_ids  # a merge is an occlusion
+                assert not tb.occluded_points.any() and not tb.regions
+    assert withdrawn
+    assert score(scene, vetoed).false_alarms <= score(scene, results).false_alarms
+
+
 def test_a_track_s_size_is_the_median_of_its_steady_frames() -> None:
     from recontour.pipeline import STEADY_SIZE_FRAMES, _kalman, _Track
 

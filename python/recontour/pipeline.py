@@ -275,6 +275,19 @@ class TrackConfig:
         false alarms 62 -> 44 and 56 -> 44, pole frames 149 -> 141 and 135 -> 115.
     own_outlines : int
         Outlines of a person kept for ``own_recovery`` (the last ones).
+    own_veto : bool
+        Precision over recall: a lone person's detection that their own outlines explain
+        (``own_recovery``'s detection finds no occlusion) is not reported (a merged region
+        still is), and an outline is kept for that only from frames in which the person is at
+        least their median steady size (a frame the detector missed a pole in would explain
+        the next ones). Off by default. Measured by ``recontour evaluate tracking`` against
+        off: real walkers' false alarms 62 -> 40 of 329 clear frames, pole frames found 149
+        -> 136 of 196, crossings the same (38 of 44); the procedural figures' 56 -> 28 of 315,
+        135 -> 108 of 209 (a walker split by the pole from its first frame is never found: its
+        halves explain themselves). On the demo it withdraws no false alarm (9 of 116) and
+        four pole frames (16 of 21). Vetoing merged regions too lost crossings (38 -> 37, 32
+        -> 29); without the size rule for the outlines, pole frames 124 and 101. No effect
+        with ``own_recovery`` 0.
     """
 
     history: int = 200
@@ -308,6 +321,7 @@ class TrackConfig:
     known_size: bool = True
     own_recovery: int = 8
     own_outlines: int = 24
+    own_veto: bool = False
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tie_margin) and self.tie_margin >= 0):
@@ -802,6 +816,13 @@ class _Track:
     #: outlines ever added to ``own_outlines``, and the compiled set of them built at that count
     own_added: int = 0
     own_set: tuple[int, Any, dict[str, Any]] | None = None
+
+    def full_size(self, region: Region) -> bool:
+        """Whether ``region`` is at least the person's median steady size (or that is not
+        known yet): a frame in which nothing the detector missed hides part of them."""
+        if len(self.steady_sizes) < STEADY_SIZE_FRAMES:
+            return True
+        return contour_size(region.contour) >= float(np.median(self.steady_sizes))
 
     def add_own_outline(self, contour: FloatArray, keep: int) -> None:
         """Keep ``contour`` as one of the person's last ``keep`` own outlines."""
@@ -1395,13 +1416,15 @@ def track(
             contour = np.asarray(det.target_points, dtype=np.float64)
             found = _confirmed(group[0], bool(det.occluded), cfg)
             person = group[0]
+            shown = det  # the detection whose flags and recovered contour are reported
+            if found and cfg.own_recovery and len(person.own_outlines) >= cfg.own_recovery:
+                mine = _own_detection(person, region.contour, q.size, params, cfg)
+                if mine is None:  # the person's own outlines explain the region
+                    found = not (cfg.own_veto and len(group) == 1)  # (a merge is an occlusion)
+                # the same target, resampled alike: the flags index the same points
+                elif len(mine.target_occluded) == len(contour):
+                    shown = mine
             if found:
-                shown = det  # the detection whose flags and recovered contour are reported
-                if cfg.own_recovery and len(person.own_outlines) >= cfg.own_recovery:
-                    mine = _own_detection(person, region.contour, q.size, params, cfg)
-                    # the same target, resampled alike: the flags index the same points
-                    if mine is not None and len(mine.target_occluded) == len(contour):
-                        shown = mine
                 occluded_points = np.asarray(shown.target_occluded, dtype=bool)
                 recovered = recovered_contour(shown, region.contour)
             else:
@@ -1423,7 +1446,7 @@ def track(
                     size=q.size,
                 )
             )
-            if q.steady and not det.occluded:
+            if q.steady and not det.occluded and (not cfg.own_veto or person.full_size(region)):
                 person.add_own_outline(region.contour, cfg.own_outlines)
         tracker.end_frame(seen)
         targets.sort(key=lambda t: t.id)
@@ -1771,6 +1794,12 @@ def register(subparsers: Any) -> None:
         help="recover a person's hidden part from the K of their own recent unoccluded "
         f"outlines most like the region (default {TrackConfig.own_recovery}; 0: from the model)",
     )
+    p.add_argument(
+        "--own-veto",
+        action="store_true",
+        help="do not report an occlusion that the person's own recent outlines explain "
+        "(fewer false alarms, fewer occlusions found)",
+    )
     p.add_argument("--no-video", action="store_true", help="do not write annotated.mp4")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run_cli)
@@ -1820,6 +1849,7 @@ def _run_cli(args: argparse.Namespace) -> int:
             tie_margin=args.tie_margin,
             known_size=not args.no_known_size,
             own_recovery=args.own_recovery,
+            own_veto=args.own_veto,
         )
     except SourceError as exc:
         raise UserError(str(exc)) from None

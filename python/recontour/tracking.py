@@ -154,6 +154,7 @@ CONFIGS: Final[dict[str, dict[str, Any]]] = {
     "default": {},
     "no-known-size": {"known_size": False},
     "own-recovery-0": {"own_recovery": 0},
+    "own-veto": {"own_veto": True},
     "tie-margin-0": {"tie_margin": 0.0},
     "confirm-1": {"confirm_frames": 1, "confirm_window": 1},
     "join-gap-0": {"join_gap": 0.0},
