@@ -28,6 +28,8 @@ From the shell::
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import json
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -38,7 +40,15 @@ from typing import Any, Final
 import numpy as np
 from numpy.typing import NDArray
 
-from recontour.walkers import Figure, Scene, SilhouetteWalker, Walker, make_scene, score
+from recontour.walkers import (
+    Figure,
+    Scene,
+    SceneScore,
+    SilhouetteWalker,
+    Walker,
+    make_scene,
+    score,
+)
 
 __all__ = [
     "CONFIGS",
@@ -165,8 +175,10 @@ CONFIGS: Final[dict[str, dict[str, Any]]] = {
 _FRAMES: Final[int] = 96
 
 
+@functools.lru_cache(maxsize=2)
 def held_out_sequences(data: str | Path) -> dict[str, tuple[Mask, ...]]:
-    """The silhouettes of :data:`SEQUENCES`, in walking order.
+    """The silhouettes of :data:`SEQUENCES`, in walking order (read once per data folder: the
+    command checks them before the run renders its scenes from them).
 
     Parameters
     ----------
@@ -263,13 +275,10 @@ def scenes(
     ValueError
         If a group or layout is unknown, or ``real`` is asked for without ``data``.
     """
-    names = list(LAYOUTS) if layouts is None else list(layouts)
-    for name in names:
-        if name not in LAYOUTS:
-            raise ValueError(f"unknown layout {name!r}; choose from {', '.join(LAYOUTS)}")
-    for group in groups:
-        if group not in GROUPS:
-            raise ValueError(f"unknown group {group!r}; choose from {', '.join(GROUPS)}")
+    from recontour.evaluation import _pick
+
+    names = _pick(layouts, list(LAYOUTS), "layout")
+    _pick(groups, GROUPS, "group")
     sequences: dict[str, tuple[Mask, ...]] = {}
     if "real" in groups:
         if data is None:
@@ -297,27 +306,18 @@ def _track_options(config: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _total(rows: Iterable[Mapping[str, Any]]) -> dict[str, Any]:
-    """Counts summed over scenes; the located share and the two errors averaged over the pole
-    frames found, as :func:`recontour.walkers.score` averages them within a scene."""
+    """:class:`recontour.walkers.SceneScore`'s counts (and the frames) summed over scenes; its
+    shares and distances, which :func:`recontour.walkers.score` averages over a scene's pole
+    frames found, averaged over all of them."""
     rows = list(rows)
-    total: dict[str, Any] = {}
-    for key in (
-        "people",
-        "people_found",
-        "id_switches",
-        "fragments",
-        "pole_frames",
-        "pole_found",
-        "crossing_frames",
-        "crossing_found",
-        "clear_frames",
-        "false_alarms",
-        "frames",
-    ):
-        total[key] = int(sum(r[key] for r in rows))
-    found = total["pole_found"]
-    for key in ("pole_located", "recovery_error", "visible_error"):
-        total[key] = round(sum(r[key] * r["pole_found"] for r in rows) / found, 3) if found else 0.0
+    found = sum(r["pole_found"] for r in rows)
+    total: dict[str, Any] = {"frames": int(sum(r["frames"] for r in rows))}
+    for f in dataclasses.fields(SceneScore):
+        if f.type == "int":
+            total[f.name] = int(sum(r[f.name] for r in rows))
+        else:
+            weighted = sum(r[f.name] * r["pole_found"] for r in rows)
+            total[f.name] = round(weighted / found, 3) if found else 0.0
     total["seconds"] = round(sum(r["seconds"] for r in rows), 2)
     return total
 
@@ -363,12 +363,10 @@ def evaluate_tracking(
     """
     from tqdm.auto import tqdm
 
+    from recontour.evaluation import _pick
     from recontour.pipeline import FrameResult, track
 
-    names = list(CONFIGS) if configs is None else list(configs)
-    for name in names:
-        if name not in CONFIGS:
-            raise ValueError(f"unknown configuration {name!r}; choose from {', '.join(CONFIGS)}")
+    names = _pick(configs, list(CONFIGS), "configuration")
     rendered = scenes(data, groups=groups, layouts=layouts, frames=frames)
     report: dict[str, Any] = {
         "benchmark": "tracking",
