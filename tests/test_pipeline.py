@@ -6,6 +6,7 @@ import json
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -24,11 +25,15 @@ from recontour.pipeline import (
     _ahead,
     _bridged,
     _bridges,
+    _components,
     _confirmed,
     _fits,
     _gap,
     _inside,
     _iou,
+    _join,
+    _on_bridge,
+    _spanning,
     _straight,
     _union,
     clean_mask,
@@ -329,6 +334,106 @@ def test_join_fragments_leaves_what_is_not_one_person_s_pieces(boxes, sizes, are
     mask = _cut_person(slice(55, 67))
     joined, bridges = join_fragments(mask, boxes, sizes, areas, gaps, min_area=20)
     assert not bridges.any() and (joined == mask).all()
+
+
+def test_pieces_no_one_tracks_are_joined_in_pairs() -> None:
+    cut = _cut_person(slice(55, 67))  # 15 and 13 columns, 100 rows, 12 px apart
+    _, none = join_fragments(cut, [], [], [], [], min_area=20)
+    joined, bridges = join_fragments(cut, [], [], [], [], min_area=20, pair_gap=0.5)
+    assert not none.any() and bridges.sum() == 100 * 12 and bridges[20:120, 55:67].all()
+    assert (joined[20:120, 40:80] == 255).all()
+    # two tracks, one on each piece: joined, and _join says whose pieces they were
+    halves = [(40.0, 20.0, 15.0, 100.0), (67.0, 20.0, 13.0, 100.0)]
+    sizes, areas = [(20.0, 130.0)] * 2, [1500.0] * 2
+    _, b, groups = _join(
+        _components(cut), halves, sizes, areas, [6.0] * 2, min_area=20, pair_gap=0.5
+    )
+    assert b.sum() == 100 * 12 and groups == [((0, 1), 4000)]
+    _, _, alone = _join(_components(cut), [], [], [], [], min_area=20, pair_gap=0.5)
+    assert alone == []
+    # too far apart for the pieces' pixels (0.2 x sqrt(2800) = 10.6 px < 12)
+    _, far = join_fragments(cut, [], [], [], [], min_area=20, pair_gap=0.2)
+    assert not far.any()
+    # legs apart below the pole: the wider runs (background beside the pole) stay open
+    legs = cut.copy()
+    legs[80:120, 50:55] = legs[80:120, 67:72] = 0  # 22 px between the legs, 40 rows
+    _, b = join_fragments(legs, [], [], [], [], min_area=20, pair_gap=0.5)
+    assert b.sum() == 60 * 12 and b[20:80, 55:67].all() and not b[80:].any()
+    # ... unless they are most of the shorter piece's height: not one occluder's edges
+    _, b = join_fragments(_short_bridge(), [], [], [], [], min_area=20, pair_gap=0.5)
+    assert not b.any()
+    # a wavy gap is no occluder's; two people side by side are not upright together
+    wavy = cut.copy()
+    for y in range(20, 120):
+        wavy[y, 55 - 6 + abs((y % 12) - 6) : 55] = 0
+    _, b = join_fragments(wavy, [], [], [], [], min_area=20, pair_gap=0.5)
+    assert not b.any()
+    wide = np.zeros((140, 200), np.uint8)
+    wide[40:100, 40:100] = 255
+    wide[:, 66:74] = 0
+    _, b = join_fragments(wide, [], [], [], [], min_area=20, pair_gap=0.5)
+    assert not b.any()
+
+
+def _short_bridge() -> np.ndarray:
+    """Two pieces 100 rows tall side by side whose facing edges are 12 px apart on 40 rows
+    and 20 px apart on the other 60."""
+    mask = np.zeros((140, 200), np.uint8)
+    mask[20:120, 40:55] = 255
+    mask[20:120, 75:88] = 255
+    mask[20:60, 67:75] = 255
+    return mask
+
+
+def test_bridges_that_span_a_region_are_known_occlusions() -> None:
+    bridges = np.zeros((140, 200), bool)
+    bridges[20:80, 55:67] = True  # 60 of the box's 100 rows
+    assert _spanning((40, 20, 40, 100), bridges)
+    assert not _spanning((40, 20, 40, 130), bridges)  # 60 of 130
+    across = np.zeros((140, 200), bool)
+    across[60:64, 40:65] = True  # 25 of 40 columns
+    assert _spanning((40, 20, 40, 100), across) and not _spanning((40, 20, 60, 100), across)
+    assert not _spanning((100, 20, 40, 100), bridges)  # elsewhere
+    points = np.array([[60.0, 50.0], [54.4, 50.0], [67.2, 30.0], [52.0, 50.0], [60.0, 81.6]])
+    assert _on_bridge(points, bridges).tolist() == [True, True, True, False, False]
+    corner = np.array([[-5.0, -5.0], [500.0, 500.0]])  # off the frame: clipped, not an error
+    assert _on_bridge(corner, bridges).tolist() == [False, False]
+
+
+def test_a_track_on_a_piece_of_a_person_is_absorbed() -> None:
+    outline = np.array([[0.0, 0.0], [13.0, 0.0], [13.0, 100.0], [0.0, 100.0]])
+
+    def tracker_with(confirmed: set[int]) -> tuple[Tracker, list[Any]]:
+        t = Tracker(TrackConfig())
+        regions = [
+            Region(k, (40 + 27 * k, 20, 13, 100), 1300, (47.0 + 27 * k, 70.0), outline)
+            for k in (0, 1)
+        ]
+        tracks = [t.new_track(r) for r in regions]
+        for person, r in zip(tracks, regions, strict=True):
+            for _ in range(4 if person.id == 0 else 2):
+                t.update(person, r, merged=False)
+                person.person_frames += 1
+            person.steady_sizes.append(36.0)
+        t.people = confirmed
+        return t, tracks
+
+    # the younger, unconfirmed track ends; the other's history (a piece's) starts again
+    t, (old, young) = tracker_with({0})
+    t.absorb([old, young], 2700)
+    assert t.tracks == [old] and old.areas == [] and old.steady_sizes == []
+    # not much larger than the track's piece: its history stays
+    t, (old, young) = tracker_with({0})
+    t.absorb([old, young], 1500)
+    assert t.tracks == [old] and old.areas == [1300] * 4 and old.steady_sizes == [36.0]
+    # neither confirmed yet: the longer tracked goes on
+    t, (old, young) = tracker_with(set())
+    t.absorb([young, old], 2700)
+    assert t.tracks == [old]
+    # two confirmed people in one region are a merge: both go on
+    t, (old, young) = tracker_with({0, 1})
+    t.absorb([old, young], 2700)
+    assert t.tracks == [old, young] and old.areas == [1300] * 4
 
 
 def test_exact_masks_give_the_same_people(scene) -> None:  # type: ignore[no-untyped-def]

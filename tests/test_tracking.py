@@ -43,6 +43,20 @@ def test_figures_group_needs_no_data_and_scores_the_tracker() -> None:
     assert "| default | figures |" in tracking.markdown(report)
 
 
+def test_a_person_first_seen_behind_a_pole_is_one_person() -> None:
+    # the figure walking towards the camera is cut in two by the pole from its first frame:
+    # no track has seen it whole, so only the pair join (no size vouches for it) makes it one
+    # person, its bridges reported occluded (63 fragments, the pole found in 23 of 75 frames,
+    # before the pair join)
+    report = tracking.evaluate_tracking(
+        None, configs=["default"], groups=["figures"], layouts=["front-pole"], progress=False
+    )
+    s = report["configs"]["default"]["figures"]["total"]
+    assert s["pole_frames"] >= 60 and s["pole_found"] >= 0.8 * s["pole_frames"]
+    assert s["fragments"] <= 20 and s["id_switches"] <= 4
+    assert s["pole_located"] >= 0.5 and s["false_alarms"] <= 0.3 * s["clear_frames"]
+
+
 def test_unknown_names_are_refused() -> None:
     with pytest.raises(ValueError, match="unknown configuration"):
         tracking.evaluate_tracking(None, configs=["fast"], groups=["figures"])

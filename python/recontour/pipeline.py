@@ -11,8 +11,11 @@ Per frame:
    frame before is tracked.
 2. **Regions.** Connected components; those smaller than ``min_area`` pixels are dropped.
    First, the pieces into which a pole (any occluder with straight, parallel edges) has cut a
-   tracked person are joined by bridges across it (:func:`join_fragments`, ``join_gap``); the
-   joined region's ``event`` is ``"split"``.
+   tracked person are joined by bridges across it (:func:`join_fragments`, ``join_gap``), and
+   so are pairs of pieces no track's size vouches for (a person first seen already cut in two;
+   a track that followed one of the pieces and is not yet a confirmed person ends). The
+   joined region's ``event`` is ``"split"``; where its bridges span half its height (or
+   width), the outline's points on them are reported occluded whatever the detector finds.
 3. **Association.** Each track (one person) has an OpenCV Kalman filter on its centroid
    (constant velocity). Tracks and regions are paired greedily by a cost of centroid distance
    (relative to the track's height) minus bounding-box overlap, within a gate. A region that is
@@ -208,7 +211,14 @@ class TrackConfig:
         been one region in 10 of 24 of its 157 joins looked at; with the straightness test
         66 joins remained there, about half of them still such pairs, and with the upright
         limit (:data:`JOIN_ASPECT`) 38, of which 2 of 24 looked at (the others a person's own
-        pieces: a foot, a head or dark clothes the background subtraction cut off).
+        pieces: a foot, a head or dark clothes the background subtraction cut off). Pieces
+        no track's size vouches for are joined in pairs with the same factor (times the
+        square root of the two pieces' pixels; see ``pair_gap`` of :func:`join_fragments`),
+        along rows only: a person first seen behind a pole (the tracking benchmark's
+        ``front-pole``: fragments of the real walker 50 -> 14, pole frames found 53 -> 63 of
+        67; on vtest.mp4 one pair joined), and a joined region whose bridges span half of it
+        is reported occluded at them (the figure there: 70 of 72 pole frames found against
+        23 of 75 without either, false alarms 7 of 51 either way).
     join_min_area : int
         Smaller pieces are not joined.
     tie_margin : float
@@ -646,6 +656,7 @@ def join_fragments(
     gaps: Sequence[float],
     *,
     min_area: int,
+    pair_gap: float = 0.0,
 ) -> tuple[Image, NDArray[np.bool_]]:
     """Join the pieces into which a thin occluder (a pole) has cut a person's region.
 
@@ -657,7 +668,14 @@ def join_fragments(
     a person, the background runs of every row (and of every column) at most the gap long are
     filled when they span an occluder with straight, parallel edges (:func:`_straight`): the
     bridges, which the detector then reads as a cut's edges. A component that is the main piece
-    of two people (a merge) is left alone, and so is everything else.
+    of two people (a merge) is left alone.
+
+    With ``pair_gap``, the pieces left over (no person's size vouches for them: a person first
+    seen already cut in two, or whose two halves are tracked as two people) are then joined in
+    pairs, nearest first, when they stand upright together, are at most ``pair_gap`` times
+    the square root of their pixels apart, and the bridges between them span an occluder with
+    straight, parallel edges along at least :data:`PAIR_COVER` of the shorter piece's height.
+    Everything else is left alone.
 
     Parameters
     ----------
@@ -673,6 +691,9 @@ def join_fragments(
         Per person, the longest bridge (px); below 1 joins nothing.
     min_area : int
         Smaller components are left alone.
+    pair_gap : float, optional
+        How far apart (times the square root of their pixels) two pieces no person's size
+        vouches for may be joined; 0 (the default) joins no such pair.
 
     Returns
     -------
@@ -694,7 +715,10 @@ def join_fragments(
     >>> int(bridges.sum()), bool((joined[10:110, 20:60] == 255).all())
     (1000, True)
     """
-    return _join(_components(mask), boxes, sizes, areas, gaps, min_area=min_area)
+    joined, bridges, _ = _join(
+        _components(mask), boxes, sizes, areas, gaps, min_area=min_area, pair_gap=pair_gap
+    )
+    return joined, bridges
 
 
 def _join(
@@ -705,8 +729,10 @@ def _join(
     gaps: Sequence[float],
     *,
     min_area: int,
-) -> tuple[Image, NDArray[np.bool_]]:
-    """:func:`join_fragments` of the mask ``found`` holds the components of."""
+    pair_gap: float = 0.0,
+) -> tuple[Image, NDArray[np.bool_], list[tuple[tuple[int, ...], int]]]:
+    """:func:`join_fragments` of the mask ``found`` holds the components of, and the groups of
+    people whose main pieces the pairs joined (see :func:`_join_pairs`)."""
     binary, labels, stats = found.binary, found.labels, found.stats
     filled = np.zeros(binary.shape, np.bool_)
     comps = {
@@ -715,7 +741,7 @@ def _join(
         if stats[i, 4] >= min_area
     }
     if len(comps) < 2:
-        return np.where(binary != 0, 255, 0).astype(np.uint8), filled
+        return np.where(binary != 0, 255, 0).astype(np.uint8), filled, []
 
     def overlap(cb: Sequence[float], box: Sequence[float]) -> float:
         return _inside(cb, box) * cb[2] * cb[3]
@@ -760,8 +786,100 @@ def _join(
                     for row, start, stop in runs:
                         dest[row, start:stop] = True
         filled[y0 : y0 + h, x0 : x0 + w] |= bridge & (crop == 0)  # background only
+    groups = _join_pairs(found, comps, used, mains, filled, pair_gap) if pair_gap > 0 else []
     out: Image = np.where((binary != 0) | filled, 255, 0).astype(np.uint8)
-    return out, filled
+    return out, filled, groups
+
+
+def _pair_bridge(
+    labels: NDArray[np.int32], a: int, b: int, union: Sequence[int], gap: int
+) -> NDArray[np.bool_] | None:
+    """The bridges between components ``a`` and ``b`` of ``labels`` along the rows of their
+    ``union`` box (x, y, w, h; a mask of its shape), when they span an occluder with straight,
+    parallel edges (:func:`_occluder_runs`, :func:`_straight`) along at least
+    :data:`PAIR_COVER` of the shorter piece's height; else None."""
+    x0, y0, w, h = union
+    crop = labels[y0 : y0 + h, x0 : x0 + w]
+    sub = np.where((crop == a) | (crop == b), crop, 0).astype(np.int32)
+    heights = [int(np.count_nonzero((sub == c).any(axis=1))) for c in (a, b)]
+    runs = _occluder_runs(_bridges(sub, gap).get((min(a, b), max(a, b)), []))
+    if len(runs) < PAIR_COVER * min(heights) or not _straight(runs):
+        return None
+    bridge = np.zeros(sub.shape, np.bool_)
+    for row, start, stop in runs:
+        bridge[row, start:stop] = True
+    out: NDArray[np.bool_] = bridge & (crop == 0)
+    return out
+
+
+def _occluder_runs(runs: Sequence[Bridge]) -> list[Bridge]:
+    """Of a pair's background runs, those about as long as the occluder is wide: at most
+    :data:`JOIN_WIDTH` px longer than the shortest quarter of them. A longer run also sees
+    background beside the occluder (between a person's legs, say), which is not bridged."""
+    if not runs:
+        return []
+    lengths = np.array([stop - start for _, start, stop in runs])
+    widest = float(np.quantile(lengths, 0.25)) + JOIN_WIDTH
+    return [r for r, n in zip(runs, lengths, strict=True) if n <= widest]
+
+
+def _join_pairs(
+    found: _Components,
+    comps: dict[int, tuple[float, ...]],
+    used: set[int],
+    mains: Sequence[int | None],
+    filled: NDArray[np.bool_],
+    pair_gap: float,
+) -> list[tuple[tuple[int, ...], int]]:
+    """The pairs of pieces of :func:`join_fragments` that no person's size vouches for (a
+    person first seen already cut in two, or whose halves are tracked apart), nearest first:
+    their bridges are added to ``filled``. Returns the groups of two or more people (indices
+    of ``mains``) whose main pieces were joined, each with the joined pieces' pixels."""
+    stats, labels = found.stats, found.labels
+    free = sorted(i for i in comps if i not in used and list(mains).count(i) < 2)  # no merge
+    candidates: list[tuple[float, int, int, int]] = []
+    for k, a in enumerate(free):
+        for b in free[k + 1 :]:
+            limit = pair_gap * math.sqrt(stats[a, 4] + stats[b, 4])
+            gap = _gap(comps[a], comps[b])
+            _, _, w, h = _union(comps[a], comps[b])
+            if limit >= 1 and gap <= limit and w <= JOIN_ASPECT * h:
+                candidates.append((gap, a, b, int(limit)))
+    joined: set[int] = set()
+    groups: list[tuple[tuple[int, ...], int]] = []
+    for _, a, b, limit in sorted(candidates):
+        if a in joined or b in joined:
+            continue
+        x0, y0, w, h = (int(v) for v in _union(comps[a], comps[b]))
+        bridge = _pair_bridge(labels, a, b, (x0, y0, w, h), limit)
+        if bridge is None:
+            continue
+        filled[y0 : y0 + h, x0 : x0 + w] |= bridge
+        joined.update((a, b))
+        people = tuple(k for k, m in enumerate(mains) if m in (a, b))
+        if len(people) > 1:
+            groups.append((people, int(stats[a, 4] + stats[b, 4] + bridge.sum())))
+    return groups
+
+
+def _spanning(bbox: Sequence[int], bridges: NDArray[np.bool_]) -> bool:
+    """Whether the bridges in a region's box (x, y, w, h) span at least :data:`BRIDGE_SPAN` of
+    its rows or of its columns: an occluder across the person (a pole), not a short gap such
+    as the background subtraction leaves between a head and the shoulders."""
+    x, y, w, h = bbox
+    window = bridges[y : y + h, x : x + w]
+    rows, cols = int(window.any(axis=1).sum()), int(window.any(axis=0).sum())
+    return rows >= BRIDGE_SPAN * h or cols >= BRIDGE_SPAN * w
+
+
+def _on_bridge(points: FloatArray, bridges: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """Which of ``points`` (x, y) lie on a bridge of :func:`join_fragments` or next to one
+    (within a pixel: an outline's resampled points fall between its pixels)."""
+    near = cv2.dilate(bridges.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    h, w = bridges.shape
+    xy = np.clip(np.round(points).astype(np.int64), 0, [w - 1, h - 1])
+    out: NDArray[np.bool_] = near[xy[:, 1], xy[:, 0]]
+    return out
 
 
 def _bridged(region: Region, bridges: NDArray[np.bool_]) -> bool:
@@ -791,6 +909,13 @@ JOIN_ASPECT = 0.6
 #: px (root mean square) of a line: an occluder with straight, parallel edges, such as a pole.
 JOIN_WIDTH = 4.0
 JOIN_STRAIGHT = 1.5
+#: Two pieces no person's size vouches for (``pair_gap`` of :func:`join_fragments`) are joined
+#: only when their bridges span at least this share of the shorter piece's height.
+PAIR_COVER = 0.5
+#: A joined region whose bridges span at least this share of its height (or width) is known to
+#: be occluded there: the points of its outline on the bridges are reported occluded, whatever
+#: the detector finds (:func:`_spanning`).
+BRIDGE_SPAN = 0.5
 
 
 # --------------------------------------------------------------------------------------------
@@ -1013,6 +1138,27 @@ class Tracker:
         del track.areas[: -self.config.area_window * 3]
         track.sizes.append(region.bbox[2:])
         del track.sizes[: -self.config.area_window * 3]
+
+    def absorb(self, people: Sequence[_Track], pixels: int) -> None:
+        """Tracks whose pieces were joined into one region of ``pixels`` px: those not yet
+        confirmed as a person end (pieces of one person, seen apart for a frame or two) but
+        one, the longest tracked of the confirmed (of all, if none is). If the region is
+        ``grow_ratio`` times that one's median area or more (it followed a piece), its history
+        of sizes and outlines starts again. Confirmed people all keep their tracks (two of them
+        in one region are a merge)."""
+        young = [t for t in people if t.id not in self.people]
+        if not young:
+            return
+        keep = min(
+            [t for t in people if t.id in self.people] or people,
+            key=lambda t: (-t.person_frames, t.id),
+        )
+        gone = {t.id for t in young if t is not keep}
+        self.tracks = [t for t in self.tracks if t.id not in gone]
+        if pixels >= self.config.grow_ratio * keep.median_area(self.config.area_window):
+            keep.areas, keep.sizes, keep.steady_sizes = [], [], []
+            keep.own_outlines, keep.own_set = [], None
+            keep.template, keep.template_frame = None, -1
 
     def end_frame(self, seen: set[int]) -> None:
         """Age tracks not seen in this frame and drop the stale ones."""
@@ -1343,14 +1489,17 @@ def track(
         bridges = None
         if cfg.join_gap > 0:
             known = [t for t in tracker.tracks if t.areas]
-            joined, bridges = _join(
+            joined, bridges, halves = _join(
                 components,
                 [t.expected_bbox(cfg.area_window) for t in known],
                 [t.largest_size(3 * cfg.area_window, JOIN_SLACK) for t in known],
                 [max(t.areas[-3 * cfg.area_window :]) * JOIN_AREA for t in known],
                 [cfg.join_gap * math.sqrt(t.median_area(cfg.area_window)) for t in known],
                 min_area=cfg.join_min_area,
+                pair_gap=cfg.join_gap,
             )
+            for people, pixels in halves:  # pieces of one person (or a merge) tracked apart
+                tracker.absorb([known[k] for k in people], pixels)
             if bridges.any():
                 components = _components(joined)
         regions = _regions(components, cfg.min_area)
@@ -1362,13 +1511,13 @@ def track(
         for region, group in zip(regions, assigned, strict=True):
             main = group[0] if group else None
             event: str | None = None
-            if main is not None and main.areas:
+            if len(group) > 1:
+                event = "merge"
+            elif bridges is not None and _bridged(region, bridges):
+                event = "split"  # (a person first seen already cut in two too)
+            elif main is not None and main.areas:
                 ratio = region.area / max(main.median_area(cfg.area_window), 1.0)
-                if len(group) > 1:
-                    event = "merge"
-                elif bridges is not None and _bridged(region, bridges):
-                    event = "split"
-                elif ratio >= cfg.grow_ratio:
+                if ratio >= cfg.grow_ratio:
                     event = "grow"
                 elif ratio <= cfg.shrink_ratio:
                     event = "shrink"
@@ -1376,7 +1525,7 @@ def track(
             previous = main.model if main is not None else None
             ranked.sort(key=lambda md: _weighted(md, previous, cfg.prior))
             model, dissimilarity = ranked[0]
-            limit = threshold * (cfg.track_slack if (main is not None or event) else 1.0)
+            limit = threshold * (cfg.track_slack if main is not None else 1.0)
             if dissimilarity > limit:
                 rejected += 1
                 for t in group:  # a track that loses its person coasts
@@ -1414,18 +1563,22 @@ def track(
             region, group, event = q.region, q.group, q.event
             det = min((next(found_all) for _ in q.references), key=_flagged)  # first of equals
             contour = np.asarray(det.target_points, dtype=np.float64)
-            found = _confirmed(group[0], bool(det.occluded), cfg)
+            on_bridge = np.zeros(len(contour), bool)
+            if event == "split" and bridges is not None and _spanning(region.bbox, bridges):
+                on_bridge = _on_bridge(contour, bridges)  # an occluder hides them: known
+            found = _confirmed(group[0], bool(det.occluded) or bool(on_bridge.any()), cfg)
             person = group[0]
             shown = det  # the detection whose flags and recovered contour are reported
             if found and cfg.own_recovery and len(person.own_outlines) >= cfg.own_recovery:
                 mine = _own_detection(person, region.contour, q.size, params, cfg)
                 if mine is None:  # the person's own outlines explain the region
-                    found = not (cfg.own_veto and len(group) == 1)  # (a merge is an occlusion)
+                    # (a merge is an occlusion, and so are bridges across the person)
+                    found = bool(on_bridge.any()) or not (cfg.own_veto and len(group) == 1)
                 # the same target, resampled alike: the flags index the same points
                 elif len(mine.target_occluded) == len(contour):
                     shown = mine
             if found:
-                occluded_points = np.asarray(shown.target_occluded, dtype=bool)
+                occluded_points = np.asarray(shown.target_occluded, dtype=bool) | on_bridge
                 recovered = recovered_contour(shown, region.contour)
             else:
                 occluded_points = np.zeros(len(contour), bool)
