@@ -488,37 +488,6 @@ fn detect_many<'py>(
     detection_list(py, &found)
 }
 
-/// `detect` of one target against each of several models, in parallel, the target described
-/// once (as `detect_many` with the target repeated would describe it once per model).
-#[pyfunction]
-#[pyo3(signature = (models, target, params, *, threads = None))]
-fn detect_each<'py>(
-    py: Python<'py>,
-    models: Vec<PyReadonlyArray2<'py, f64>>,
-    target: PyReadonlyArray2<'py, f64>,
-    params: &Bound<'py, PyDict>,
-    threads: Option<usize>,
-) -> PyResult<Bound<'py, PyList>> {
-    let p = params_from(params)?;
-    let models = point_lists("models", &models)?;
-    let t = points("target", &target)?;
-    let pool = pool(threads)?;
-    let found = py.detach(|| {
-        let target = described_target(&t, &p)?;
-        pool.install(|| {
-            models
-                .par_iter()
-                .enumerate()
-                .map(|(i, m)| {
-                    let model = Prepared::new(m, p.n, &p.radii).map_err(|e| model_error(i, e))?;
-                    detect_prepared(&model, &target, &p).map_err(|e| model_error(i, e))
-                })
-                .collect::<PyResult<Vec<Detection>>>()
-        })
-    })?;
-    detection_list(py, &found)
-}
-
 /// A target described for matching; its error is prefixed "target: " (which
 /// `recovered_dissimilarity` tells from a model's).
 fn described_target(t: &[Point], p: &Params) -> PyResult<Prepared> {
@@ -585,13 +554,14 @@ impl ModelSet {
                 "a model set needs at least one model",
             ));
         }
-        let models = py
-            .detach(|| {
-                pts.iter()
-                    .map(|m| Prepared::new(m, params.n, &params.radii))
-                    .collect::<crate::Result<Vec<_>>>()
-            })
-            .map_err(err)?;
+        let models = py.detach(|| {
+            pts.iter()
+                .enumerate()
+                .map(|(i, m)| {
+                    Prepared::new(m, params.n, &params.radii).map_err(|e| model_error(i, e))
+                })
+                .collect::<PyResult<Vec<_>>>()
+        })?;
         Ok(Self { models, params })
     }
 
@@ -723,7 +693,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(match_py, m)?)?;
     m.add_function(wrap_pyfunction!(detect, m)?)?;
     m.add_function(wrap_pyfunction!(detect_many, m)?)?;
-    m.add_function(wrap_pyfunction!(detect_each, m)?)?;
     m.add_function(wrap_pyfunction!(dissimilarities, m)?)?;
     m.add_class::<ModelSet>()?;
     Ok(())

@@ -193,22 +193,25 @@ def test_detect_many_takes_one_pedestrian_model_for_every_target() -> None:
     assert [d.regions for d in many] == [recontour.detect(model, t).regions for t in targets]
 
 
-def test_detect_each_describes_the_target_once_with_the_same_detections() -> None:
+def test_a_model_set_detects_as_detect_does_and_names_what_is_wrong() -> None:
     from recontour import _core
     from recontour._api import _params
 
     pair, cut = demo_pair(), demo_pair(mode="cut")
     models = [pair.model, cut.model, pair.target]
-    each = _core.detect_each(models, pair.target, _params(None, {}), threads=2)
+    pool = _core.ModelSet([np.asarray(m, np.float64) for m in models], _params(None, {}))
+    each = pool.detect(np.asarray(pair.target, np.float64), [0, 1, 2], None, 2)
     alone = [recontour.detect(m, pair.target) for m in models]
     assert len(each) == 3 and alone[0].occluded
     for d, one in zip(each, alone, strict=True):
         for key, value in d.items():
             np.testing.assert_array_equal(np.asarray(value), np.asarray(getattr(one, key)), key)
     with pytest.raises(recontour.ContourError, match=r"^target: "):
-        _core.detect_each(models, np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]), {})
+        pool.detect(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]), [0], None, 1)
     with pytest.raises(recontour.ContourError, match=r"^models\[1\]: "):
-        _core.detect_each([pair.model, np.zeros((3, 2))], pair.target, {})
+        _core.ModelSet([np.asarray(pair.model, np.float64), np.zeros((3, 2))], {})
+    with pytest.raises(recontour.ContourError, match=r"^models\[1\]: "):
+        recontour.detect_best([pair.model, np.zeros((3, 2))], pair.target)
     with pytest.raises(recontour.ContourError, match="threads must be a positive int"):
         recontour.detect_best(models, pair.target, threads=0)
 

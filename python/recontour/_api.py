@@ -10,6 +10,7 @@ from __future__ import annotations
 import bisect
 import dataclasses
 import math
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Final, Literal, cast
@@ -1485,8 +1486,29 @@ def _best_in_set(
     the shortlisted models' detections, in shortlist order."""
     t = np.ascontiguousarray(target, dtype=np.float64)
     chosen = [int(i) for i in _least(pool.dissimilarities(t, list(range(len(shapes)))), count)]
-    dets = [_detection(d) for d in pool.detect(t, chosen, bounds, threads)]
-    at, _, _ = _best(
+    at, dets, _, _ = _ranked_in_set(
+        pool, shapes, t, chosen, params, bounds=bounds, threads=threads, **ranking
+    )
+    return dets[at], dets
+
+
+def _ranked_in_set(
+    pool: Any,
+    shapes: Sequence[FloatArray],
+    target: FloatArray,
+    chosen: Sequence[int],
+    params: dict[str, Any],
+    *,
+    bounds: tuple[float, float] | None = None,
+    threads: int = 1,
+    **ranking: Any,
+) -> tuple[int, list[Detection], FloatArray, FloatArray]:
+    """The detections of ``target`` against the models ``chosen`` of a compiled set (``pool``,
+    a ``_core.ModelSet`` of ``shapes`` with ``params``) and :func:`_best`'s ranking of them
+    (``ranking``: its options), compared against the chosen models only: the winner's
+    position in ``chosen``, the detections, the misfits and the recovered dissimilarities."""
+    dets = [_detection(d) for d in pool.detect(target, list(chosen), bounds, threads)]
+    at, scores, recovered = _best(
         dets,
         [shapes[i] for i in chosen],
         range(len(chosen)),
@@ -1494,7 +1516,7 @@ def _best_in_set(
         compare=_pool_compare(pool, chosen),
         **ranking,
     )
-    return dets[at], dets
+    return at, dets, scores, recovered
 
 
 @dataclass(frozen=True, slots=True)
@@ -1637,18 +1659,19 @@ def detect_best(
     consensus = _check_consensus(consensus)
     _check_threads(threads)
     options = _params(params, overrides)
-    if shortlist is None:
-        chosen = np.arange(len(model_list))
-    else:
-        chosen = _shortlist(model_list, one, shortlist, options)
-    ranked = [model_list[i] for i in chosen]
-    # The target described once for every model (detect_many would describe it once a model).
-    dets = [_detection(d) for d in _core.detect_each(ranked, one, options, threads=threads)]
-    at, scores, recovered = _best(
-        dets,
-        ranked,
-        range(len(ranked)),
+    keep = None if shortlist is None else _shortlist_count(shortlist)
+    # The models described once for their detections and the ranking's comparisons, the target
+    # once for every model (detect_many would describe it once a model).
+    pool = _core.ModelSet(model_list, options)
+    every_index = list(range(len(model_list)))
+    chosen = every_index if keep is None else _least(pool.dissimilarities(one, every_index), keep)
+    at, dets, scores, recovered = _ranked_in_set(
+        pool,
+        model_list,
+        one,
+        [int(i) for i in chosen],
         options,
+        threads=threads if threads is not None else os.cpu_count() or 1,
         tolerance=tolerance,
         side=side,
         hidden_cost=hidden_cost,

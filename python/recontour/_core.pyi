@@ -11,7 +11,6 @@ __all__ = [
     "__version__",
     "default_params",
     "detect",
-    "detect_each",
     "detect_many",
     "dissimilarities",
     "distances_to_polygon",
@@ -46,13 +45,6 @@ def detect_many(
     *,
     threads: int | None = None,
     size_ranges: list[tuple[float, float] | None] | None = None,
-) -> list[dict[str, Any]]: ...
-def detect_each(
-    models: list[NDArray[np.float64]],
-    target: NDArray[np.float64],
-    params: dict[str, Any],
-    *,
-    threads: int | None = None,
 ) -> list[dict[str, Any]]: ...
 def dissimilarities(
     models: list[NDArray[np.float64]], target: NDArray[np.float64], params: dict[str, Any]
