@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -79,6 +80,26 @@ def test_the_tracker_s_options_reach_the_run(
     assert seen[0]["tie_margin"] == pipeline.TrackConfig().tie_margin
     assert seen[0]["own_recovery"] == pipeline.TrackConfig().own_recovery
     assert (seen[0]["own_veto"], seen[1]["own_veto"]) == (False, True)
+
+
+def test_models_by_name_or_file(
+    clip: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from recontour import pipeline
+    from recontour.models import pose_models, save_models
+
+    seen: list[Any] = []
+    monkeypatch.setattr(pipeline, "run", lambda *a, **kw: seen.append(kw.get("models")))
+    few = tmp_path / "few.json"
+    save_models(pose_models()[:2], few)
+    for value in ("poses", "pedestrian", str(few)):
+        assert main(["track", str(clip), "-o", str(tmp_path / "o"), "-q", "--models", value]) == 0
+    names = [[m.name for m in models] for models in seen]
+    assert names[0] == [m.name for m in pose_models()]
+    assert names[1] == [m.name for m in recontour.pedestrian_models()]
+    assert names[2] == [m.name for m in pose_models()[:2]]
+    assert main(["track", str(clip), "-o", str(tmp_path / "o"), "--models", "posse"]) == 2
+    assert "posse" in _error(capsys)
 
 
 def test_mask_folder_without_images(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

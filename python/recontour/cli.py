@@ -32,15 +32,26 @@ class UserError(Exception):
     """A mistake in how the command was called: printed as one line, exit code 2."""
 
 
-def models_option(path: Path | None) -> tuple[Any, ...] | None:
-    """The pedestrian models of a ``--models FILE`` option (None when it was not given), a file
-    that cannot be read or holds no models reported as a :class:`UserError`."""
-    if path is None:
-        return None
-    from recontour.models import load_models
+#: The model sets ``--models`` takes by name (anything else is a models file): the six
+#: viewpoint averages the tracker uses by default, and the shipped pose models.
+MODEL_SETS = ("pedestrian", "poses")
 
+
+def models_option(value: str | Path | None) -> tuple[Any, ...] | None:
+    """The pedestrian models of a ``--models`` option (None when it was not given): a set of
+    :data:`MODEL_SETS` by name (``pedestrian``: :func:`recontour.pedestrian_models`, ``poses``:
+    :func:`recontour.models.pose_models`), else a models file; a file that cannot be read or
+    holds no models is reported as a :class:`UserError`."""
+    if value is None:
+        return None
+    from recontour.models import load_models, pedestrian_models, pose_models
+
+    if str(value) == "pedestrian":
+        return pedestrian_models()
+    if str(value) == "poses":
+        return pose_models()
     try:
-        return load_models(path)
+        return load_models(Path(value))
     except (FileNotFoundError, ValueError) as exc:
         raise UserError(str(exc)) from None
 

@@ -1886,7 +1886,12 @@ def register(subparsers: Any) -> None:
         metavar="OUTDIR",
         help="output folder (created if needed)",
     )
-    p.add_argument("--models", type=Path, help="models file (default: the shipped models)")
+    p.add_argument(
+        "--models",
+        metavar="SET_OR_FILE",
+        help="the models: 'pedestrian' (the six viewpoint averages, the default), 'poses' (the "
+        "shipped pose models: fewer false alarms on real walkers, slower) or a models file",
+    )
     p.add_argument("--history", type=int, default=200, help="MOG2 history (default 200)")
     p.add_argument(
         "--var-threshold", type=float, default=16.0, help="MOG2 variance threshold (default 16)"

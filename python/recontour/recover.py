@@ -346,9 +346,9 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument(
         "--models",
-        type=Path,
-        help="pedestrian models file: detect against the one of them the tracker would choose "
-        "(default: the shipped pose models, as templates)",
+        metavar="SET_OR_FILE",
+        help="pedestrian models ('pedestrian', 'poses' or a models file): detect against the "
+        "one of them the tracker would choose (default: the shipped pose models, as templates)",
     )
     p.add_argument(
         "--method", choices=_METHODS, default="ours", help="the detector (default: ours)"
