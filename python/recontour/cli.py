@@ -46,10 +46,9 @@ def models_option(value: str | Path | None) -> tuple[Any, ...] | None:
         return None
     from recontour.models import load_models, pedestrian_models, pose_models
 
-    if str(value) == "pedestrian":
-        return pedestrian_models()
-    if str(value) == "poses":
-        return pose_models()
+    named = dict(zip(MODEL_SETS, (pedestrian_models, pose_models), strict=True))
+    if str(value) in named:
+        return named[str(value)]()
     try:
         return load_models(Path(value))
     except (FileNotFoundError, ValueError) as exc:
