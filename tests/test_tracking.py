@@ -57,6 +57,17 @@ def test_a_person_first_seen_behind_a_pole_is_one_person() -> None:
     assert s["pole_located"] >= 0.5 and s["false_alarms"] <= 0.3 * s["clear_frames"]
 
 
+def test_the_low_wall_hides_legs() -> None:
+    scene = tracking.scenes(None, groups=["figures"], layouts=["low-wall"])[("figures", "low-wall")]
+    _, (wall,) = tracking.LAYOUTS["low-wall"]
+    behind = [p for people in scene.truth for p in people if "pole" in p.occluders]
+    assert len(behind) >= 60
+    for p in behind:
+        ys = np.flatnonzero(p.mask.any(axis=1))
+        assert ys.max() >= wall[1] > ys.min() + 0.5 * (ys.max() - ys.min())  # the lower half
+        assert 0 < p.pole_hidden < 0.5
+
+
 def test_unknown_names_are_refused() -> None:
     with pytest.raises(ValueError, match="unknown configuration"):
         tracking.evaluate_tracking(None, configs=["fast"], groups=["figures"])

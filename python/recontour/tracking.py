@@ -9,8 +9,9 @@ walker in a coat, ``side-coat``, also mirrored to walk the other way, and the fo
 automatic segmenter's front-view sequences, ``front-1`` ... ``front-4``), each shown one
 silhouette a frame (:class:`recontour.walkers.SilhouetteWalker`), painted in flat colours over
 the generated background, crossing each other, walking towards the camera, and passing behind
-poles. Every scene's layout (:data:`LAYOUTS`) is also rendered with the procedural figures in the
-same places (group ``figures``), so the two kinds of walker are compared on the same paths.
+poles and a low wall. Every scene's layout (:data:`LAYOUTS`) is also rendered with the
+procedural figures in the same places (group ``figures``), so the two kinds of walker are
+compared on the same paths.
 
 Each configuration (:data:`CONFIGS`: the tracker's defaults and one setting changed at a time)
 tracks every scene and is scored by :func:`recontour.walkers.score`: the frames in which a pole
@@ -119,7 +120,9 @@ class Slot:
 #: towards the camera behind a pole that hides a strip of them, another crossing in front;
 #: ``pair``: two people walking towards the camera side by side, a pole at the edge of one, a
 #: smaller person crossing behind both; ``two-poles``: two side walkers crossing between two
-#: poles.
+#: poles; ``low-wall``: two side walkers crossing behind a low wall (a bench, a parked car)
+#: that hides their legs below the knee, and a person walking towards the camera until the
+#: wall hides their legs too. Every static occluder counts as a pole in the scores.
 LAYOUTS: Final[dict[str, tuple[tuple[Slot, ...], tuple[tuple[int, int, int, int], ...]]]] = {
     "crossing": (
         (
@@ -150,6 +153,14 @@ LAYOUTS: Final[dict[str, tuple[tuple[Slot, ...], tuple[tuple[int, int, int, int]
             Slot("side-coat", "left", (340.0, 180.0), 104.0, 3.6, first=30),
         ),
         ((84, 0, 12, 240), (222, 0, 16, 240)),
+    ),
+    "low-wall": (
+        (
+            Slot("side-coat", "right", (-20.0, 208.0), 112.0, 3.0, first=5),
+            Slot("side-coat", "left", (340.0, 196.0), 100.0, 3.3, first=25),
+            Slot("front-2", "front", (160.0, 120.0), 70.0, 0.8, growth=0.5),
+        ),
+        ((70, 176, 180, 64),),
     ),
 }
 
