@@ -169,3 +169,47 @@ def test_python_dash_m_runs_the_same_command_line() -> None:
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == f"recontour {recontour.__version__}"
+
+
+def test_flag_diff_counts_and_draws_what_two_runs_flag_differently(
+    clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import importlib.util
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("flag_diff", root / "scripts" / "flag_diff.py")
+    assert spec is not None and spec.loader is not None
+    flag_diff = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(flag_diff)
+    square = [[20.0, 20.0], [40.0, 20.0], [40.0, 60.0], [20.0, 60.0]]
+
+    def target(box: list[int], occluded: bool, merged: tuple[int, ...] = ()) -> dict[str, Any]:
+        regions = [[3, 1]] if occluded else []  # a run that wraps: points 3 and 0
+        return {
+            "bbox": box,
+            "occluded": occluded,
+            "regions": regions,
+            "contour": square,
+            "merged_ids": list(merged),
+        }
+
+    person, other, at_border = [10, 10, 30, 50], [50, 5, 9, 9], [0, 5, 9, 9]
+    for name, flags in {"a": (True, False, True, True), "b": (False, False, True, False)}.items():
+        frames = [
+            [target(person, flags[0]), target(at_border, True)],
+            [target(person, flags[1]), target(other, flags[2])],
+            [target(person, flags[3], merged=(4,))],
+        ]
+        (tmp_path / name).mkdir()
+        lines = [json.dumps({"frame": i, "targets": t}) for i, t in enumerate(frames)]
+        (tmp_path / name / "tracks.jsonl").write_text("\n".join(lines))
+    runs = [str(tmp_path / "a"), str(tmp_path / "b")]
+    assert flag_diff.main([str(clip), *runs, "--out", str(tmp_path / "d")]) == 0
+    out = capsys.readouterr().out
+    # lone and clear of the border: frame 0's first, frame 1's two (the box at x = 0 touches
+    # the border, frame 2's is merged)
+    assert "3 lone detections clear of the border in both runs; both flag 1" in out
+    assert "only a: 1" in out and "only b: 0" in out
+    assert (tmp_path / "d" / "only-a.jpg").is_file() and (tmp_path / "d" / "only-b.jpg").is_file()
+    points = flag_diff.flagged_points(target(person, True))
+    assert points.tolist() == [square[3], square[0]]
