@@ -504,6 +504,15 @@ def test_recovered_contour_keeps_the_visible_pixels_and_the_spliced_model() -> N
     clean = recontour.detect(model, model)
     np.testing.assert_array_equal(recontour.recovered_contour(clean, model), model)
     np.testing.assert_array_equal(recontour.recovered_contour(clean, model[::-1]), model)
+    # Flags given: occluded_points' own give the same; none, the contour; the notch's floor
+    # alone (its sides kept), the splice over the floor's run only
+    np.testing.assert_array_equal(recontour.recovered_contour(det, target, flags=flags), out)
+    none = np.zeros(len(target), bool)
+    np.testing.assert_array_equal(recontour.recovered_contour(det, target, flags=none), target)
+    floor = flags & (np.abs(target[:, 1] - 60) < 0.5)
+    part = recontour.recovered_contour(det, target, flags=floor)
+    assert {tuple(p) for p in target[~floor]} <= {tuple(p) for p in part}
+    assert 0 < len(part) - int((~floor).sum()) < len(out) - int((~flags).sum()) + 5
 
 
 def test_recovered_contour_bad_inputs() -> None:
@@ -516,6 +525,9 @@ def test_recovered_contour_bad_inputs() -> None:
     broken = dataclasses.replace(det, target_occluded=np.ones(3, bool), regions=[(0, 1)])
     with pytest.raises(recontour.ContourError, match="100 target points but 3 target flags"):
         recontour.recovered_contour(broken, model)
+    for flags in (np.ones(3, bool), np.ones(len(model), int), [[True]] * len(model)):
+        with pytest.raises(recontour.ContourError, match=f"flags must be {len(model)} booleans"):
+            recontour.recovered_contour(det, model, flags=flags)
 
 
 def test_detect_best_keeps_the_model_that_explains_the_target() -> None:

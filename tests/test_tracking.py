@@ -46,15 +46,16 @@ def test_figures_group_needs_no_data_and_scores_the_tracker() -> None:
 def test_a_person_first_seen_behind_a_pole_is_one_person() -> None:
     # the figure walking towards the camera is cut in two by the pole from its first frame:
     # no track has seen it whole, so only the pair join (no size vouches for it) makes it one
-    # person, its bridges reported occluded (63 fragments, the pole found in 23 of 75 frames,
-    # before the pair join)
+    # person, its bridges reported occluded and only them (63 fragments, the pole found in 23
+    # of 75 frames, before the pair join; 0.69 of the flags at the pole with the detector's own
+    # flags reported too)
     report = tracking.evaluate_tracking(
         None, configs=["default"], groups=["figures"], layouts=["front-pole"], progress=False
     )
     s = report["configs"]["default"]["figures"]["total"]
     assert s["pole_frames"] >= 60 and s["pole_found"] >= 0.8 * s["pole_frames"]
     assert s["fragments"] <= 20 and s["id_switches"] <= 4
-    assert s["pole_located"] >= 0.5 and s["false_alarms"] <= 0.3 * s["clear_frames"]
+    assert s["pole_located"] >= 0.85 and s["false_alarms"] <= 0.3 * s["clear_frames"]
 
 
 def test_the_low_wall_hides_legs() -> None:

@@ -998,7 +998,11 @@ def _occluded_points(
 
 
 def recovered_contour(
-    detection: Detection, contour: ArrayLike, *, end_tolerance: float | None = END_TOLERANCE
+    detection: Detection,
+    contour: ArrayLike,
+    *,
+    end_tolerance: float | None = END_TOLERANCE,
+    flags: ArrayLike | None = None,
 ) -> FloatArray:
     """The recovered contour at the resolution of the target as given.
 
@@ -1017,6 +1021,10 @@ def recovered_contour(
         The target as given to :func:`detect`.
     end_tolerance : float or None, keyword-only
         As for :func:`occluded_points`.
+    flags : array-like of bool of shape (N,), optional, keyword-only
+        The points of ``contour`` to replace, where the caller knows better than the detection
+        which part is hidden (the tracker does, at the bridges it fills across a pole); default:
+        :func:`occluded_points`'s (``end_tolerance`` is then unused).
 
     Returns
     -------
@@ -1035,8 +1043,16 @@ def recovered_contour(
     """
     c = _target_checked(contour, end_tolerance)
     nearest = _asked_once(nearest_points)
-    flags = _occluded_points(detection, c, nearest, end_tolerance)
-    return _recovered_contour(detection, c, flags, nearest)
+    if flags is None:
+        chosen = _occluded_points(detection, c, nearest, end_tolerance)
+    else:
+        chosen = np.asarray(flags)
+        if chosen.dtype != np.bool_ or chosen.shape != (len(c),):
+            raise ContourError(
+                f"flags must be {len(c)} booleans, one per point of contour; got "
+                f"{chosen.dtype} of shape {chosen.shape}"
+            )
+    return _recovered_contour(detection, c, chosen, nearest)
 
 
 def _along(contour: FloatArray, near: NDArray[np.intp]) -> NDArray[np.intp]:

@@ -15,7 +15,8 @@ Per frame:
    so are pairs of pieces no track's size vouches for (a person first seen already cut in two;
    a track that followed one of the pieces and is not yet a confirmed person ends). The
    joined region's ``event`` is ``"split"``; where its bridges span half its height (or
-   width), the outline's points on them are reported occluded whatever the detector finds.
+   width), the outline's points on them are the occluded points reported, whatever the
+   detector finds, and the only part its recovered contour replaces.
 3. **Association.** Each track (one person) has an OpenCV Kalman filter on its centroid
    (constant velocity). Tracks and regions are paired greedily by a cost of centroid distance
    (relative to the track's height) minus bounding-box overlap, within a gate. A region that is
@@ -217,8 +218,9 @@ class TrackConfig:
         along rows only: a person first seen behind a pole (the tracking benchmark's
         ``front-pole``: fragments of the real walker 50 -> 14, pole frames found 53 -> 63 of
         67; on vtest.mp4 one pair joined), and a joined region whose bridges span half of it
-        is reported occluded at them (the figure there: 70 of 72 pole frames found against
-        23 of 75 without either, false alarms 7 of 51 either way).
+        is reported occluded there and only there (the figure there: 70 of 72 pole frames
+        found against 23 of 75 without either, false alarms 7 of 51 either way, 0.93 of the
+        flagged points at the pole).
     join_min_area : int
         Smaller pieces are not joined.
     tie_margin : float
@@ -270,7 +272,8 @@ class TrackConfig:
         10.7 and 9.9 (from the observed one 10.3 and 9.1), and 0.59 and 0.55 of the flagged
         points lie at the pole instead of 0.35 and 0.36; the procedural figures' 3.4 and 7.3
         instead of 7.5 and 11.5 px, 0.74 and 0.62 at the pole instead of 0.33 and 0.27; the
-        demo 6.9 instead of 11.2 px (observed 9.2), 0.64 at the pole instead of 0.32. It costs
+        demo 6.9 instead of 11.2 px (observed 9.2), 0.64 at the pole instead of 0.32 (7.0 and
+        11.1 px, 0.64 and 0.34, with the pair joins and their bridges). It costs
         time (the benchmark's scenes 42 instead of 98 frames a second; vtest.mp4, where most
         reported detections get it, 18.9 instead of 41.6 with the video; 16.6 while the
         outlines were described again at each call, 12.6 with mirrored matches allowed too,
@@ -1577,8 +1580,12 @@ def track(
                 # the same target, resampled alike: the flags index the same points
                 elif len(mine.target_occluded) == len(contour):
                     shown = mine
-            if found:
-                occluded_points = np.asarray(shown.target_occluded, dtype=bool) | on_bridge
+            if found and bridges is not None and on_bridge.any():  # the occluder is known: there
+                occluded_points = on_bridge
+                at_bridges = _on_bridge(np.asarray(region.contour, np.float64), bridges)
+                recovered = recovered_contour(shown, region.contour, flags=at_bridges)
+            elif found:
+                occluded_points = np.asarray(shown.target_occluded, dtype=bool)
                 recovered = recovered_contour(shown, region.contour)
             else:
                 occluded_points = np.zeros(len(contour), bool)
