@@ -390,9 +390,9 @@ def test_bridges_that_span_a_region_are_known_occlusions() -> None:
     bridges[20:80, 55:67] = True  # 60 of the box's 100 rows
     assert _spanning((40, 20, 40, 100), bridges)
     assert not _spanning((40, 20, 40, 130), bridges)  # 60 of 130
-    across = np.zeros((140, 200), bool)
-    across[60:64, 40:65] = True  # 25 of 40 columns
-    assert _spanning((40, 20, 40, 100), across) and not _spanning((40, 20, 60, 100), across)
+    legs = np.zeros((140, 200), bool)
+    legs[100:106, 45:75] = True  # between the legs: 30 of 40 columns, 6 of 100 rows
+    assert not _spanning((40, 20, 40, 100), legs)
     assert not _spanning((100, 20, 40, 100), bridges)  # elsewhere
     points = np.array([[60.0, 50.0], [54.4, 50.0], [67.2, 30.0], [52.0, 50.0], [60.0, 81.6]])
     assert _on_bridge(points, bridges).tolist() == [True, True, True, False, False]

@@ -14,8 +14,8 @@ Per frame:
    tracked person are joined by bridges across it (:func:`join_fragments`, ``join_gap``), and
    so are pairs of pieces no track's size vouches for (a person first seen already cut in two;
    a track that followed one of the pieces and is not yet a confirmed person ends). The
-   joined region's ``event`` is ``"split"``; where its bridges span half its height (or
-   width), the outline's points on them are the occluded points reported, whatever the
+   joined region's ``event`` is ``"split"``; where its bridges span half its height, the
+   outline's points on them are the occluded points reported, whatever the
    detector finds, and the only part its recovered contour replaces.
 3. **Association.** Each track (one person) has an OpenCV Kalman filter on its centroid
    (constant velocity). Tracks and regions are paired greedily by a cost of centroid distance
@@ -867,12 +867,12 @@ def _join_pairs(
 
 def _spanning(bbox: Sequence[int], bridges: NDArray[np.bool_]) -> bool:
     """Whether the bridges in a region's box (x, y, w, h) span at least :data:`BRIDGE_SPAN` of
-    its rows or of its columns: an occluder across the person (a pole), not a short gap such
-    as the background subtraction leaves between a head and the shoulders."""
+    its rows: an upright occluder across the person (a pole), not a short gap such as the
+    background subtraction leaves between a head and the shoulders, nor the background between
+    a person's legs that a join bridged (wide, but a few rows only)."""
     x, y, w, h = bbox
     window = bridges[y : y + h, x : x + w]
-    rows, cols = int(window.any(axis=1).sum()), int(window.any(axis=0).sum())
-    return rows >= BRIDGE_SPAN * h or cols >= BRIDGE_SPAN * w
+    return int(window.any(axis=1).sum()) >= BRIDGE_SPAN * h
 
 
 def _on_bridge(points: FloatArray, bridges: NDArray[np.bool_]) -> NDArray[np.bool_]:
@@ -915,9 +915,9 @@ JOIN_STRAIGHT = 1.5
 #: Two pieces no person's size vouches for (``pair_gap`` of :func:`join_fragments`) are joined
 #: only when their bridges span at least this share of the shorter piece's height.
 PAIR_COVER = 0.5
-#: A joined region whose bridges span at least this share of its height (or width) is known to
-#: be occluded there: the points of its outline on the bridges are reported occluded, whatever
-#: the detector finds (:func:`_spanning`).
+#: A joined region whose bridges span at least this share of its height is known to be occluded
+#: there: the points of its outline on the bridges are reported occluded, whatever the detector
+#: finds (:func:`_spanning`).
 BRIDGE_SPAN = 0.5
 
 
