@@ -346,11 +346,14 @@ def test_cli_user_errors(tmp_path: Path) -> None:
         (["--data", str(tmp_path), "--template", "2"], "--template is for the mpeg7"),
         (["--data", str(tmp_path), "--methods", "ours-13"], "unknown method ours-13"),
         (["--data", str(tmp_path), "--every", "0"], "--every must be at least 1"),
+        (["--data", str(tmp_path), "--layouts", "pair"], "--layouts is for the tracking"),
     ):
         with pytest.raises(UserError, match=match):
             ev.run(evaluate_args(["evaluate", "people", *argv]))
     with pytest.raises(UserError, match="--every is for the people"):
         ev.run(evaluate_args(["evaluate", "mpeg7", "--data", str(tmp_path), "--every", "2"]))
+    with pytest.raises(UserError, match="--layouts is for the tracking"):
+        ev.run(evaluate_args(["evaluate", "mpeg7", "--data", str(tmp_path), "--layouts", "pair"]))
 
 
 @needs_people

@@ -117,6 +117,7 @@ def test_cli_user_errors(tmp_path: Path) -> None:
         (["--data", str(tmp_path), "--levels", "20"], "--levels is not an option"),
         (["--data", str(tmp_path), "--members", "2"], "--members is not an option"),
         (["--data", str(tmp_path), "--methods", "ours-13"], "unknown configuration ours-13"),
+        (["--data", str(tmp_path), "--layouts", "beach"], "unknown layout beach"),
     ):
         with pytest.raises(UserError, match=match):
             ev.run(evaluate_args(["evaluate", "tracking", *argv]))

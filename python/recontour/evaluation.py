@@ -2142,6 +2142,13 @@ def register(subparsers: Any) -> None:
         f"people: {','.join(PEOPLE_METHODS)}, default all; tracking: "
         f"{','.join(TRACKING_CONFIGS)}, default all)",
     )
+    from recontour.tracking import LAYOUTS as TRACKING_LAYOUTS
+
+    p.add_argument(
+        "--layouts",
+        default=None,
+        help=f"tracking: the scenes' layouts ({','.join(TRACKING_LAYOUTS)}, default all)",
+    )
     p.add_argument(
         "--template", type=int, default=None, metavar="N", help="mpeg7: template member (default 1)"
     )
@@ -2194,6 +2201,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.every is not None:
         raise UserError("--every is for the people benchmark (sequences' frames)")
+    if args.layouts is not None:
+        raise UserError("--layouts is for the tracking benchmark (its scenes)")
     data = args.data if args.data is not None else _default_data()
     if data is None:
         raise UserError("no data folder: pass --data PATH (or set RECONTOUR_DATA)")
@@ -2258,14 +2267,18 @@ def _run_tracking(args: argparse.Namespace) -> int:
             raise UserError(f"{flag} is not an option of the tracking benchmark (whole scenes)")
     data = _data_folder(args)
     configs = _csv_list(args.methods) if args.methods is not None else None
+    layouts = _csv_list(args.layouts) if args.layouts is not None else None
     try:
         _pick(configs, list(tracking.CONFIGS), "configuration")
+        _pick(layouts, list(tracking.LAYOUTS), "layout")
         tracking.held_out_sequences(data)
     except (ValueError, FileNotFoundError) as exc:
         raise UserError(str(exc)) from None
     _check_core()
     out = args.out if args.out is not None else Path("out/evaluate-tracking")
-    report = tracking.evaluate_tracking(data, out, configs=configs, progress=not args.quiet)
+    report = tracking.evaluate_tracking(
+        data, out, configs=configs, layouts=layouts, progress=not args.quiet
+    )
     print(tracking.markdown(report))
     print(f"wrote summary.json and summary.md to {out}")
     return 0
@@ -2279,6 +2292,8 @@ def _run_people(args: argparse.Namespace) -> int:
     for flag, value in (("--classes", args.classes), ("--template", args.template)):
         if value is not None:
             raise UserError(f"{flag} is for the mpeg7 benchmark; people come in groups")
+    if args.layouts is not None:
+        raise UserError("--layouts is for the tracking benchmark (its scenes)")
     data = _data_folder(args)
     options: dict[str, Any] = dict(
         modes=_csv_list(args.modes),
