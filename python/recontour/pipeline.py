@@ -1934,8 +1934,9 @@ def register(subparsers: Any) -> None:
         type=float,
         default=0.5,
         metavar="G",
-        help="join a person's pieces across a pole up to G x sqrt(their area) apart "
-        "(default 0.5; 0: never)",
+        help="join a person's pieces across a pole up to G x sqrt(their area) apart, and pairs "
+        "of pieces no track knows (a person first seen behind a pole) likewise (default 0.5; "
+        "0: never)",
     )
     p.add_argument(
         "--tie-margin",
