@@ -1492,20 +1492,30 @@ def _best_in_set(
     params: dict[str, Any],
     *,
     bounds: tuple[float, float] | None = None,
-    threads: int = 1,
+    threads: int | None = 1,
     **ranking: Any,
 ) -> tuple[Detection, list[Detection]]:
     """:func:`detect_best` over the ``count`` models of a compiled set (``pool``, a
     ``_core.ModelSet`` of ``shapes`` with ``params``) least dissimilar to ``target``: the same
     detections and ranking, the models described once for every target. ``bounds``: the
-    target's own ``size_range``; ``ranking``: :func:`_best`'s options. Returns the winner and
-    the shortlisted models' detections, in shortlist order."""
+    target's own ``size_range``; ``threads``: as :func:`_ranked_in_set`'s; ``ranking``:
+    :func:`_best`'s options. Returns the winner and the shortlisted models' detections, in
+    shortlist order."""
     t = np.ascontiguousarray(target, dtype=np.float64)
-    chosen = [int(i) for i in _least(pool.dissimilarities(t, list(range(len(shapes)))), count)]
+    chosen = _set_shortlist(pool, t, count)
     at, dets, _, _ = _ranked_in_set(
         pool, shapes, t, chosen, params, bounds=bounds, threads=threads, **ranking
     )
     return dets[at], dets
+
+
+def _set_shortlist(pool: Any, target: FloatArray, count: int | None) -> list[int]:
+    """:func:`shortlist` over a compiled set: the ``count`` of its models least dissimilar to
+    ``target`` (ties by index), or all of them in order when ``count`` is None."""
+    every = list(range(len(pool)))
+    if count is None:
+        return every
+    return [int(i) for i in _least(pool.dissimilarities(target, every), count)]
 
 
 def _ranked_in_set(
@@ -1516,14 +1526,16 @@ def _ranked_in_set(
     params: dict[str, Any],
     *,
     bounds: tuple[float, float] | None = None,
-    threads: int = 1,
+    threads: int | None = 1,
     **ranking: Any,
 ) -> tuple[int, list[Detection], FloatArray, FloatArray]:
     """The detections of ``target`` against the models ``chosen`` of a compiled set (``pool``,
-    a ``_core.ModelSet`` of ``shapes`` with ``params``) and :func:`_best`'s ranking of them
-    (``ranking``: its options), compared against the chosen models only: the winner's
-    position in ``chosen``, the detections, the misfits and the recovered dissimilarities."""
-    dets = [_detection(d) for d in pool.detect(target, list(chosen), bounds, threads)]
+    a ``_core.ModelSet`` of ``shapes`` with ``params``), on ``threads`` threads (None: one per
+    core), and :func:`_best`'s ranking of them (``ranking``: its options), compared against the
+    chosen models only: the winner's position in ``chosen``, the detections, the misfits and
+    the recovered dissimilarities."""
+    workers = threads if threads is not None else os.cpu_count() or 1
+    dets = [_detection(d) for d in pool.detect(target, list(chosen), bounds, workers)]
     at, scores, recovered = _best(
         dets,
         [shapes[i] for i in chosen],
@@ -1679,15 +1691,14 @@ def detect_best(
     # The models described once for their detections and the ranking's comparisons, the target
     # once for every model (detect_many would describe it once a model).
     pool = _core.ModelSet(model_list, options)
-    every_index = list(range(len(model_list)))
-    chosen = every_index if keep is None else _least(pool.dissimilarities(one, every_index), keep)
+    chosen = _set_shortlist(pool, one, keep)
     at, dets, scores, recovered = _ranked_in_set(
         pool,
         model_list,
         one,
-        [int(i) for i in chosen],
+        chosen,
         options,
-        threads=threads if threads is not None else os.cpu_count() or 1,
+        threads=threads,
         tolerance=tolerance,
         side=side,
         hidden_cost=hidden_cost,

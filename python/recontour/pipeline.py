@@ -51,7 +51,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import queue
 import threading
 import time
@@ -877,11 +876,15 @@ def _spanning(bbox: Sequence[int], bridges: NDArray[np.bool_]) -> bool:
 
 def _on_bridge(points: FloatArray, bridges: NDArray[np.bool_]) -> NDArray[np.bool_]:
     """Which of ``points`` (x, y) lie on a bridge of :func:`join_fragments` or next to one
-    (within a pixel: an outline's resampled points fall between its pixels)."""
-    near = cv2.dilate(bridges.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    (within a pixel: an outline's resampled points fall between its pixels). Only the window
+    around the points is looked at (the frame's other bridges are other people's)."""
     h, w = bridges.shape
     xy = np.clip(np.round(points).astype(np.int64), 0, [w - 1, h - 1])
-    out: NDArray[np.bool_] = near[xy[:, 1], xy[:, 0]]
+    x0, y0 = np.maximum(xy.min(axis=0) - 1, 0)
+    x1, y1 = xy.max(axis=0) + 2
+    window = bridges[y0:y1, x0:x1].astype(np.uint8)
+    near = cv2.dilate(window, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_CONSTANT)
+    out: NDArray[np.bool_] = near[xy[:, 1] - y0, xy[:, 0] - x0].astype(bool)
     return out
 
 
@@ -1347,7 +1350,7 @@ def _own_detection(
         cfg.own_recovery,
         options,
         bounds=None if size is None else size_range(size),
-        threads=os.cpu_count() or 1,
+        threads=None,
     )
     return best if best.occluded else None
 
