@@ -20,6 +20,7 @@ def clip(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("clip")
     scene = make_scene(frames=20, walkers=[Walker("right", (60.0, 206.0), 112.0, 3.0)])
     scene.write_masks(folder / "masks")
+    scene.write_instances(folder / "instances")
     return scene.write_video(folder / "scene.mp4")
 
 
@@ -45,6 +46,32 @@ def test_track_masks(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert len((out / "tracks.jsonl").read_text().splitlines()) == 20
     assert not (out / "annotated.mp4").exists()
     assert "frames" in capsys.readouterr().out
+
+
+def test_track_instances(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    folder = clip.parent / "instances"
+    assert main(["track", "--instances", str(folder), "-o", str(out), "--no-video", "-q"]) == 0
+    records = [json.loads(line) for line in (out / "tracks.jsonl").read_text().splitlines()]
+    assert len(records) == 20
+    ids = {t["id"] for r in records for t in r["targets"]}
+    assert ids == {1}  # the walker's own id (0 + 1), as written in the label images
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["people"] == 1
+
+
+def test_bad_instances(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import cv2
+    import numpy as np
+
+    floats = tmp_path / "floats"
+    floats.mkdir()
+    cv2.imwrite(str(floats / "f.tif"), np.ones((8, 8), np.float32))
+    assert main(["track", "--instances", str(floats), "-o", str(tmp_path / "o")]) == 2
+    assert "integer ids" in _error(capsys)
+    assert not (tmp_path / "o").exists()
+    assert main(["track", "--instances", str(clip), "-o", str(tmp_path / "o")]) == 2
+    assert "--instances needs a folder" in _error(capsys)
 
 
 def test_missing_video(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -120,9 +147,12 @@ def test_unwritable_outdir(clip: Path, tmp_path: Path, capsys: pytest.CaptureFix
 
 def test_video_or_masks(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["track", "-o", str(tmp_path / "o")]) == 2
-    assert "either" in _error(capsys)
+    assert "one of a VIDEO" in _error(capsys)
     masks = str(clip.parent / "masks")
     assert main(["track", str(clip), "--masks", masks, "-o", str(tmp_path / "o")]) == 2
+    _error(capsys)
+    instances = str(clip.parent / "instances")
+    assert main(["track", "--masks", masks, "--instances", instances, "-o", str(tmp_path)]) == 2
     _error(capsys)
 
 

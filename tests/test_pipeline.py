@@ -5,9 +5,11 @@ from __future__ import annotations
 import json
 import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
 import pytest
 
@@ -30,6 +32,7 @@ from recontour.pipeline import (
     _fits,
     _gap,
     _inside,
+    _instance_regions,
     _iou,
     _join,
     _on_bridge,
@@ -38,6 +41,7 @@ from recontour.pipeline import (
     _union,
     clean_mask,
     foreground_regions,
+    instance_labels,
     join_fragments,
     read_source,
     run,
@@ -442,6 +446,106 @@ def test_exact_masks_give_the_same_people(scene) -> None:  # type: ignore[no-unt
     assert score(scene, results).people_found == 2
 
 
+def test_instance_labels_are_ids_colours_or_one_mask() -> None:
+    grey = np.array([[0, 3], [1000 * 2 + 7, 0]], np.uint16)  # MOTS: class 2, instance 7
+    assert instance_labels(grey).tolist() == [[0, 3], [2007, 0]]
+    colour = np.zeros((1, 3, 3), np.uint8)
+    colour[0, 1] = (1, 2, 3)  # BGR
+    colour[0, 2] = (3, 2, 1)
+    assert instance_labels(colour).tolist() == [[0, 3 * 65536 + 2 * 256 + 1, 65536 + 2 * 256 + 3]]
+    rgba = np.concatenate([colour, np.full((1, 3, 1), 255, np.uint8)], axis=2)
+    assert instance_labels(rgba).tolist() == instance_labels(colour).tolist()  # alpha ignored
+    assert instance_labels(np.array([[True, False]])).tolist() == [[1, 0]]
+    with pytest.raises(TypeError, match="integer ids"):
+        instance_labels(np.zeros((4, 4), np.float32))
+    with pytest.raises(ValueError, match="negative"):
+        instance_labels(np.array([[0, -2]]))
+    with pytest.raises(ValueError, match="shape"):
+        instance_labels(np.zeros((2, 2, 2), np.uint8))
+
+
+def test_instance_regions_bridge_a_person_s_pieces_and_see_contacts() -> None:
+    labels = np.zeros((160, 200), np.int64)
+    labels[20:140, 10:50] = 3  # a person ...
+    labels[:, 22:30] = 0  # ... cut in two by a pole 8 px wide
+    labels[30:130, 80:110] = 5  # two people side by side, one pixel apart
+    labels[30:130, 111:140] = 7
+    labels[40:90, 170:190] = 9  # alone
+    cfg = TrackConfig(min_area=50, join_min_area=50)
+    regions, bridges, touching = _instance_regions(labels, cfg)
+    by_id = {r.label: r for r in regions}
+    assert sorted(by_id) == [3, 5, 7, 9]
+    assert [r.area for r in regions] == sorted((r.area for r in regions), reverse=True)
+    assert by_id[3].bbox == (10, 20, 40, 120)  # one region across the pole
+    assert by_id[3].area == 40 * 120
+    assert bridges.sum() == 8 * 120 and bridges[20:140, 22:30].all()
+    assert touching == {5, 7}
+    for r in regions:  # every contour on its own instance, in frame coordinates
+        xy = np.round(r.contour).astype(int)
+        on = labels[xy[:, 1], xy[:, 0]]
+        assert ((on == r.label) | bridges[xy[:, 1], xy[:, 0]]).all()
+    # without joins the larger piece alone is the person
+    regions, bridges, _ = _instance_regions(labels, replace(cfg, join_gap=0.0))
+    assert not bridges.any()
+    assert {r.label: r.bbox for r in regions}[3] == (30, 20, 20, 120)
+    # a wavy gap is not an occluder's: no bridge
+    wavy = np.zeros((160, 200), np.int64)
+    wavy[20:140, 10:50] = 4
+    for y in range(20, 140):
+        x = 26 + (y // 6) % 2 * 4
+        wavy[y, x : x + 6] = 0
+    regions, bridges, _ = _instance_regions(wavy, cfg)
+    assert not bridges.any() and len(regions) == 1
+    assert _instance_regions(np.zeros((10, 10), np.int64), cfg)[0] == []
+
+
+def test_instances_track_every_person_under_their_id(scene, results) -> None:  # type: ignore[no-untyped-def]
+    frames = [scene.instances(i) for i in range(len(scene.frames))]
+    found = list(track(frames, instances=True))
+    s = score(scene, found)
+    assert (s.people_found, s.id_switches, s.fragments) == (2, 0, 0)
+    assert s.pole_frames >= 5 and s.pole_found / s.pole_frames >= 0.6
+    assert s.false_alarms <= score(scene, results).false_alarms
+    events = set()
+    for result in found:
+        visible = {p.id + 1: p.visible for p in scene.truth[result.frame]}
+        for t in result.targets:
+            assert t.id in visible and not t.merged_ids
+            xy = np.clip(np.round(t.contour).astype(int), 0, [319, 239])
+            assert visible[t.id][xy[:, 1], xy[:, 0]].mean() > 0.5  # the outline of its own
+            events.add(t.event)
+    assert "merge" not in events
+
+
+def test_instances_that_touch_are_contacts_not_merges() -> None:
+    walkers = [
+        Walker("right", (100.0, 206.0), 112.0, 4.0, period=14.0),
+        Walker("left", (230.0, 196.0), 100.0, 4.0, period=14.0, shirt=(30, 150, 40)),
+    ]
+    crossing = make_scene(frames=30, walkers=walkers, seed=1, poles=[])
+    found = list(track([crossing.instances(i) for i in range(30)], instances=True))
+    s = score(crossing, found)
+    assert (s.people_found, s.id_switches, s.fragments) == (2, 0, 0)
+    assert s.crossing_frames >= 3 and s.crossing_found / s.crossing_frames >= 0.6
+    for result in found:
+        people = crossing.truth[result.frame]
+        hidden = any("person" in o for p in people for o in p.occluders)
+        apart = (
+            len(people) == 2
+            and not (
+                cv2.dilate(people[0].visible.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(
+                    bool
+                )
+                & people[1].visible
+            ).any()
+        )
+        for t in result.targets:
+            if hidden:
+                assert t.event == "contact", result.frame
+            if apart:
+                assert t.event is None, result.frame
+
+
 def test_clean_mask_drops_shadows_and_specks() -> None:
     mask = np.zeros((60, 60), np.uint8)
     mask[10:50, 20:35] = 255
@@ -518,6 +622,10 @@ def test_bad_sources(tmp_path: Path) -> None:
     (tmp_path / "nomasks").mkdir()
     with pytest.raises(SourceError, match="no mask images"):
         next(read_source(tmp_path / "nomasks"))
+    with pytest.raises(SourceError, match="no instance masks"):
+        next(read_source(tmp_path / "nomasks", instances=True))
+    with pytest.raises(SourceError, match="--instances needs a folder"):
+        next(read_source(empty, instances=True))
     blocker = tmp_path / "file"
     blocker.write_text("x")
     with pytest.raises(UserError, match="cannot"):

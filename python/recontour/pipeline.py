@@ -42,6 +42,14 @@ Per frame:
    part of a person reported occluded is located and recovered against those
    (``own_recovery``), against the model otherwise.
 
+**Instance masks** (``instances=True``, ``recontour track --instances DIR``): where an
+instance-segmenting tracker already gives each person's pixels under an id of their own
+(label images, :func:`instance_labels`), steps 1 to 3 are skipped: each id's pieces (a pole
+cuts a person in two) are bridged as a tracked person's are, the id is the track, and nothing
+merges; a region within :data:`CONTACT_GAP` px of another person's is a ``"contact"`` (one of
+the two hides the other there: the detector says which), neither alone nor steady. Steps 4 to
+6 are the same.
+
 Outputs (:func:`run`, ``recontour track``): ``tracks.jsonl`` (one line per frame, flushed frame by
 frame), ``annotated.mp4`` and ``summary.json``; the JSON lines schema is in :func:`run`.
 """
@@ -387,7 +395,8 @@ class Target:
         Other tracks hidden in the same region (people merged with this one).
     event : str or None
         ``"merge"``, ``"grow"`` or ``"shrink"`` when the region's area jumped, ``"split"`` when
-        its pieces were joined across an occluder (see module doc).
+        its pieces were joined across an occluder, ``"contact"`` when it touches another
+        person's instance (instance masks only; see module doc).
     size : float or None
         The person's size the models were aligned at (the square root of their outline's area
         in the frames they were seen alone, :attr:`TrackConfig.known_size`), or None when it
@@ -457,7 +466,10 @@ def _mask_files(folder: Path) -> list[Path]:
 
 
 def read_source(
-    source: str | Path | Iterable[Image], *, masks: bool | None = None
+    source: str | Path | Iterable[Image],
+    *,
+    masks: bool | None = None,
+    instances: bool = False,
 ) -> Generator[Image, None, None]:
     """Frames of a video file, images of a mask folder, or the arrays of an iterable.
 
@@ -467,17 +479,20 @@ def read_source(
         A video file, a folder of mask images (read in name order), or frames in memory.
     masks : bool, optional
         Whether the source is foreground masks (default: a folder is, a video is not).
+    instances : bool, optional
+        Whether the source is a folder of instance masks (label images, read as they are
+        stored: 8 or 16 bits, or colour; see :func:`instance_labels`).
 
     Yields
     ------
     ndarray
-        BGR frames (video), or 2-D masks.
+        BGR frames (video), 2-D masks, or instance masks as stored.
 
     Raises
     ------
     SourceError
-        A missing or unreadable video, an empty video, a folder without images. Raised before
-        the first frame is yielded.
+        A missing or unreadable video, an empty video, a folder without images, a file given
+        as instance masks. Raised before the first frame is yielded.
     """
     if not isinstance(source, str | Path):
         yield from source
@@ -485,16 +500,19 @@ def read_source(
     path = Path(source)
     if not path.exists():
         raise SourceError(f"no such file or folder: {path}")
-    if path.is_dir() or masks:
+    if path.is_dir() or masks or instances:
+        kind = "instance masks" if instances else "mask images"
         if not path.is_dir():
-            raise SourceError(f"--masks needs a folder of mask images, {path} is a file")
+            option = "--instances" if instances else "--masks"
+            raise SourceError(f"{option} needs a folder of {kind}, {path} is a file")
         files = _mask_files(path)
         if not files:
-            raise SourceError(f"no mask images (png, bmp, jpg, tif) in {path}")
+            raise SourceError(f"no {kind} (png, bmp, jpg, tif) in {path}")
+        flag = cv2.IMREAD_UNCHANGED if instances else cv2.IMREAD_GRAYSCALE
         for f in files:
-            image = cv2.imread(str(f), cv2.IMREAD_GRAYSCALE)
+            image = cv2.imread(str(f), flag)
             if image is None:
-                raise SourceError(f"cannot read the mask image {f}")
+                raise SourceError(f"cannot read the {kind[:-1]} {f}")
             yield image
         return
     capture = cv2.VideoCapture(str(path))
@@ -781,16 +799,25 @@ def _join(
         x0, y0, w, h = (int(v) for v in union)
         crop = labels[y0 : y0 + h, x0 : x0 + w]
         sub = np.where(np.isin(crop, pieces), crop, 0).astype(np.int32)
-        bridge = np.zeros(sub.shape, np.bool_)
-        for grid, dest in ((sub, bridge), (sub.T, bridge.T)):  # rows, then columns (a view)
-            for runs in _bridges(grid, int(gap)).values():
-                if _straight(runs):
-                    for row, start, stop in runs:
-                        dest[row, start:stop] = True
-        filled[y0 : y0 + h, x0 : x0 + w] |= bridge & (crop == 0)  # background only
+        filled[y0 : y0 + h, x0 : x0 + w] |= _piece_bridges(sub, int(gap)) & (crop == 0)
     groups = _join_pairs(found, comps, used, mains, filled, pair_gap) if pair_gap > 0 else []
     out: Image = np.where((binary != 0) | filled, 255, 0).astype(np.uint8)
     return out, filled, groups
+
+
+def _piece_bridges(sub: NDArray[np.int32], gap: int) -> NDArray[np.bool_]:
+    """The bridges between the pieces of one person (the non-zero labels of ``sub``): the
+    background runs of its rows, then of its columns, at most ``gap`` long between two
+    pieces, where a pair's runs span an occluder with straight, parallel edges
+    (:func:`_straight`). A mask of ``sub``'s shape over its zeros (which may be other
+    components than the pieces: keep what is background)."""
+    bridge = np.zeros(sub.shape, np.bool_)
+    for grid, dest in ((sub, bridge), (sub.T, bridge.T)):  # rows, then columns (a view)
+        for runs in _bridges(grid, gap).values():
+            if _straight(runs):
+                for row, start, stop in runs:
+                    dest[row, start:stop] = True
+    return bridge
 
 
 def _pair_bridge(
@@ -922,6 +949,127 @@ PAIR_COVER = 0.5
 #: there: the points of its outline on the bridges are reported occluded, whatever the detector
 #: finds (:func:`_spanning`).
 BRIDGE_SPAN = 0.5
+
+
+# --------------------------------------------------------------------------------------------
+# Instance masks
+
+
+def instance_labels(image: ArrayLike) -> NDArray[np.int64]:
+    """One frame of instance masks as an array of ids (0: the background).
+
+    Parameters
+    ----------
+    image : array-like of shape (H, W), or (H, W, 3) or (H, W, 4)
+        A 2-D array holds the ids themselves (8- or 16-bit label images: Penn-Fudan's
+        ``PedMasks``, MOTS's ``class_id * 1000 + instance_id``); in a colour image (BGR, as
+        OpenCV reads one; a fourth channel is ignored) every colour but black is one instance,
+        its id ``r * 65536 + g * 256 + b``. A boolean mask is one instance, id 1.
+
+    Returns
+    -------
+    ndarray of shape (H, W), int64
+
+    Raises
+    ------
+    TypeError
+        If the values are not integers (or booleans).
+    ValueError
+        If the shape is neither, or an id is negative.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from recontour.pipeline import instance_labels
+    >>> colours = np.zeros((2, 3, 3), np.uint8)
+    >>> colours[0, 0] = (0, 0, 255)  # red, in BGR
+    >>> instance_labels(colours)[0].tolist()
+    [16711680, 0, 0]
+    """
+    a = np.asarray(image)
+    if a.dtype == np.bool_:
+        return a.astype(np.int64)
+    if not np.issubdtype(a.dtype, np.integer):
+        raise TypeError(f"instance masks must hold integer ids; got dtype {a.dtype}")
+    if a.ndim == 3 and a.shape[2] in (3, 4):
+        bgr = a[..., :3].astype(np.int64)
+        colour: NDArray[np.int64] = bgr[..., 2] << 16 | bgr[..., 1] << 8 | bgr[..., 0]
+        return colour
+    if a.ndim != 2:
+        raise ValueError(
+            f"instance masks must be 2-D arrays of ids or colour images; got shape {a.shape}"
+        )
+    out = a.astype(np.int64)
+    if out.size and int(out.min()) < 0:
+        raise ValueError(f"instance ids must not be negative; got {int(out.min())}")
+    return out
+
+
+def _instance_regions(
+    labels: NDArray[np.int64], cfg: TrackConfig
+) -> tuple[list[Region], NDArray[np.bool_], set[int]]:
+    """Each instance's region in one frame of ids (:func:`instance_labels`), largest first,
+    its ``label`` the id: its pieces of at least ``join_min_area`` px (an occluder in front of
+    everybody, a pole, cuts a person in two) bridged across the background as a tracked
+    person's are (:func:`_piece_bridges`, up to ``join_gap`` times the square root of its
+    pixels), then its largest component, if of at least ``min_area`` px. Also returns the
+    bridges (a mask of the frame) and the ids of the regions within :data:`CONTACT_GAP` px of
+    another instance."""
+    bridges = np.zeros(labels.shape, np.bool_)
+    regions: list[Region] = []
+    touching: set[int] = set()
+    ys, xs = np.nonzero(labels)
+    if not len(ys):
+        return regions, bridges, touching
+    values = labels[ys, xs]
+    order = np.argsort(values, kind="stable")
+    ids, starts = np.unique(values[order], return_index=True)
+    for k, lo, hi in zip(ids.tolist(), starts, [*starts[1:], len(order)], strict=True):
+        at = order[lo:hi]
+        x0, y0 = int(xs[at].min()), int(ys[at].min())
+        x1, y1 = int(xs[at].max()) + 1, int(ys[at].max()) + 1
+        window = labels[y0:y1, x0:x1]
+        comps = _components(window == k)
+        if cfg.join_gap > 0 and comps.count > 2:
+            big = [i for i in range(1, comps.count) if comps.stats[i, 4] >= cfg.join_min_area]
+            if len(big) > 1:
+                sub = np.where(np.isin(comps.labels, big), comps.labels, 0).astype(np.int32)
+                gap = int(cfg.join_gap * math.sqrt(hi - lo))
+                bridge = _piece_bridges(sub, gap) & (window == 0)  # across the background
+                if bridge.any():
+                    bridges[y0:y1, x0:x1] |= bridge
+                    comps = _components(comps.binary | bridge)
+        found = _regions(comps, cfg.min_area)
+        if not found:
+            continue
+        r = found[0]
+        bx, by, bw, bh = r.bbox
+        regions.append(
+            Region(
+                k,
+                (bx + x0, by + y0, bw, bh),
+                r.area,
+                (r.centroid[0] + x0, r.centroid[1] + y0),
+                r.contour + np.array([x0, y0], dtype=np.float64),
+            )
+        )
+        g = CONTACT_GAP
+        px0, py0 = max(x0 + bx - g, 0), max(y0 + by - g, 0)
+        near = labels[py0 : y0 + by + bh + g, px0 : x0 + bx + bw + g]
+        mine = np.zeros(near.shape, np.uint8)
+        oy, ox = y0 + by - py0, x0 + bx - px0
+        mine[oy : oy + bh, ox : ox + bw] = comps.labels[by : by + bh, bx : bx + bw] == r.label
+        ring = cv2.dilate(mine, _kernel(2 * g + 1)).astype(np.bool_)
+        if (ring & (near != 0) & (near != k)).any():
+            touching.add(k)
+    regions.sort(key=lambda r: -r.area)
+    return regions, bridges, touching
+
+
+#: :func:`_instance_regions`: an instance within this many px of another touches it (the
+#: region's event is ``"contact"``): one person is in front of the other, so one of them is
+#: occluded there.
+CONTACT_GAP = 2
 
 
 # --------------------------------------------------------------------------------------------
@@ -1177,6 +1325,24 @@ class Tracker:
                 self.people.add(t.id)
 
 
+class _InstanceTracker(Tracker):
+    """The tracker of instance masks: a region's track is its instance's (its ``label``, the
+    id), so nothing is guessed and nothing merges."""
+
+    def associate(self, regions: Sequence[Region]) -> list[list[_Track]]:
+        """Per region, the track of its id (empty: new), every track predicted one frame on."""
+        for t in self.tracks:
+            t.predict()
+        by_id = {t.id: t for t in self.tracks}
+        return [[by_id[r.label]] if r.label in by_id else [] for r in regions]
+
+    def new_track(self, region: Region) -> _Track:
+        """Start the track of a region's id."""
+        t = _Track(region.label, _kalman(region.centroid), region.bbox)
+        self.tracks.append(t)
+        return t
+
+
 # --------------------------------------------------------------------------------------------
 # The per-frame loop
 
@@ -1422,10 +1588,166 @@ def _ahead(items: Iterable[Any], work: Callable[[Any], Any], depth: int) -> Iter
         worker.join(timeout=5.0)
 
 
+@dataclass(frozen=True, eq=False)
+class _Context:
+    """What every frame of one :func:`track` run is processed with."""
+
+    config: TrackConfig
+    models: list[Any]
+    #: the not-a-person dissimilarity
+    threshold: float
+    params: Any
+
+
+def _event(
+    region: Region,
+    group: Sequence[_Track],
+    bridges: NDArray[np.bool_] | None,
+    cfg: TrackConfig,
+    *,
+    contact: bool = False,
+) -> str | None:
+    """A region's event (see the module doc): ``"merge"`` (several tracks), ``"contact"``
+    (touching another person's instance), ``"split"`` (bridged), ``"grow"`` or ``"shrink"``
+    (its area against its track's recent median), or None."""
+    main = group[0] if group else None
+    if len(group) > 1:
+        return "merge"
+    if contact:
+        return "contact"
+    if bridges is not None and _bridged(region, bridges):
+        return "split"  # (a person first seen already cut in two too)
+    if main is not None and main.areas:
+        ratio = region.area / max(main.median_area(cfg.area_window), 1.0)
+        if ratio >= cfg.grow_ratio:
+            return "grow"
+        if ratio <= cfg.shrink_ratio:
+            return "shrink"
+    return None
+
+
+def _frame(
+    context: _Context,
+    tracker: Tracker,
+    index: int,
+    regions: Sequence[Region],
+    assigned: Sequence[list[_Track]],
+    events: Sequence[str | None],
+    bridges: NDArray[np.bool_] | None,
+    foreground: Image,
+    image: Image,
+) -> FrameResult:
+    """One frame's people, from its regions, their tracks (:meth:`Tracker.associate`) and
+    events: model, occlusion, recovery and the tracks' histories (steps 4-6 of the module
+    doc)."""
+    from recontour.models import rank_models
+
+    cfg, chosen, threshold, params = (
+        context.config,
+        context.models,
+        context.threshold,
+        context.params,
+    )
+    targets: list[Target] = []
+    pending: list[_Pending] = []
+    rejected = 0
+    seen: set[int] = set()
+    for region, group, event in zip(regions, assigned, events, strict=True):
+        main = group[0] if group else None
+        ranked = rank_models(region.contour, chosen, params=params)
+        previous = main.model if main is not None else None
+        ranked.sort(key=lambda md: _weighted(md, previous, cfg.prior))
+        model, dissimilarity = ranked[0]
+        limit = threshold * (cfg.track_slack if main is not None else 1.0)
+        if dissimilarity > limit:
+            rejected += 1
+            for t in group:  # a track that loses its person coasts
+                seen.add(t.id)
+                tracker.update(t, region, merged=True)
+            continue
+        if main is None:
+            main = tracker.new_track(region)
+            group = [main]
+        for t in group:
+            seen.add(t.id)
+            tracker.update(t, region, merged=len(group) > 1)
+        main.model = model.name
+        main.person_frames += 1
+        own = cfg.personal_template and main.template is not None
+        if own and index - main.template_frame <= cfg.template_max_age:
+            references: list[Any] = [main.template]
+        else:  # the chosen model and those as good as it (see TrackConfig.tie_margin)
+            references = _tied(ranked, previous, cfg)
+        size = main.steady_size(3 * cfg.area_window) if cfg.known_size else None
+        steady = False
+        if event is None and len(group) == 1:
+            main.template, main.template_frame = region.contour, index
+            # the frame may cut a person at its border
+            steady = not _at_edge(region.bbox, foreground.shape[:2])
+            if steady:
+                main.steady_sizes.append(contour_size(region.contour))
+            del main.steady_sizes[: -3 * cfg.area_window]
+        pending.append(
+            _Pending(region, group, model, dissimilarity, event, references, size, steady)
+        )
+    jobs = [(q.region.contour, ref, q.event, q.size) for q in pending for ref in q.references]
+    found_all = iter(_detect_split(jobs, params, cfg))
+    for q in pending:
+        region, group, event = q.region, q.group, q.event
+        det = min((next(found_all) for _ in q.references), key=_flagged)  # first of equals
+        contour = np.asarray(det.target_points, dtype=np.float64)
+        on_bridge = np.zeros(len(contour), bool)
+        if event == "split" and bridges is not None and _spanning(region.bbox, bridges):
+            on_bridge = _on_bridge(contour, bridges)  # an occluder hides them: known
+        found = _confirmed(group[0], bool(det.occluded) or bool(on_bridge.any()), cfg)
+        person = group[0]
+        shown = det  # the detection whose flags and recovered contour are reported
+        if found and cfg.own_recovery and len(person.own_outlines) >= cfg.own_recovery:
+            mine = _own_detection(person, region.contour, q.size, params, cfg)
+            if mine is None:  # the person's own outlines explain the region
+                # (a merge is an occlusion, and so are bridges across the person)
+                found = bool(on_bridge.any()) or not (cfg.own_veto and len(group) == 1)
+            # the same target, resampled alike: the flags index the same points
+            elif len(mine.target_occluded) == len(contour):
+                shown = mine
+        if found and bridges is not None and on_bridge.any():  # the occluder is known: there
+            occluded_points = on_bridge
+            at_bridges = _on_bridge(np.asarray(region.contour, np.float64), bridges)
+            recovered = recovered_contour(shown, region.contour, flags=at_bridges)
+        elif found:
+            occluded_points = np.asarray(shown.target_occluded, dtype=bool)
+            recovered = recovered_contour(shown, region.contour)
+        else:
+            occluded_points = np.zeros(len(contour), bool)
+            recovered = np.array(region.contour, dtype=np.float64)
+        targets.append(
+            Target(
+                id=group[0].id,
+                bbox=region.bbox,
+                model=q.model.name,
+                dissimilarity=q.dissimilarity,
+                occluded=found,
+                regions=cyclic_runs(occluded_points),
+                contour=contour,
+                recovered=recovered,
+                occluded_points=occluded_points,
+                merged_ids=tuple(t.id for t in group[1:]),
+                event=event,
+                size=q.size,
+            )
+        )
+        if q.steady and not det.occluded and (not cfg.own_veto or person.full_size(region)):
+            person.add_own_outline(region.contour, cfg.own_outlines)
+    tracker.end_frame(seen)
+    targets.sort(key=lambda t: t.id)
+    return FrameResult(index, targets, foreground, image, rejected)
+
+
 def track(
     source: str | Path | Iterable[Image],
     *,
     masks: bool | None = None,
+    instances: bool = False,
     config: TrackConfig | None = None,
     models: Sequence[Any] | None = None,
     params: Any = None,
@@ -1439,6 +1761,11 @@ def track(
         A video file, a folder of masks, or frames (BGR, or 2-D masks) in memory.
     masks : bool, optional
         Whether the source is foreground masks (default: a folder or 2-D arrays are).
+    instances : bool, optional
+        Whether the source is instance masks (a folder of label images, or arrays in memory;
+        see :func:`instance_labels`): each id is one person, tracked under it, and the
+        background subtraction, the association and the joins of pieces of unknown people are
+        skipped (see the module doc).
     config : TrackConfig, optional
         Pipeline settings.
     models : sequence of PedestrianModel, optional
@@ -1457,6 +1784,8 @@ def track(
     ------
     SourceError
         For a source that cannot be read (before the first frame).
+    TypeError, ValueError
+        For instance masks that are not ids (:func:`instance_labels`).
 
     Examples
     --------
@@ -1466,7 +1795,7 @@ def track(
     >>> len(results)
     20
     """
-    from recontour.models import pedestrian_models, rank_models, shipped_not_a_person
+    from recontour.models import pedestrian_models, shipped_not_a_person
 
     cfg = replace(config or TrackConfig(), **settings)
     chosen = list(pedestrian_models() if models is None else models)
@@ -1474,7 +1803,7 @@ def track(
     subtractor = cv2.createBackgroundSubtractorMOG2(
         history=cfg.history, varThreshold=cfg.var_threshold, detectShadows=cfg.detect_shadows
     )
-    tracker = Tracker(cfg)
+    tracker = _InstanceTracker(cfg) if instances else Tracker(cfg)
 
     def separated(frame: Image) -> tuple[Image, Image, _Components]:
         frame = np.asarray(frame)
@@ -1490,6 +1819,29 @@ def track(
             foreground, image = clean_mask(raw, cfg), frame
         return foreground, image, _components(foreground)
 
+    context = _Context(cfg, chosen, threshold, params)
+    if instances:
+
+        def labelled(
+            frame: Image,
+        ) -> tuple[list[Region], NDArray[np.bool_], set[int], Image, Image]:
+            labels = instance_labels(frame)
+            regions, bridges, touching = _instance_regions(labels, cfg)
+            foreground = np.where(labels > 0, 255, 0).astype(np.uint8)
+            image = cv2.cvtColor(np.where(labels > 0, 160, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
+            return regions, bridges, touching, foreground, image
+
+        frames = _ahead(read_source(source, instances=True), labelled, PREFETCH)
+        for index, (regions, bridges, touching, foreground, image) in enumerate(frames):
+            assigned = tracker.associate(regions)
+            events = [
+                _event(r, g, bridges, cfg, contact=r.label in touching)
+                for r, g in zip(regions, assigned, strict=True)
+            ]
+            yield _frame(
+                context, tracker, index, regions, assigned, events, bridges, foreground, image
+            )
+        return
     separations = _ahead(read_source(source, masks=masks), separated, PREFETCH)
     for index, (foreground, image, components) in enumerate(separations):
         bridges = None
@@ -1504,116 +1856,14 @@ def track(
                 min_area=cfg.join_min_area,
                 pair_gap=cfg.join_gap,
             )
-            for people, pixels in halves:  # pieces of one person (or a merge) tracked apart
-                tracker.absorb([known[k] for k in people], pixels)
+            for group, pixels in halves:  # pieces of one person (or a merge) tracked apart
+                tracker.absorb([known[k] for k in group], pixels)
             if bridges.any():
                 components = _components(joined)
         regions = _regions(components, cfg.min_area)
         assigned = tracker.associate(regions)
-        targets: list[Target] = []
-        pending: list[_Pending] = []
-        rejected = 0
-        seen: set[int] = set()
-        for region, group in zip(regions, assigned, strict=True):
-            main = group[0] if group else None
-            event: str | None = None
-            if len(group) > 1:
-                event = "merge"
-            elif bridges is not None and _bridged(region, bridges):
-                event = "split"  # (a person first seen already cut in two too)
-            elif main is not None and main.areas:
-                ratio = region.area / max(main.median_area(cfg.area_window), 1.0)
-                if ratio >= cfg.grow_ratio:
-                    event = "grow"
-                elif ratio <= cfg.shrink_ratio:
-                    event = "shrink"
-            ranked = rank_models(region.contour, chosen, params=params)
-            previous = main.model if main is not None else None
-            ranked.sort(key=lambda md: _weighted(md, previous, cfg.prior))
-            model, dissimilarity = ranked[0]
-            limit = threshold * (cfg.track_slack if main is not None else 1.0)
-            if dissimilarity > limit:
-                rejected += 1
-                for t in group:  # a track that loses its person coasts
-                    seen.add(t.id)
-                    tracker.update(t, region, merged=True)
-                continue
-            if main is None:
-                main = tracker.new_track(region)
-                group = [main]
-            for t in group:
-                seen.add(t.id)
-                tracker.update(t, region, merged=len(group) > 1)
-            main.model = model.name
-            main.person_frames += 1
-            own = cfg.personal_template and main.template is not None
-            if own and index - main.template_frame <= cfg.template_max_age:
-                references: list[Any] = [main.template]
-            else:  # the chosen model and those as good as it (see TrackConfig.tie_margin)
-                references = _tied(ranked, previous, cfg)
-            size = main.steady_size(3 * cfg.area_window) if cfg.known_size else None
-            steady = False
-            if event is None and len(group) == 1:
-                main.template, main.template_frame = region.contour, index
-                # the frame may cut a person at its border
-                steady = not _at_edge(region.bbox, foreground.shape[:2])
-                if steady:
-                    main.steady_sizes.append(contour_size(region.contour))
-                del main.steady_sizes[: -3 * cfg.area_window]
-            pending.append(
-                _Pending(region, group, model, dissimilarity, event, references, size, steady)
-            )
-        jobs = [(q.region.contour, ref, q.event, q.size) for q in pending for ref in q.references]
-        found_all = iter(_detect_split(jobs, params, cfg))
-        for q in pending:
-            region, group, event = q.region, q.group, q.event
-            det = min((next(found_all) for _ in q.references), key=_flagged)  # first of equals
-            contour = np.asarray(det.target_points, dtype=np.float64)
-            on_bridge = np.zeros(len(contour), bool)
-            if event == "split" and bridges is not None and _spanning(region.bbox, bridges):
-                on_bridge = _on_bridge(contour, bridges)  # an occluder hides them: known
-            found = _confirmed(group[0], bool(det.occluded) or bool(on_bridge.any()), cfg)
-            person = group[0]
-            shown = det  # the detection whose flags and recovered contour are reported
-            if found and cfg.own_recovery and len(person.own_outlines) >= cfg.own_recovery:
-                mine = _own_detection(person, region.contour, q.size, params, cfg)
-                if mine is None:  # the person's own outlines explain the region
-                    # (a merge is an occlusion, and so are bridges across the person)
-                    found = bool(on_bridge.any()) or not (cfg.own_veto and len(group) == 1)
-                # the same target, resampled alike: the flags index the same points
-                elif len(mine.target_occluded) == len(contour):
-                    shown = mine
-            if found and bridges is not None and on_bridge.any():  # the occluder is known: there
-                occluded_points = on_bridge
-                at_bridges = _on_bridge(np.asarray(region.contour, np.float64), bridges)
-                recovered = recovered_contour(shown, region.contour, flags=at_bridges)
-            elif found:
-                occluded_points = np.asarray(shown.target_occluded, dtype=bool)
-                recovered = recovered_contour(shown, region.contour)
-            else:
-                occluded_points = np.zeros(len(contour), bool)
-                recovered = np.array(region.contour, dtype=np.float64)
-            targets.append(
-                Target(
-                    id=group[0].id,
-                    bbox=region.bbox,
-                    model=q.model.name,
-                    dissimilarity=q.dissimilarity,
-                    occluded=found,
-                    regions=cyclic_runs(occluded_points),
-                    contour=contour,
-                    recovered=recovered,
-                    occluded_points=occluded_points,
-                    merged_ids=tuple(t.id for t in group[1:]),
-                    event=event,
-                    size=q.size,
-                )
-            )
-            if q.steady and not det.occluded and (not cfg.own_veto or person.full_size(region)):
-                person.add_own_outline(region.contour, cfg.own_outlines)
-        tracker.end_frame(seen)
-        targets.sort(key=lambda t: t.id)
-        yield FrameResult(index, targets, foreground, image, rejected)
+        events = [_event(r, g, bridges, cfg) for r, g in zip(regions, assigned, strict=True)]
+        yield _frame(context, tracker, index, regions, assigned, events, bridges, foreground, image)
 
 
 # --------------------------------------------------------------------------------------------
@@ -1737,6 +1987,7 @@ def run(
     outdir: str | Path,
     *,
     masks: bool | None = None,
+    instances: bool = False,
     video: bool = True,
     progress: bool = True,
     total: int | None = None,
@@ -1758,9 +2009,9 @@ def run(
       ``regions`` are half-open, cyclic index runs on ``contour`` (``[95, 5]`` wraps past the
       end); ``contour`` is the region's contour as matched (resampled), ``recovered`` the
       recovered whole contour at the traced outline's resolution (the outline itself when
-      nothing is occluded; :attr:`Target.recovered`); ``merged_ids``
-      lists other people hidden in the same region; ``event`` is ``"merge"``, ``"grow"``,
-      ``"shrink"``, ``"split"`` or null (see the module doc); ``size`` the person's size the
+      nothing is occluded; :attr:`Target.recovered`); ``merged_ids`` lists other people
+      hidden in the same region; ``event`` is ``"merge"``, ``"grow"``, ``"shrink"``,
+      ``"split"``, ``"contact"`` or null (see the module doc); ``size`` the person's size the
       models were aligned at, or null (:attr:`Target.size`);
     - ``annotated.mp4`` (unless ``video`` is false): see :func:`annotate`;
     - ``summary.json``: :class:`Summary`.
@@ -1771,7 +2022,7 @@ def run(
         See :func:`track`.
     outdir : str or Path
         Created if needed.
-    masks : bool, optional
+    masks, instances : bool, optional
         See :func:`track`.
     video : bool, optional
         Write ``annotated.mp4``.
@@ -1824,7 +2075,7 @@ def run(
         tqdm(total=total, disable=not progress, unit="frame", desc="tracking") as bar,
     ):
         try:
-            for result in track(source, masks=masks, config=cfg, **options):
+            for result in track(source, masks=masks, instances=instances, config=cfg, **options):
                 record = {"frame": result.frame, "targets": [t.as_json() for t in result.targets]}
                 jsonl.write(json.dumps(record, separators=(",", ":")) + "\n")
                 jsonl.flush()
@@ -1887,6 +2138,14 @@ def register(subparsers: Any) -> None:
     p.add_argument("video", nargs="?", type=Path, help="the video file")
     p.add_argument(
         "--masks", type=Path, metavar="DIR", help="a folder of foreground masks instead of a video"
+    )
+    p.add_argument(
+        "--instances",
+        type=Path,
+        metavar="DIR",
+        help="a folder of instance masks instead of a video: label images (8 or 16 bits, or "
+        "colour-coded) in which each id (colour) but 0 (black) is one person, the same in every "
+        "frame, as an instance-segmenting tracker writes them",
     )
     p.add_argument(
         "-o",
@@ -1975,8 +2234,9 @@ def register(subparsers: Any) -> None:
 
 
 def _run_cli(args: argparse.Namespace) -> int:
-    if (args.video is None) == (args.masks is None):
-        raise UserError("give either a VIDEO or --masks DIR (not both)")
+    given = [x for x in (args.video, args.masks, args.instances) if x is not None]
+    if len(given) != 1:
+        raise UserError("give one of a VIDEO, --masks DIR or --instances DIR")
     if args.history < 1:
         raise UserError("--history must be at least 1")
     if args.min_area < 0:
@@ -1991,19 +2251,23 @@ def _run_cli(args: argparse.Namespace) -> int:
     if not 0 <= args.own_recovery <= TrackConfig.own_outlines:
         raise UserError(f"--own-recovery must be between 0 and {TrackConfig.own_outlines}")
     models = models_option(args.models)
-    source = args.masks if args.masks is not None else args.video
+    source = given[0]
+    instances = args.instances is not None
     # fail on a bad source before creating any output
     try:
-        first = read_source(source, masks=args.masks is not None)
-        next(first, None)
+        first = read_source(source, masks=args.masks is not None, instances=instances)
+        image = next(first, None)
         first.close()
-    except SourceError as exc:
+        if instances and image is not None:
+            instance_labels(image)
+    except (SourceError, TypeError, ValueError) as exc:
         raise UserError(str(exc)) from None
     try:
         summary = run(
             source,
             args.out,
             masks=args.masks is not None,
+            instances=instances,
             video=not args.no_video,
             progress=not args.quiet,
             models=models,

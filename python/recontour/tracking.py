@@ -169,8 +169,10 @@ GROUPS: Final[tuple[str, ...]] = ("real", "figures")
 
 #: Tracker configurations: :class:`recontour.pipeline.TrackConfig` fields changed from the
 #: defaults (``models="poses"``: the pose models, :func:`recontour.models.pose_models`, in
-#: place of the six pedestrian models). The scenes' background subtractor learns at a fixed
-#: rate (:data:`recontour.demo.DEMO_SETTINGS`) in all of them.
+#: place of the six pedestrian models; ``instances=True``: the scene's exact instance masks,
+#: :meth:`recontour.walkers.Scene.instances`, tracked in place of its frames, as behind an
+#: instance-segmenting tracker). The scenes' background subtractor learns at a fixed rate
+#: (:data:`recontour.demo.DEMO_SETTINGS`) in all the others.
 CONFIGS: Final[dict[str, dict[str, Any]]] = {
     "default": {},
     "no-known-size": {"known_size": False},
@@ -181,6 +183,7 @@ CONFIGS: Final[dict[str, dict[str, Any]]] = {
     "join-gap-0": {"join_gap": 0.0},
     "opposite-sides": {"opposite_sides": True},
     "pose-models": {"models": "poses"},
+    "instances": {"instances": True},
 }
 
 _FRAMES: Final[int] = 96
@@ -392,7 +395,12 @@ def evaluate_tracking(
         per: dict[str, Any] = {}
         for (group, layout), scene in rendered.items():
             start = time.perf_counter()
-            results: list[FrameResult] = list(track(scene.frames, **options))
+            source = (
+                [scene.instances(i) for i in range(len(scene.frames))]
+                if options.get("instances")
+                else scene.frames
+            )
+            results: list[FrameResult] = list(track(source, **options))
             row = score(scene, results).as_json()
             row["frames"] = len(results)
             row["seconds"] = round(time.perf_counter() - start, 2)

@@ -472,6 +472,15 @@ class Scene:
             out |= p.visible
         return out
 
+    def instances(self, frame: int) -> NDArray[np.uint16]:
+        """The exact instance masks of a frame: each person's visible pixels labelled with
+        their id plus 1 (0: the background), as an instance-segmenting tracker would give
+        them (``recontour track --instances``)."""
+        out = np.zeros(self.background.shape[:2], np.uint16)
+        for p in self.truth[frame]:
+            out[p.visible] = p.id + 1
+        return out
+
     def pole_mask(self) -> Mask:
         """Where the poles are."""
         out = np.zeros(self.background.shape[:2], bool)
@@ -499,6 +508,15 @@ class Scene:
             cv2.imwrite(
                 str(folder / f"frame_{i:05d}.png"), self.foreground(i).astype(np.uint8) * 255
             )
+        return folder
+
+    def write_instances(self, folder: str | Path) -> Path:
+        """Write the exact instance masks (:meth:`instances`) as 16-bit ``frame_00000.png``,
+        ...; returns the folder."""
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        for i in range(len(self.frames)):
+            cv2.imwrite(str(folder / f"frame_{i:05d}.png"), self.instances(i))
         return folder
 
     def write_truth(self, path: str | Path) -> Path:
