@@ -99,7 +99,7 @@ def test_the_tracker_s_options_reach_the_run(
     seen: list[dict[str, object]] = []
     monkeypatch.setattr(pipeline, "run", lambda *a, **kw: seen.append(kw))
     flags = ["--no-known-size", "--tie-margin", "0", "--join-gap", "0.3", "--own-recovery", "0"]
-    flags.append("--own-veto")
+    flags += ["--own-veto", "--no-ground-order"]
     for extra in ([], flags):
         assert main(["track", str(clip), "-o", str(tmp_path / "o"), "-q", *extra]) == 0
     assert [kw["known_size"] for kw in seen] == [True, False]
@@ -107,6 +107,7 @@ def test_the_tracker_s_options_reach_the_run(
     assert seen[0]["tie_margin"] == pipeline.TrackConfig().tie_margin
     assert seen[0]["own_recovery"] == pipeline.TrackConfig().own_recovery
     assert (seen[0]["own_veto"], seen[1]["own_veto"]) == (False, True)
+    assert (seen[0]["ground_order"], seen[1]["ground_order"]) == (True, False)
 
 
 def test_models_by_name_or_file(

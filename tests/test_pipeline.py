@@ -17,6 +17,7 @@ from recontour._geometry import cyclic_runs, signed_area
 from recontour.cli import UserError
 from recontour.models import PedestrianModel, pedestrian_models
 from recontour.pipeline import (
+    CONTACT_SHARE,
     JOIN_ASPECT,
     JOIN_STRAIGHT,
     JOIN_WIDTH,
@@ -29,6 +30,7 @@ from recontour.pipeline import (
     _bridges,
     _components,
     _confirmed,
+    _depth_order,
     _fits,
     _gap,
     _inside,
@@ -472,20 +474,23 @@ def test_instance_regions_bridge_a_person_s_pieces_and_see_contacts() -> None:
     labels[30:130, 111:140] = 7
     labels[40:90, 170:190] = 9  # alone
     cfg = TrackConfig(min_area=50, join_min_area=50)
-    regions, bridges, touching = _instance_regions(labels, cfg)
+    found = _instance_regions(labels, cfg)
+    regions, bridges = found.regions, found.bridges
     by_id = {r.label: r for r in regions}
     assert sorted(by_id) == [3, 5, 7, 9]
     assert [r.area for r in regions] == sorted((r.area for r in regions), reverse=True)
     assert by_id[3].bbox == (10, 20, 40, 120)  # one region across the pole
     assert by_id[3].area == 40 * 120
     assert bridges.sum() == 8 * 120 and bridges[20:140, 22:30].all()
-    assert touching == {5, 7}
+    assert found.contacts == {5: {7}, 7: {5}}
+    assert found.rows[3] == (20, 140) and found.rows[9] == (40, 90)
     for r in regions:  # every contour on its own instance, in frame coordinates
         xy = np.round(r.contour).astype(int)
         on = labels[xy[:, 1], xy[:, 0]]
         assert ((on == r.label) | bridges[xy[:, 1], xy[:, 0]]).all()
     # without joins the larger piece alone is the person
-    regions, bridges, _ = _instance_regions(labels, replace(cfg, join_gap=0.0))
+    found = _instance_regions(labels, replace(cfg, join_gap=0.0))
+    regions, bridges = found.regions, found.bridges
     assert not bridges.any()
     assert {r.label: r.bbox for r in regions}[3] == (30, 20, 20, 120)
     # a wavy gap is not an occluder's: no bridge
@@ -494,9 +499,9 @@ def test_instance_regions_bridge_a_person_s_pieces_and_see_contacts() -> None:
     for y in range(20, 140):
         x = 26 + (y // 6) % 2 * 4
         wavy[y, x : x + 6] = 0
-    regions, bridges, _ = _instance_regions(wavy, cfg)
-    assert not bridges.any() and len(regions) == 1
-    assert _instance_regions(np.zeros((10, 10), np.int64), cfg)[0] == []
+    found = _instance_regions(wavy, cfg)
+    assert not found.bridges.any() and len(found.regions) == 1
+    assert _instance_regions(np.zeros((10, 10), np.int64), cfg).regions == []
 
 
 def test_instances_track_every_person_under_their_id(scene, results) -> None:  # type: ignore[no-untyped-def]
@@ -517,13 +522,35 @@ def test_instances_track_every_person_under_their_id(scene, results) -> None:  #
     assert "merge" not in events
 
 
+def test_people_in_contact_are_ordered_by_their_lowest_rows() -> None:
+    labels = np.zeros((200, 200), np.int64)
+    labels[20:150, 20:60] = 1  # behind: its lowest row is higher in the picture
+    labels[30:170, 60:100] = 2  # in front, touching it
+    labels[40:150, 140:170] = 3  # beside 4, their lowest rows 1 px apart: no order
+    labels[40:151, 170:190] = 4
+    cfg = TrackConfig(min_area=50)
+    found = _instance_regions(labels, cfg)
+    order = _depth_order(found, cfg)
+    assert sorted(order) == [1, 2]
+    in_front, behind = order[1]
+    assert behind is None and in_front is not None
+    assert in_front[30:150, 59].all() and not in_front[:, :58].any()  # next to 2 only
+    assert not in_front[labels == 1].any() or in_front[30:150, 59].all()
+    in_front, behind = order[2]
+    assert in_front is None and behind is not None and behind[20:150, 60].all()
+    assert _depth_order(found, replace(cfg, ground_order=False)) == {}
+    labels[30:200, 60:100] = 2  # reaching the frame's bottom: its lowest row unknown
+    assert _depth_order(_instance_regions(labels, cfg), cfg) == {}
+
+
 def test_instances_that_touch_are_contacts_not_merges() -> None:
     walkers = [
         Walker("right", (100.0, 206.0), 112.0, 4.0, period=14.0),
         Walker("left", (230.0, 196.0), 100.0, 4.0, period=14.0, shirt=(30, 150, 40)),
     ]
     crossing = make_scene(frames=30, walkers=walkers, seed=1, poles=[])
-    found = list(track([crossing.instances(i) for i in range(30)], instances=True))
+    crossing_frames = [crossing.instances(i) for i in range(30)]
+    found = list(track(crossing_frames, instances=True))
     s = score(crossing, found)
     assert (s.people_found, s.id_switches, s.fragments) == (2, 0, 0)
     assert s.crossing_frames >= 3 and s.crossing_found / s.crossing_frames >= 0.6
@@ -544,6 +571,29 @@ def test_instances_that_touch_are_contacts_not_merges() -> None:
                 assert t.event == "contact", result.frame
             if apart:
                 assert t.event is None, result.frame
+    # the one behind (nearer the horizon: walker 1) is found occluded where it meets the one
+    # in front, and only there; without the ground's order, in fewer frames
+    behind = [
+        (r, t)
+        for r in found
+        for t in r.targets
+        if t.id == 2
+        and t.occluded
+        and any("person" in o for p in crossing.truth[r.frame] for o in p.occluders)
+    ]
+    assert len(behind) >= 6
+    shared = 0
+    for r, t in behind:
+        front = next(p for p in crossing.truth[r.frame] if p.id == 0).visible
+        near = cv2.dilate(front.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+        xy = np.round(t.contour).astype(int)
+        at_front = near[xy[:, 1], xy[:, 0]]
+        if at_front.mean() >= CONTACT_SHARE:  # an outline shared with the one in front
+            shared += 1
+            assert (t.occluded_points == at_front).all(), r.frame
+    assert shared >= 5
+    unordered = list(track(crossing_frames, instances=True, ground_order=False))
+    assert sum(t.id == 2 and t.occluded for r in unordered for t in r.targets) < len(behind)
 
 
 def test_clean_mask_drops_shadows_and_specks() -> None:

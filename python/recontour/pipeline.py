@@ -46,9 +46,11 @@ Per frame:
 instance-segmenting tracker already gives each person's pixels under an id of their own
 (label images, :func:`instance_labels`), steps 1 to 3 are skipped: each id's pieces (a pole
 cuts a person in two) are bridged as a tracked person's are, the id is the track, and nothing
-merges; a region within :data:`CONTACT_GAP` px of another person's is a ``"contact"`` (one of
-the two hides the other there: the detector says which), neither alone nor steady. Steps 4 to
-6 are the same.
+merges; a region within :data:`CONTACT_GAP` px of another person's is a ``"contact"``,
+neither alone nor steady: one of the two hides the other there. Which one, the ground says
+(``ground_order``): the one whose lowest row is lower in the picture stands nearer the camera.
+The outline of the one behind is known to be occluded where it meets the one in front, as at a
+pole's bridges; the one in front keeps no flag there. Steps 4 to 6 are the same.
 
 Outputs (:func:`run`, ``recontour track``): ``tracks.jsonl`` (one line per frame, flushed frame by
 frame), ``annotated.mp4`` and ``summary.json``; the JSON lines schema is in :func:`run`.
@@ -62,7 +64,7 @@ import math
 import queue
 import threading
 import time
-from collections.abc import Callable, Generator, Iterable, Iterator, Sequence
+from collections.abc import Callable, Generator, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
@@ -308,6 +310,14 @@ class TrackConfig:
         four pole frames (16 of 21). Vetoing merged regions too lost crossings (38 -> 37, 32
         -> 29); without the size rule for the outlines, pole frames 124 and 101. No effect
         with ``own_recovery`` 0.
+    ground_order : bool
+        Instance masks only (``track(..., instances=True)``): of two people in contact, the
+        one whose lowest row is lower in the picture (by :data:`GROUND_MARGIN` of the taller
+        one's height) stands nearer the camera on the ground, in front. The other's outline
+        where they meet is then known to be occluded (reported, and the only part its
+        recovered contour replaces, as at a pole's bridges), and the front one's flags there
+        are withdrawn (its outline is its own). For a camera above the people's ground, as
+        surveillance cameras are; off when people stand at different heights (stairs).
     """
 
     history: int = 200
@@ -342,6 +352,7 @@ class TrackConfig:
     own_recovery: int = 8
     own_outlines: int = 24
     own_veto: bool = False
+    ground_order: bool = True
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tie_margin) and self.tie_margin >= 0):
@@ -915,6 +926,14 @@ def _on_bridge(points: FloatArray, bridges: NDArray[np.bool_]) -> NDArray[np.boo
     return out
 
 
+def _at(points: FloatArray, mask: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """``mask`` (a frame's) at each of ``points`` (x, y), rounded to the nearest pixel."""
+    h, w = mask.shape
+    xy = np.clip(np.round(points).astype(np.int64), 0, [w - 1, h - 1])
+    out: NDArray[np.bool_] = mask[xy[:, 1], xy[:, 0]]
+    return out
+
+
 def _bridged(region: Region, bridges: NDArray[np.bool_]) -> bool:
     """Whether ``region`` holds a bridge of :func:`join_fragments` (inside its outline, not
     only its box, which may overlap a neighbour's)."""
@@ -1005,22 +1024,36 @@ def instance_labels(image: ArrayLike) -> NDArray[np.int64]:
     return out
 
 
-def _instance_regions(
-    labels: NDArray[np.int64], cfg: TrackConfig
-) -> tuple[list[Region], NDArray[np.bool_], set[int]]:
+@dataclass(frozen=True, eq=False)
+class _Instances:
+    """One frame of instance masks, as :func:`_instance_regions` finds it."""
+
+    labels: NDArray[np.int64]
+    #: each instance's region (its ``label`` the id), largest first
+    regions: list[Region]
+    #: the bridges across occluders (a mask of the frame)
+    bridges: NDArray[np.bool_]
+    #: per id whose region lies within :data:`CONTACT_GAP` px of other instances, their ids
+    contacts: dict[int, set[int]]
+    #: per id, the instance's rows (all its pieces): first and one past the last
+    rows: dict[int, tuple[int, int]]
+
+
+def _instance_regions(labels: NDArray[np.int64], cfg: TrackConfig) -> _Instances:
     """Each instance's region in one frame of ids (:func:`instance_labels`), largest first,
     its ``label`` the id: its pieces of at least ``join_min_area`` px (an occluder in front of
     everybody, a pole, cuts a person in two) bridged across the background as a tracked
     person's are (:func:`_piece_bridges`, up to ``join_gap`` times the square root of its
-    pixels), then its largest component, if of at least ``min_area`` px. Also returns the
-    bridges (a mask of the frame) and the ids of the regions within :data:`CONTACT_GAP` px of
-    another instance."""
+    pixels), then its largest component, if of at least ``min_area`` px; with the bridges,
+    the instances each region lies within :data:`CONTACT_GAP` px of, and every instance's
+    rows."""
     bridges = np.zeros(labels.shape, np.bool_)
     regions: list[Region] = []
-    touching: set[int] = set()
+    contacts: dict[int, set[int]] = {}
+    rows: dict[int, tuple[int, int]] = {}
     ys, xs = np.nonzero(labels)
     if not len(ys):
-        return regions, bridges, touching
+        return _Instances(labels, regions, bridges, contacts, rows)
     values = labels[ys, xs]
     order = np.argsort(values, kind="stable")
     ids, starts = np.unique(values[order], return_index=True)
@@ -1028,6 +1061,7 @@ def _instance_regions(
         at = order[lo:hi]
         x0, y0 = int(xs[at].min()), int(ys[at].min())
         x1, y1 = int(xs[at].max()) + 1, int(ys[at].max()) + 1
+        rows[k] = (y0, y1)
         window = labels[y0:y1, x0:x1]
         comps = _components(window == k)
         if cfg.join_gap > 0 and comps.count > 2:
@@ -1060,16 +1094,65 @@ def _instance_regions(
         oy, ox = y0 + by - py0, x0 + bx - px0
         mine[oy : oy + bh, ox : ox + bw] = comps.labels[by : by + bh, bx : bx + bw] == r.label
         ring = cv2.dilate(mine, _kernel(2 * g + 1)).astype(np.bool_)
-        if (ring & (near != 0) & (near != k)).any():
-            touching.add(k)
+        others = near[ring & (near != 0) & (near != k)]
+        if len(others):
+            contacts[k] = set(np.unique(others).tolist())
     regions.sort(key=lambda r: -r.area)
-    return regions, bridges, touching
+    return _Instances(labels, regions, bridges, contacts, rows)
+
+
+def _depth_order(
+    found: _Instances, cfg: TrackConfig
+) -> dict[int, tuple[NDArray[np.bool_] | None, NDArray[np.bool_] | None]]:
+    """Per region in contact with others (:func:`_instance_regions`), the pixels of the frame
+    next to those in front of it and next to those behind it (touching them: one of the 8
+    neighbours of a pixel of theirs, as where one instance hides the other; None for none),
+    by the ground plane (:attr:`TrackConfig.ground_order`): of two people in
+    contact, the one whose lowest row is lower in the picture by more than
+    :data:`GROUND_MARGIN` of the taller one's height stands nearer the camera, in front. An
+    instance that reaches the frame's bottom row has no known lowest row and is ordered
+    against nobody."""
+    out: dict[int, tuple[NDArray[np.bool_] | None, NDArray[np.bool_] | None]] = {}
+    if not cfg.ground_order:
+        return out
+    height = found.labels.shape[0]
+    kernel = np.ones((3, 3), np.uint8)
+    for a, others in found.contacts.items():
+        top_a, bottom_a = found.rows[a]
+        front: list[int] = []
+        back: list[int] = []
+        for b in sorted(others):
+            top_b, bottom_b = found.rows[b]
+            if height in (bottom_a, bottom_b):
+                continue
+            margin = GROUND_MARGIN * max(bottom_a - top_a, bottom_b - top_b)
+            if bottom_b - bottom_a > margin:
+                front.append(b)
+            elif bottom_a - bottom_b > margin:
+                back.append(b)
+        if front or back:
+            near = [
+                cv2.dilate(np.isin(found.labels, ids).astype(np.uint8), kernel).astype(np.bool_)
+                if ids
+                else None
+                for ids in (front, back)
+            ]
+            out[a] = (near[0], near[1])
+    return out
 
 
 #: :func:`_instance_regions`: an instance within this many px of another touches it (the
 #: region's event is ``"contact"``): one person is in front of the other, so one of them is
 #: occluded there.
 CONTACT_GAP = 2
+#: :func:`_depth_order`: two people in contact are ordered by their lowest rows when these
+#: differ by more than this share of the taller one's height (a walker's lowest row moves
+#: with the gait by a few per cent).
+GROUND_MARGIN = 0.03
+#: ... and the one behind is known to be occluded where it touches the one in front when that
+#: is at least this share of its outline's points (two people may touch without either
+#: hiding the other).
+CONTACT_SHARE = 0.05
 
 
 # --------------------------------------------------------------------------------------------
@@ -1636,10 +1719,14 @@ def _frame(
     bridges: NDArray[np.bool_] | None,
     foreground: Image,
     image: Image,
+    *,
+    order: Mapping[int, tuple[NDArray[np.bool_] | None, NDArray[np.bool_] | None]] | None = None,
 ) -> FrameResult:
     """One frame's people, from its regions, their tracks (:meth:`Tracker.associate`) and
     events: model, occlusion, recovery and the tracks' histories (steps 4-6 of the module
-    doc)."""
+    doc); ``order``, per region label, the pixels near the people in front of it and behind
+    it (:func:`_depth_order`)."""
+    from recontour._api import occluded_points as traced_flags
     from recontour.models import rank_models
 
     cfg, chosen, threshold, params = (
@@ -1696,28 +1783,49 @@ def _frame(
         region, group, event = q.region, q.group, q.event
         det = min((next(found_all) for _ in q.references), key=_flagged)  # first of equals
         contour = np.asarray(det.target_points, dtype=np.float64)
+        traced = np.asarray(region.contour, np.float64)
         on_bridge = np.zeros(len(contour), bool)
         if event == "split" and bridges is not None and _spanning(region.bbox, bridges):
             on_bridge = _on_bridge(contour, bridges)  # an occluder hides them: known
-        found = _confirmed(group[0], bool(det.occluded) or bool(on_bridge.any()), cfg)
+        in_front, behind = (order or {}).get(region.label, (None, None))
+        known = on_bridge
+        if in_front is not None:
+            at_front = _at(contour, in_front)
+            if at_front.mean() >= CONTACT_SHARE:  # (not a hand's touch: a shared outline)
+                known = known | at_front
+            else:
+                in_front = None
+        occluded = bool(det.occluded)
+        if behind is not None and occluded:  # its outline is its own where it is in front
+            occluded = bool((det.target_occluded & ~_at(contour, behind)).any())
+        found = _confirmed(group[0], occluded or bool(known.any()), cfg)
         person = group[0]
         shown = det  # the detection whose flags and recovered contour are reported
         if found and cfg.own_recovery and len(person.own_outlines) >= cfg.own_recovery:
             mine = _own_detection(person, region.contour, q.size, params, cfg)
             if mine is None:  # the person's own outlines explain the region
                 # (a merge is an occlusion, and so are bridges across the person)
-                found = bool(on_bridge.any()) or not (cfg.own_veto and len(group) == 1)
+                found = bool(known.any()) or not (cfg.own_veto and len(group) == 1)
             # the same target, resampled alike: the flags index the same points
             elif len(mine.target_occluded) == len(contour):
                 shown = mine
-        if found and bridges is not None and on_bridge.any():  # the occluder is known: there
-            occluded_points = on_bridge
-            at_bridges = _on_bridge(np.asarray(region.contour, np.float64), bridges)
-            recovered = recovered_contour(shown, region.contour, flags=at_bridges)
+        if found and known.any():  # the occluder is known: there
+            occluded_points = known
+            flags = np.zeros(len(traced), bool)
+            if on_bridge.any() and bridges is not None:
+                flags |= _on_bridge(traced, bridges)
+            if in_front is not None:
+                flags |= _at(traced, in_front)
+            recovered = recovered_contour(shown, region.contour, flags=flags)
+        elif found and behind is not None:
+            occluded_points = np.asarray(shown.target_occluded, dtype=bool) & ~_at(contour, behind)
+            flags = traced_flags(shown, region.contour) & ~_at(traced, behind)
+            recovered = recovered_contour(shown, region.contour, flags=flags)
+            found = bool(occluded_points.any())
         elif found:
             occluded_points = np.asarray(shown.target_occluded, dtype=bool)
             recovered = recovered_contour(shown, region.contour)
-        else:
+        if not found:
             occluded_points = np.zeros(len(contour), bool)
             recovered = np.array(region.contour, dtype=np.float64)
         targets.append(
@@ -1822,24 +1930,32 @@ def track(
     context = _Context(cfg, chosen, threshold, params)
     if instances:
 
-        def labelled(
-            frame: Image,
-        ) -> tuple[list[Region], NDArray[np.bool_], set[int], Image, Image]:
+        def labelled(frame: Image) -> tuple[_Instances, Any, Image, Image]:
             labels = instance_labels(frame)
-            regions, bridges, touching = _instance_regions(labels, cfg)
+            found = _instance_regions(labels, cfg)
             foreground = np.where(labels > 0, 255, 0).astype(np.uint8)
             image = cv2.cvtColor(np.where(labels > 0, 160, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
-            return regions, bridges, touching, foreground, image
+            return found, _depth_order(found, cfg), foreground, image
 
         frames = _ahead(read_source(source, instances=True), labelled, PREFETCH)
-        for index, (regions, bridges, touching, foreground, image) in enumerate(frames):
+        for index, (found, order, foreground, image) in enumerate(frames):
+            regions, bridges = found.regions, found.bridges
             assigned = tracker.associate(regions)
             events = [
-                _event(r, g, bridges, cfg, contact=r.label in touching)
+                _event(r, g, bridges, cfg, contact=r.label in found.contacts)
                 for r, g in zip(regions, assigned, strict=True)
             ]
             yield _frame(
-                context, tracker, index, regions, assigned, events, bridges, foreground, image
+                context,
+                tracker,
+                index,
+                regions,
+                assigned,
+                events,
+                bridges,
+                foreground,
+                image,
+                order=order,
             )
         return
     separations = _ahead(read_source(source, masks=masks), separated, PREFETCH)
@@ -2228,6 +2344,12 @@ def register(subparsers: Any) -> None:
         help="do not report an occlusion that the person's own recent outlines explain "
         "(fewer false alarms, fewer occlusions found)",
     )
+    p.add_argument(
+        "--no-ground-order",
+        action="store_true",
+        help="with --instances: do not take the person whose lowest row is lower in the picture "
+        "as the one in front where two meet (by default it is: a camera above their ground)",
+    )
     p.add_argument("--no-video", action="store_true", help="do not write annotated.mp4")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run_cli)
@@ -2283,6 +2405,7 @@ def _run_cli(args: argparse.Namespace) -> int:
             known_size=not args.no_known_size,
             own_recovery=args.own_recovery,
             own_veto=args.own_veto,
+            ground_order=not args.no_ground_order,
         )
     except SourceError as exc:
         raise UserError(str(exc)) from None

@@ -184,6 +184,7 @@ CONFIGS: Final[dict[str, dict[str, Any]]] = {
     "opposite-sides": {"opposite_sides": True},
     "pose-models": {"models": "poses"},
     "instances": {"instances": True},
+    "instances-no-ground-order": {"instances": True, "ground_order": False},
 }
 
 _FRAMES: Final[int] = 96
