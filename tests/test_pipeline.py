@@ -21,6 +21,7 @@ from recontour.pipeline import (
     JOIN_ASPECT,
     JOIN_STRAIGHT,
     JOIN_WIDTH,
+    Pipeline,
     Region,
     SourceError,
     TrackConfig,
@@ -520,6 +521,32 @@ def test_instances_track_every_person_under_their_id(scene, results) -> None:  #
             assert visible[t.id][xy[:, 1], xy[:, 0]].mean() > 0.5  # the outline of its own
             events.add(t.event)
     assert "merge" not in events
+
+
+def test_a_pipeline_fed_frame_by_frame_is_track(scene, results) -> None:  # type: ignore[no-untyped-def]
+    def same(a: Any, b: Any) -> None:
+        assert a.frame == b.frame and a.rejected == b.rejected
+        assert len(a.targets) == len(b.targets)
+        for s, t in zip(a.targets, b.targets, strict=True):
+            assert (s.id, s.bbox, s.model, s.occluded, s.event) == (
+                t.id,
+                t.bbox,
+                t.model,
+                t.occluded,
+                t.event,
+            )
+            assert np.array_equal(s.recovered, t.recovered)
+            assert np.array_equal(s.occluded_points, t.occluded_points)
+
+    pipeline = Pipeline(**SETTINGS)
+    for frame, expected in zip(scene.frames, results, strict=True):
+        same(pipeline.process(frame), expected)
+    labels = [scene.instances(i) for i in range(len(scene.frames))]
+    pipeline = Pipeline(instances=True)
+    for frame, expected in zip(labels, track(labels, instances=True), strict=True):
+        same(pipeline.process(frame), expected)
+    with pytest.raises(TypeError, match="integer ids"):
+        Pipeline(instances=True).process(np.zeros((8, 8)))
 
 
 def test_people_in_contact_are_ordered_by_their_lowest_rows() -> None:

@@ -1851,6 +1851,174 @@ def _frame(
     return FrameResult(index, targets, foreground, image, rejected)
 
 
+@dataclass(frozen=True, eq=False)
+class _Prepared:
+    """A frame made ready for :meth:`Pipeline._step` (ahead of it, in order)."""
+
+    foreground: Image
+    image: Image
+    #: the foreground's components (a video or masks)
+    components: _Components | None = None
+    #: the instances and their ground order (instance masks)
+    instances: _Instances | None = None
+    order: dict[int, tuple[NDArray[np.bool_] | None, NDArray[np.bool_] | None]] | None = None
+
+
+class Pipeline:
+    """The tracking pipeline fed one frame at a time: :func:`track` for a loop that has its
+    frames already (a camera's, another tracker's instance masks).
+
+    Parameters
+    ----------
+    masks : bool, optional, keyword-only
+        Whether the frames are foreground masks (default: 2-D arrays are).
+    instances : bool, optional, keyword-only
+        Whether the frames are instance masks (see :func:`track`).
+    config : TrackConfig, optional, keyword-only
+    models : sequence of PedestrianModel, optional, keyword-only
+    params : recontour.Params, optional, keyword-only
+    **settings
+        As for :func:`track`.
+
+    Examples
+    --------
+    >>> from recontour.pipeline import Pipeline
+    >>> from recontour.walkers import make_scene
+    >>> scene = make_scene(frames=24)  # three walkers; their instance masks, ids 1, 2, 3
+    >>> pipeline = Pipeline(instances=True)
+    >>> results = [pipeline.process(scene.instances(i)) for i in range(24)]
+    >>> results[-1].frame, sorted({t.id for r in results for t in r.targets})
+    (23, [1, 2, 3])
+    """
+
+    def __init__(
+        self,
+        *,
+        masks: bool | None = None,
+        instances: bool = False,
+        config: TrackConfig | None = None,
+        models: Sequence[Any] | None = None,
+        params: Any = None,
+        **settings: Any,
+    ) -> None:
+        from recontour.models import pedestrian_models, shipped_not_a_person
+
+        cfg = replace(config or TrackConfig(), **settings)
+        chosen = list(pedestrian_models() if models is None else models)
+        threshold = shipped_not_a_person() if cfg.not_a_person is None else cfg.not_a_person
+        self.config = cfg
+        self.masks = masks
+        self.instances = instances
+        self._context = _Context(cfg, chosen, threshold, params)
+        self._subtractor = cv2.createBackgroundSubtractorMOG2(
+            history=cfg.history, varThreshold=cfg.var_threshold, detectShadows=cfg.detect_shadows
+        )
+        self._tracker = _InstanceTracker(cfg) if instances else Tracker(cfg)
+        self._index = 0
+
+    def process(self, frame: ArrayLike) -> FrameResult:
+        """The next frame's people, their occlusions and recovered contours.
+
+        Parameters
+        ----------
+        frame : array-like
+            A BGR frame, a 2-D mask, or instance masks, as the pipeline was made for.
+
+        Returns
+        -------
+        FrameResult
+            Its ``frame`` counts the frames processed before it.
+
+        Raises
+        ------
+        TypeError, ValueError
+            For instance masks that are not ids (:func:`instance_labels`).
+        """
+        return self._step(self._prepare(frame))
+
+    def _prepare(self, frame: ArrayLike) -> _Prepared:
+        """The part of :meth:`process` that :func:`track` runs ahead, in a thread of its own
+        (in frame order: the background subtractor has a state)."""
+        cfg = self.config
+        frame = np.asarray(frame)
+        if self.instances:
+            labels = instance_labels(frame)
+            found = _instance_regions(labels, cfg)
+            foreground = np.where(labels > 0, 255, 0).astype(np.uint8)
+            image = cv2.cvtColor(np.where(labels > 0, 160, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
+            return _Prepared(foreground, image, instances=found, order=_depth_order(found, cfg))
+        is_mask = frame.ndim == 2 if self.masks is None else self.masks
+        if is_mask:
+            grey = frame if frame.ndim == 2 else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
+            foreground = clean_mask(np.where(grey != 0, 255, 0).astype(np.uint8), cfg)
+            image = cv2.cvtColor(np.where(grey != 0, 160, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
+        else:
+            if frame.ndim == 2:
+                frame = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
+            raw = self._subtractor.apply(frame, learningRate=cfg.learning_rate)
+            foreground, image = clean_mask(raw, cfg), frame
+        return _Prepared(foreground, image, components=_components(foreground))
+
+    def _step(self, ready: _Prepared) -> FrameResult:
+        """The rest of :meth:`process`: regions, tracks, events, then :func:`_frame`."""
+        cfg, tracker = self.config, self._tracker
+        index = self._index
+        self._index += 1
+        if ready.instances is not None:
+            found = ready.instances
+            regions, bridges = found.regions, found.bridges
+            assigned = tracker.associate(regions)
+            events = [
+                _event(r, g, bridges, cfg, contact=r.label in found.contacts)
+                for r, g in zip(regions, assigned, strict=True)
+            ]
+            return _frame(
+                self._context,
+                tracker,
+                index,
+                regions,
+                assigned,
+                events,
+                bridges,
+                ready.foreground,
+                ready.image,
+                order=ready.order,
+            )
+        components = ready.components
+        assert components is not None
+        joins: NDArray[np.bool_] | None = None
+        if cfg.join_gap > 0:
+            known = [t for t in tracker.tracks if t.areas]
+            joined, bridges, halves = _join(
+                components,
+                [t.expected_bbox(cfg.area_window) for t in known],
+                [t.largest_size(3 * cfg.area_window, JOIN_SLACK) for t in known],
+                [max(t.areas[-3 * cfg.area_window :]) * JOIN_AREA for t in known],
+                [cfg.join_gap * math.sqrt(t.median_area(cfg.area_window)) for t in known],
+                min_area=cfg.join_min_area,
+                pair_gap=cfg.join_gap,
+            )
+            for group, pixels in halves:  # pieces of one person (or a merge) tracked apart
+                tracker.absorb([known[k] for k in group], pixels)
+            if bridges.any():
+                components = _components(joined)
+            joins = bridges
+        regions = _regions(components, cfg.min_area)
+        assigned = tracker.associate(regions)
+        events = [_event(r, g, joins, cfg) for r, g in zip(regions, assigned, strict=True)]
+        return _frame(
+            self._context,
+            tracker,
+            index,
+            regions,
+            assigned,
+            events,
+            joins,
+            ready.foreground,
+            ready.image,
+        )
+
+
 def track(
     source: str | Path | Iterable[Image],
     *,
@@ -1903,83 +2071,12 @@ def track(
     >>> len(results)
     20
     """
-    from recontour.models import pedestrian_models, shipped_not_a_person
-
-    cfg = replace(config or TrackConfig(), **settings)
-    chosen = list(pedestrian_models() if models is None else models)
-    threshold = shipped_not_a_person() if cfg.not_a_person is None else cfg.not_a_person
-    subtractor = cv2.createBackgroundSubtractorMOG2(
-        history=cfg.history, varThreshold=cfg.var_threshold, detectShadows=cfg.detect_shadows
+    pipeline = Pipeline(
+        masks=masks, instances=instances, config=config, models=models, params=params, **settings
     )
-    tracker = _InstanceTracker(cfg) if instances else Tracker(cfg)
-
-    def separated(frame: Image) -> tuple[Image, Image, _Components]:
-        frame = np.asarray(frame)
-        is_mask = frame.ndim == 2 if masks is None else masks
-        if is_mask:
-            grey = frame if frame.ndim == 2 else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
-            foreground = clean_mask(np.where(grey != 0, 255, 0).astype(np.uint8), cfg)
-            image = cv2.cvtColor(np.where(grey != 0, 160, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
-        else:
-            if frame.ndim == 2:
-                frame = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
-            raw = subtractor.apply(frame, learningRate=cfg.learning_rate)
-            foreground, image = clean_mask(raw, cfg), frame
-        return foreground, image, _components(foreground)
-
-    context = _Context(cfg, chosen, threshold, params)
-    if instances:
-
-        def labelled(frame: Image) -> tuple[_Instances, Any, Image, Image]:
-            labels = instance_labels(frame)
-            found = _instance_regions(labels, cfg)
-            foreground = np.where(labels > 0, 255, 0).astype(np.uint8)
-            image = cv2.cvtColor(np.where(labels > 0, 160, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
-            return found, _depth_order(found, cfg), foreground, image
-
-        frames = _ahead(read_source(source, instances=True), labelled, PREFETCH)
-        for index, (found, order, foreground, image) in enumerate(frames):
-            regions, bridges = found.regions, found.bridges
-            assigned = tracker.associate(regions)
-            events = [
-                _event(r, g, bridges, cfg, contact=r.label in found.contacts)
-                for r, g in zip(regions, assigned, strict=True)
-            ]
-            yield _frame(
-                context,
-                tracker,
-                index,
-                regions,
-                assigned,
-                events,
-                bridges,
-                foreground,
-                image,
-                order=order,
-            )
-        return
-    separations = _ahead(read_source(source, masks=masks), separated, PREFETCH)
-    for index, (foreground, image, components) in enumerate(separations):
-        bridges = None
-        if cfg.join_gap > 0:
-            known = [t for t in tracker.tracks if t.areas]
-            joined, bridges, halves = _join(
-                components,
-                [t.expected_bbox(cfg.area_window) for t in known],
-                [t.largest_size(3 * cfg.area_window, JOIN_SLACK) for t in known],
-                [max(t.areas[-3 * cfg.area_window :]) * JOIN_AREA for t in known],
-                [cfg.join_gap * math.sqrt(t.median_area(cfg.area_window)) for t in known],
-                min_area=cfg.join_min_area,
-                pair_gap=cfg.join_gap,
-            )
-            for group, pixels in halves:  # pieces of one person (or a merge) tracked apart
-                tracker.absorb([known[k] for k in group], pixels)
-            if bridges.any():
-                components = _components(joined)
-        regions = _regions(components, cfg.min_area)
-        assigned = tracker.associate(regions)
-        events = [_event(r, g, bridges, cfg) for r, g in zip(regions, assigned, strict=True)]
-        yield _frame(context, tracker, index, regions, assigned, events, bridges, foreground, image)
+    frames = read_source(source, masks=masks, instances=instances)
+    for ready in _ahead(frames, pipeline._prepare, PREFETCH):
+        yield pipeline._step(ready)
 
 
 # --------------------------------------------------------------------------------------------
