@@ -244,3 +244,31 @@ def test_flag_diff_counts_and_draws_what_two_runs_flag_differently(
     assert (tmp_path / "d" / "only-a.jpg").is_file() and (tmp_path / "d" / "only-b.jpg").is_file()
     points = flag_diff.flagged_points(target(person, True))
     assert points.tolist() == [square[3], square[0]]
+
+
+def test_ground_sheet_draws_the_pairs_the_ground_orders(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import importlib.util
+
+    import cv2
+    import numpy as np
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("sheet", root / "scripts" / "ground_sheet.py")
+    assert spec is not None and spec.loader is not None
+    sheet = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sheet)
+    folder = tmp_path / "masks"
+    folder.mkdir()
+    pair = np.zeros((200, 200), np.uint16)
+    pair[20:150, 20:60] = 1  # behind 2 (its lowest row higher)
+    pair[30:170, 60:100] = 2
+    pair[40:150, 140:170] = 3  # alone
+    cv2.imwrite(str(folder / "a.png"), pair)
+    cv2.imwrite(str(folder / "b.png"), np.where(pair == 3, 3, 0).astype(np.uint16))
+    assert sheet.main([str(folder), "--out", str(tmp_path / "out")]) == 0
+    assert "2 images, 1 with people ordered by the ground, 1 pairs" in capsys.readouterr().out
+    drawn = cv2.imread(str(tmp_path / "out" / "ground-0.png"))
+    assert drawn.shape == (sheet.TILE, 6 * sheet.TILE, 3)
+    assert (drawn == (40, 40, 200)).all(axis=2).any() and (drawn == (40, 180, 40)).all(axis=2).any()

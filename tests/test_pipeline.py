@@ -44,6 +44,7 @@ from recontour.pipeline import (
     _union,
     clean_mask,
     foreground_regions,
+    ground_order,
     instance_labels,
     join_fragments,
     read_source,
@@ -566,8 +567,10 @@ def test_people_in_contact_are_ordered_by_their_lowest_rows() -> None:
     in_front, behind = order[2]
     assert in_front is None and behind is not None and behind[20:150, 60].all()
     assert _depth_order(found, replace(cfg, ground_order=False)) == {}
+    assert ground_order(labels, config=cfg) == [(1, 2)]
     labels[30:200, 60:100] = 2  # reaching the frame's bottom: its lowest row unknown
     assert _depth_order(_instance_regions(labels, cfg), cfg) == {}
+    assert ground_order(labels, config=cfg) == []
 
 
 def test_instances_that_touch_are_contacts_not_merges() -> None:

@@ -1101,44 +1101,84 @@ def _instance_regions(labels: NDArray[np.int64], cfg: TrackConfig) -> _Instances
     return _Instances(labels, regions, bridges, contacts, rows)
 
 
-def _depth_order(
-    found: _Instances, cfg: TrackConfig
-) -> dict[int, tuple[NDArray[np.bool_] | None, NDArray[np.bool_] | None]]:
-    """Per region in contact with others (:func:`_instance_regions`), the pixels of the frame
-    next to those in front of it and next to those behind it (touching them: one of the 8
-    neighbours of a pixel of theirs, as where one instance hides the other; None for none),
-    by the ground plane (:attr:`TrackConfig.ground_order`): of two people in
-    contact, the one whose lowest row is lower in the picture by more than
-    :data:`GROUND_MARGIN` of the taller one's height stands nearer the camera, in front. An
-    instance that reaches the frame's bottom row has no known lowest row and is ordered
-    against nobody."""
-    out: dict[int, tuple[NDArray[np.bool_] | None, NDArray[np.bool_] | None]] = {}
-    if not cfg.ground_order:
-        return out
+def ground_order(labels: ArrayLike, *, config: TrackConfig | None = None) -> list[tuple[int, int]]:
+    """Who stands in front of whom, among the people of one frame of instance masks who touch.
+
+    Of two instances in contact (their regions, as the tracker finds them, within
+    :data:`CONTACT_GAP` px), the one whose lowest row is lower in the picture by more than
+    :data:`GROUND_MARGIN` of the taller one's height stands nearer the camera, on the ground
+    seen from above (a surveillance camera): it is in front. An instance that reaches the
+    frame's bottom row has no known lowest row and is ordered against nobody.
+
+    Parameters
+    ----------
+    labels : array-like
+        Instance masks (:func:`instance_labels`).
+    config : TrackConfig, keyword-only
+        For ``min_area``, ``join_gap`` and ``join_min_area`` (default ``TrackConfig()``).
+
+    Returns
+    -------
+    list of (int, int)
+        (behind, in front) pairs of ids, sorted.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from recontour.pipeline import ground_order
+    >>> labels = np.zeros((200, 200), np.uint8)
+    >>> labels[20:150, 20:60] = 1  # its lowest row higher in the picture: farther
+    >>> labels[30:170, 60:100] = 2
+    >>> ground_order(labels)
+    [(1, 2)]
+    """
+    cfg = config or TrackConfig()
+    return _ordered(_instance_regions(instance_labels(labels), cfg))
+
+
+def _ordered(found: _Instances) -> list[tuple[int, int]]:
+    """:func:`ground_order` of a frame's instances."""
     height = found.labels.shape[0]
-    kernel = np.ones((3, 3), np.uint8)
+    pairs: list[tuple[int, int]] = []
     for a, others in found.contacts.items():
         top_a, bottom_a = found.rows[a]
-        front: list[int] = []
-        back: list[int] = []
-        for b in sorted(others):
+        for b in others:
             top_b, bottom_b = found.rows[b]
             if height in (bottom_a, bottom_b):
                 continue
             margin = GROUND_MARGIN * max(bottom_a - top_a, bottom_b - top_b)
             if bottom_b - bottom_a > margin:
-                front.append(b)
+                pairs.append((a, b))
             elif bottom_a - bottom_b > margin:
-                back.append(b)
-        if front or back:
-            near = [
-                cv2.dilate(np.isin(found.labels, ids).astype(np.uint8), kernel).astype(np.bool_)
-                if ids
-                else None
-                for ids in (front, back)
-            ]
-            out[a] = (near[0], near[1])
-    return out
+                pairs.append((b, a))
+    return sorted(set(pairs))
+
+
+def _depth_order(
+    found: _Instances, cfg: TrackConfig
+) -> dict[int, tuple[NDArray[np.bool_] | None, NDArray[np.bool_] | None]]:
+    """Per region in contact with others and ordered against them (:func:`ground_order`, when
+    :attr:`TrackConfig.ground_order`), the pixels of the frame next to those in front of it and
+    next to those behind it (touching them: one of the 8 neighbours of a pixel of theirs, as
+    where one instance hides the other; None for none)."""
+    if not cfg.ground_order:
+        return {}
+    front: dict[int, list[int]] = {}
+    back: dict[int, list[int]] = {}
+    for behind, ahead in _ordered(found):
+        front.setdefault(behind, []).append(ahead)
+        back.setdefault(ahead, []).append(behind)
+    kernel = np.ones((3, 3), np.uint8)
+
+    def near(ids: list[int] | None) -> NDArray[np.bool_] | None:
+        if not ids:
+            return None
+        out: NDArray[np.bool_] = cv2.dilate(
+            np.isin(found.labels, ids).astype(np.uint8), kernel
+        ).astype(np.bool_)
+        return out
+
+    return {a: (near(front.get(a)), near(back.get(a))) for a in sorted({*front, *back})}
 
 
 #: :func:`_instance_regions`: an instance within this many px of another touches it (the
