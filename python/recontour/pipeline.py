@@ -2004,48 +2004,35 @@ class Pipeline:
         cfg, tracker = self.config, self._tracker
         index = self._index
         self._index += 1
+        joins: NDArray[np.bool_] | None = None
+        contacts: dict[int, set[int]] = {}
         if ready.instances is not None:
             found = ready.instances
-            regions, bridges = found.regions, found.bridges
-            assigned = tracker.associate(regions)
-            events = [
-                _event(r, g, bridges, cfg, contact=r.label in found.contacts)
-                for r, g in zip(regions, assigned, strict=True)
-            ]
-            return _frame(
-                self._context,
-                tracker,
-                index,
-                regions,
-                assigned,
-                events,
-                bridges,
-                ready.foreground,
-                ready.image,
-                order=ready.order,
-            )
-        components = ready.components
-        assert components is not None
-        joins: NDArray[np.bool_] | None = None
-        if cfg.join_gap > 0:
-            known = [t for t in tracker.tracks if t.areas]
-            joined, bridges, halves = _join(
-                components,
-                [t.expected_bbox(cfg.area_window) for t in known],
-                [t.largest_size(3 * cfg.area_window, JOIN_SLACK) for t in known],
-                [max(t.areas[-3 * cfg.area_window :]) * JOIN_AREA for t in known],
-                [cfg.join_gap * math.sqrt(t.median_area(cfg.area_window)) for t in known],
-                min_area=cfg.join_min_area,
-                pair_gap=cfg.join_gap,
-            )
-            for group, pixels in halves:  # pieces of one person (or a merge) tracked apart
-                tracker.absorb([known[k] for k in group], pixels)
-            if bridges.any():
-                components = _components(joined)
-            joins = bridges
-        regions = _regions(components, cfg.min_area)
+            regions, joins, contacts = found.regions, found.bridges, found.contacts
+        else:
+            components = ready.components
+            assert components is not None
+            if cfg.join_gap > 0:
+                known = [t for t in tracker.tracks if t.areas]
+                joined, joins, halves = _join(
+                    components,
+                    [t.expected_bbox(cfg.area_window) for t in known],
+                    [t.largest_size(3 * cfg.area_window, JOIN_SLACK) for t in known],
+                    [max(t.areas[-3 * cfg.area_window :]) * JOIN_AREA for t in known],
+                    [cfg.join_gap * math.sqrt(t.median_area(cfg.area_window)) for t in known],
+                    min_area=cfg.join_min_area,
+                    pair_gap=cfg.join_gap,
+                )
+                for group, pixels in halves:  # pieces of one person (or a merge) tracked apart
+                    tracker.absorb([known[k] for k in group], pixels)
+                if joins.any():
+                    components = _components(joined)
+            regions = _regions(components, cfg.min_area)
         assigned = tracker.associate(regions)
-        events = [_event(r, g, joins, cfg) for r, g in zip(regions, assigned, strict=True)]
+        events = [
+            _event(r, g, joins, cfg, contact=r.label in contacts)
+            for r, g in zip(regions, assigned, strict=True)
+        ]
         return _frame(
             self._context,
             tracker,
@@ -2056,6 +2043,7 @@ class Pipeline:
             joins,
             ready.foreground,
             ready.image,
+            order=ready.order,
         )
 
 
