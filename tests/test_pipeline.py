@@ -584,6 +584,9 @@ def test_instances_that_touch_are_contacts_not_merges() -> None:
     s = score(crossing, found)
     assert (s.people_found, s.id_switches, s.fragments) == (2, 0, 0)
     assert s.crossing_frames >= 3 and s.crossing_found / s.crossing_frames >= 0.6
+    # the one behind is recovered nearer the outline the other hides than the observed one
+    assert s.crossing_recovered >= 3
+    assert s.crossing_recovery_error < 0.7 * s.crossing_visible_error
     for result in found:
         people = crossing.truth[result.frame]
         hidden = any("person" in o for p in people for o in p.occluders)

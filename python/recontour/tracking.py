@@ -323,15 +323,16 @@ def _track_options(config: Mapping[str, Any]) -> dict[str, Any]:
 def _total(rows: Iterable[Mapping[str, Any]]) -> dict[str, Any]:
     """:class:`recontour.walkers.SceneScore`'s counts (and the frames) summed over scenes; its
     shares and distances, which :func:`recontour.walkers.score` averages over a scene's pole
-    frames found, averaged over all of them."""
+    frames found (its crossing frames recovered), averaged over all of them."""
     rows = list(rows)
-    found = sum(r["pole_found"] for r in rows)
     total: dict[str, Any] = {"frames": int(sum(r["frames"] for r in rows))}
     for f in dataclasses.fields(SceneScore):
         if f.type == "int":
             total[f.name] = int(sum(r[f.name] for r in rows))
-        else:
-            weighted = sum(r[f.name] * r["pole_found"] for r in rows)
+        else:  # over the frames each is a mean over
+            by = "crossing_recovered" if f.name.startswith("crossing_") else "pole_found"
+            found = sum(r[by] for r in rows)
+            weighted = sum(r[f.name] * r[by] for r in rows)
             total[f.name] = round(weighted / found, 3) if found else 0.0
     total["seconds"] = round(sum(r["seconds"] for r in rows), 2)
     return total
@@ -425,20 +426,29 @@ def _ratio(found: int, of: int) -> str:
     return f"{found}/{of}" if of else "-"
 
 
+def _pair(recovered: float, observed: float, over: int) -> str:
+    return f"{recovered:.1f} / {observed:.1f}" if over else "-"
+
+
 def markdown(report: Mapping[str, Any]) -> str:
     """The report of :func:`evaluate_tracking` as Markdown tables: one row per configuration
     and group (totals over the layouts), then one per layout of the default configuration."""
     head = (
         "| {first} | group | pole found | at the pole | recovered / observed px | crossing found "
-        "| false alarms | id switches | fragments | fps |\n" + "|---" * 10 + "|"
+        "| crossing recovered / observed px | false alarms | id switches | fragments | fps |\n"
+        + "|---" * 11
+        + "|"
     )
 
     def row(label: str, group: str, s: Mapping[str, Any]) -> str:
         fps = s["frames"] / s["seconds"] if s["seconds"] else 0.0
+        behind = _pair(
+            s["crossing_recovery_error"], s["crossing_visible_error"], s["crossing_recovered"]
+        )
         return (
             f"| {label} | {group} | {_ratio(s['pole_found'], s['pole_frames'])} "
             f"| {s['pole_located']:.2f} | {s['recovery_error']:.1f} / {s['visible_error']:.1f} "
-            f"| {_ratio(s['crossing_found'], s['crossing_frames'])} "
+            f"| {_ratio(s['crossing_found'], s['crossing_frames'])} | {behind} "
             f"| {_ratio(s['false_alarms'], s['clear_frames'])} | {s['id_switches']} "
             f"| {s['fragments']} | {fps:.0f} |"
         )

@@ -786,6 +786,12 @@ class SceneScore:
         contour to the recovered contour.
     visible_error : float
         The same distance to the observed contour (what recovery should beat).
+    crossing_recovered : int
+        Crossing frames found whose region holds that person alone (as instance masks give
+        them; a merged region holds the others too, and its contour is not the person's).
+    crossing_recovery_error, crossing_visible_error : float
+        Over those, the mean distance (px) from the part of the true contour that people hide
+        to the recovered contour, and to the observed one.
     """
 
     people: int = 0
@@ -801,6 +807,9 @@ class SceneScore:
     false_alarms: int = 0
     recovery_error: float = 0.0
     visible_error: float = 0.0
+    crossing_recovered: int = 0
+    crossing_recovery_error: float = 0.0
+    crossing_visible_error: float = 0.0
 
     def as_json(self) -> dict[str, Any]:
         """The score as a JSON-serialisable dict."""
@@ -843,6 +852,8 @@ def score(
     located: list[float] = []
     rec_err: list[float] = []
     vis_err: list[float] = []
+    cross_rec: list[float] = []
+    cross_vis: list[float] = []
     for result in results:
         people = scene.truth[result.frame]
         for p in people:
@@ -872,6 +883,7 @@ def score(
             if kept not in (target.id, *target.merged_ids):
                 out.id_switches += int(kept is not None)
                 last_id[person.id] = target.id
+            alone = len([o for o in overlaps if o[0] > 0.05 * person.visible.sum()]) == 1
             for n, p in overlaps:
                 hidden_by_people = all(o.startswith("person:") for o in p.occluders)
                 if (
@@ -881,7 +893,18 @@ def score(
                     and n > 0.5 * p.visible.sum()
                 ):
                     crossing[p.id] = bool(target.occluded)
-            alone = len([o for o in overlaps if o[0] > 0.05 * person.visible.sum()]) == 1
+                    if target.occluded and alone and p is person:
+                        truth = p.contour()
+                        ti = np.clip(truth.astype(int), 0, [w - 1, h - 1])
+                        hidden = truth[~p.visible[ti[:, 1], ti[:, 0]]]
+                        if len(hidden):
+                            out.crossing_recovered += 1
+                            cross_rec.append(
+                                float(distances_to_polygon(hidden, target.recovered).mean())
+                            )
+                            cross_vis.append(
+                                float(distances_to_polygon(hidden, target.contour).mean())
+                            )
             if not person.occluders and alone:
                 out.clear_frames += 1
                 out.false_alarms += int(target.occluded)
@@ -907,4 +930,6 @@ def score(
     out.pole_located = float(np.mean(located)) if located else 0.0
     out.recovery_error = float(np.mean(rec_err)) if rec_err else 0.0
     out.visible_error = float(np.mean(vis_err)) if vis_err else 0.0
+    out.crossing_recovery_error = float(np.mean(cross_rec)) if cross_rec else 0.0
+    out.crossing_visible_error = float(np.mean(cross_vis)) if cross_vis else 0.0
     return out
