@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 
@@ -67,6 +68,26 @@ def test_the_low_wall_hides_legs() -> None:
         ys = np.flatnonzero(p.mask.any(axis=1))
         assert ys.max() >= wall[1] > ys.min() + 0.5 * (ys.max() - ys.min())  # the lower half
         assert 0 < p.pole_hidden < 0.5
+
+
+def test_noisy_instances_move_outlines_only() -> None:
+    scene = tracking.scenes(None, groups=["figures"], layouts=["crossing"])[("figures", "crossing")]
+    frame = next(i for i, people in enumerate(scene.truth) if len(people) >= 2)
+    exact = scene.instances(frame).astype(np.int64)
+    rng = np.random.default_rng(0)
+    noisy = tracking.noisy_instances(scene, frame, 1.5, rng).astype(np.int64)
+    assert set(np.unique(noisy)) == set(np.unique(exact))  # the same people
+    changed = noisy != exact
+    assert 0 < changed.mean() < 0.05
+    # only near an outline: within 5 px of a pixel whose id differs from a neighbour's
+    edges = np.zeros(exact.shape, bool)
+    edges[:, 1:] |= exact[:, 1:] != exact[:, :-1]
+    edges[1:, :] |= exact[1:, :] != exact[:-1, :]
+    near = cv2.dilate(edges.astype(np.uint8), np.ones((11, 11), np.uint8)).astype(bool)
+    assert not (changed & ~near).any()
+    again = tracking.noisy_instances(scene, frame, 1.5, np.random.default_rng(0))
+    assert np.array_equal(again, noisy)  # seeded
+    assert np.array_equal(tracking.noisy_instances(scene, frame, 0.0, rng), exact)
 
 
 def test_unknown_names_are_refused() -> None:

@@ -60,6 +60,7 @@ __all__ = [
     "evaluate_tracking",
     "held_out_sequences",
     "markdown",
+    "noisy_instances",
     "scenes",
 ]
 
@@ -171,7 +172,8 @@ GROUPS: Final[tuple[str, ...]] = ("real", "figures")
 #: defaults (``models="poses"``: the pose models, :func:`recontour.models.pose_models`, in
 #: place of the six pedestrian models; ``instances=True``: the scene's exact instance masks,
 #: :meth:`recontour.walkers.Scene.instances`, tracked in place of its frames, as behind an
-#: instance-segmenting tracker). The scenes' background subtractor learns at a fixed rate
+#: instance-segmenting tracker; ``mask_noise``: their outlines moved by :func:`noisy_instances`
+#: first, as a segmenter's are). The scenes' background subtractor learns at a fixed rate
 #: (:data:`recontour.demo.DEMO_SETTINGS`) in all the others.
 CONFIGS: Final[dict[str, dict[str, Any]]] = {
     "default": {},
@@ -185,6 +187,7 @@ CONFIGS: Final[dict[str, dict[str, Any]]] = {
     "pose-models": {"models": "poses"},
     "instances": {"instances": True},
     "instances-no-ground-order": {"instances": True, "ground_order": False},
+    "instances-noisy": {"instances": True, "mask_noise": 1.5},
 }
 
 _FRAMES: Final[int] = 96
@@ -309,6 +312,44 @@ def scenes(
     return out
 
 
+def noisy_instances(
+    scene: Scene, frame: int, amplitude: float, rng: np.random.Generator
+) -> NDArray[np.uint16]:
+    """A frame's instance masks (:meth:`recontour.walkers.Scene.instances`) with every outline
+    moved in and out by a smooth random field, as an instance segmenter's are: each person's
+    visible mask is where its signed distance to its outline plus the field (standard deviation
+    ``amplitude`` px, correlated over about 4 px) is positive; the people are painted far to
+    near (by their lowest row), so a nearer one keeps what both claim.
+
+    Parameters
+    ----------
+    scene : recontour.walkers.Scene
+    frame : int
+    amplitude : float
+        Px; 0 gives the exact masks.
+    rng : numpy.random.Generator
+        Drawn from once per person shown.
+
+    Returns
+    -------
+    ndarray of shape (H, W), uint16
+        Ids as :meth:`recontour.walkers.Scene.instances` gives them.
+    """
+    import cv2
+
+    out = np.zeros(scene.background.shape[:2], np.uint16)
+    people = sorted(scene.truth[frame], key=lambda p: int(np.nonzero(p.mask.any(axis=1))[0][-1]))
+    for p in people:
+        visible = p.visible.astype(np.uint8)
+        inside = cv2.distanceTransform(visible, cv2.DIST_L2, 3)
+        outside = cv2.distanceTransform(1 - visible, cv2.DIST_L2, 3)
+        white = rng.standard_normal(visible.shape).astype(np.float32)
+        field = np.asarray(cv2.GaussianBlur(white, (0, 0), 4.0), np.float64)
+        field *= amplitude / max(float(field.std()), 1e-6)
+        out[(inside - outside + field) > 0] = p.id + 1
+    return out
+
+
 def _track_options(config: Mapping[str, Any]) -> dict[str, Any]:
     from recontour.demo import DEMO_SETTINGS
 
@@ -394,14 +435,17 @@ def evaluate_tracking(
     bar = tqdm(total=len(names) * len(rendered), desc="tracking", disable=not progress)
     for name in names:
         options = _track_options(CONFIGS[name])
+        noise = float(options.pop("mask_noise", 0.0))
         per: dict[str, Any] = {}
         for (group, layout), scene in rendered.items():
             start = time.perf_counter()
-            source = (
-                [scene.instances(i) for i in range(len(scene.frames))]
-                if options.get("instances")
-                else scene.frames
-            )
+            source: Sequence[Any] = scene.frames
+            if options.get("instances"):
+                rng = np.random.default_rng(list(LAYOUTS).index(layout))
+                source = [
+                    noisy_instances(scene, i, noise, rng) if noise else scene.instances(i)
+                    for i in range(len(scene.frames))
+                ]
             results: list[FrameResult] = list(track(source, **options))
             row = score(scene, results).as_json()
             row["frames"] = len(results)
