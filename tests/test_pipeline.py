@@ -600,8 +600,8 @@ def test_instances_that_touch_are_contacts_not_merges() -> None:
             ).any()
         )
         for t in result.targets:
-            if hidden:
-                assert t.event == "contact", result.frame
+            if hidden:  # the one behind is in contact; the one in front is alone (its own outline)
+                assert t.event == ("contact" if t.id == 2 else None), result.frame
             if apart:
                 assert t.event is None, result.frame
     # the one behind (nearer the horizon: walker 1) is found occluded where it meets the one

@@ -50,7 +50,9 @@ merges; a region within :data:`CONTACT_GAP` px of another person's is a ``"conta
 neither alone nor steady: one of the two hides the other there. Which one, the ground says
 (``ground_order``): the one whose lowest row is lower in the picture stands nearer the camera.
 The outline of the one behind is known to be occluded where it meets the one in front, as at a
-pole's bridges; the one in front keeps no flag there. Steps 4 to 6 are the same.
+pole's bridges; the one in front keeps no flag there, and one in front of everybody it touches
+is no contact (its outline is its own: alone, and steady if it is). Steps 4 to 6 are the
+same.
 
 Outputs (:func:`run`, ``recontour track``): ``tracks.jsonl`` (one line per frame, flushed frame by
 frame), ``annotated.mp4`` and ``summary.json``; the JSON lines schema is in :func:`run`.
@@ -407,7 +409,8 @@ class Target:
     event : str or None
         ``"merge"``, ``"grow"`` or ``"shrink"`` when the region's area jumped, ``"split"`` when
         its pieces were joined across an occluder, ``"contact"`` when it touches another
-        person's instance (instance masks only; see module doc).
+        person's instance that it is not known to stand in front of (instance masks only; see
+        module doc).
     size : float or None
         The person's size the models were aligned at (the square root of their outline's area
         in the frames they were seen alone, :attr:`TrackConfig.known_size`), or None when it
@@ -2009,6 +2012,13 @@ class Pipeline:
         if ready.instances is not None:
             found = ready.instances
             regions, joins, contacts = found.regions, found.bridges, found.contacts
+            if cfg.ground_order:  # in front of all it touches: its outline is its own
+                pairs = set(_ordered(found))
+                contacts = {
+                    a: others
+                    for a, others in contacts.items()
+                    if not all((b, a) in pairs for b in others)
+                }
         else:
             components = ready.components
             assert components is not None
