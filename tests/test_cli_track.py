@@ -201,6 +201,7 @@ def test_demo(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["demo", "-o", str(out), "-q", "--frames", "30", "--no-video"]) == 0
     text = capsys.readouterr().out
     assert str(out) in text and "people found" in text
+    assert "from the exact instance masks (--instances)" in text
     for name in ("tracks.jsonl", "summary.json", "truth.jsonl", "score.json"):
         assert (out / name).exists()
     assert main(["demo", "-o", str(out), "--frames", "3"]) == 2

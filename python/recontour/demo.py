@@ -4,7 +4,9 @@ Renders a short scene of procedural walking people (:mod:`recontour.walkers`: tw
 crossing each other and passing behind a pole, one front view walking towards the camera), runs
 the tracking pipeline (:mod:`recontour.pipeline`) on its frames, writes the pipeline's outputs and
 the scene's truth to OUTDIR (default ``recontour-demo/``), and prints how well occlusions were
-found and the hidden contours recovered. It also runs detection and recovery on a built-in shape
+found and the hidden contours recovered; then tracks the scene's exact instance masks too, as an
+instance-segmenting tracker would give them (``recontour track --instances``), and scores that.
+It also runs detection and recovery on a built-in shape
 pair (a shape and an occluded, deformed copy, :func:`recontour.shapes.demo_pair`) and draws each
 (``shape-demo-add.png``, ``shape-demo-cut.png``). Needs no data; takes a few seconds.
 """
@@ -56,9 +58,10 @@ def run_demo(
     Returns
     -------
     dict
-        ``{"summary": ..., "score": ..., "outdir": ...}``.
+        ``{"summary": ..., "score": ..., "instances": ..., "shapes": ..., "outdir": ...}``:
+        ``instances`` the score of the scene's instance masks tracked.
     """
-    from recontour.pipeline import FrameResult, run
+    from recontour.pipeline import FrameResult, run, track
     from recontour.walkers import make_scene, score
 
     out = Path(outdir)
@@ -77,10 +80,13 @@ def run_demo(
         scene.write_video(out / "scene.mp4")
     scene.write_truth(out / "truth.jsonl")
     (out / "score.json").write_text(json.dumps(scored.as_json(), indent=2) + "\n", "utf-8")
+    labels = [scene.instances(i) for i in range(len(scene.frames))]
+    instances = score(scene, track(labels, instances=True))
     shapes = run_shape_demo(out)
     return {
         "summary": summary.as_json(),
         "score": scored.as_json(),
+        "instances": instances.as_json(),
         "shapes": shapes,
         "outdir": str(out),
     }
@@ -139,6 +145,18 @@ def _run(args: argparse.Namespace) -> int:
             f"  unoccluded: {q['false_alarms']} of {q['clear_frames']} detections wrongly "
             "called occluded"
         )
+    i = report["instances"]
+    behind = (
+        f", the hidden part of people behind others {i['crossing_recovery_error']:.1f} px from "
+        f"the recovered contour (visible {i['crossing_visible_error']:.1f} px)"
+        if i["crossing_recovered"]
+        else ""
+    )
+    print(
+        f"  from the exact instance masks (--instances): the pole found in {i['pole_found']} of "
+        f"{i['pole_frames']} frames, {i['false_alarms']} of {i['clear_frames']} unoccluded "
+        f"called occluded{behind}"
+    )
     for mode, r in report["shapes"].items():
         print(
             f"  shape pair ({mode} occlusion): occluded part found with precision "
