@@ -557,19 +557,19 @@ def test_people_in_contact_are_ordered_by_their_lowest_rows() -> None:
     labels[40:150, 140:170] = 3  # beside 4, their lowest rows 1 px apart: no order
     labels[40:151, 170:190] = 4
     cfg = TrackConfig(min_area=50)
-    found = _instance_regions(labels, cfg)
-    order = _depth_order(found, cfg)
+    pairs = ground_order(labels, config=cfg)
+    assert pairs == [(1, 2)]
+    order = _depth_order(_instance_regions(labels, cfg), pairs)
     assert sorted(order) == [1, 2]
+    ring = np.ones((3, 3), np.uint8)
     in_front, behind = order[1]
     assert behind is None and in_front is not None
-    assert in_front[30:150, 59].all() and not in_front[:, :58].any()  # next to 2 only
-    assert not in_front[labels == 1].any() or in_front[30:150, 59].all()
+    assert np.array_equal(in_front, cv2.dilate((labels == 2).astype(np.uint8), ring) > 0)
     in_front, behind = order[2]
-    assert in_front is None and behind is not None and behind[20:150, 60].all()
-    assert _depth_order(found, replace(cfg, ground_order=False)) == {}
-    assert ground_order(labels, config=cfg) == [(1, 2)]
+    assert in_front is None and behind is not None
+    assert np.array_equal(behind, cv2.dilate((labels == 1).astype(np.uint8), ring) > 0)
+    assert _depth_order(_instance_regions(labels, cfg), []) == {}
     labels[30:200, 60:100] = 2  # reaching the frame's bottom: its lowest row unknown
-    assert _depth_order(_instance_regions(labels, cfg), cfg) == {}
     assert ground_order(labels, config=cfg) == []
 
 

@@ -80,7 +80,11 @@ from recontour._geometry import contour_size, cyclic_runs
 from recontour.cli import UserError, models_option
 
 __all__ = [
+    "CONTACT_GAP",
+    "CONTACT_SHARE",
+    "GROUND_MARGIN",
     "FrameResult",
+    "Pipeline",
     "SourceError",
     "Summary",
     "Target",
@@ -90,6 +94,8 @@ __all__ = [
     "detect_person",
     "detector_params",
     "foreground_regions",
+    "ground_order",
+    "instance_labels",
     "join_fragments",
     "read_source",
     "register",
@@ -318,8 +324,14 @@ class TrackConfig:
         one's height) stands nearer the camera on the ground, in front. The other's outline
         where they meet is then known to be occluded (reported, and the only part its
         recovered contour replaces, as at a pole's bridges), and the front one's flags there
-        are withdrawn (its outline is its own). For a camera above the people's ground, as
+        are withdrawn (its outline is its own); one in front of everybody it touches is no
+        ``"contact"`` (alone, and steady if it is). For a camera above the people's ground, as
         surveillance cameras are; off when people stand at different heights (stairs).
+        Measured by ``recontour evaluate tracking`` (``instances`` against
+        ``instances-no-ground-order``): crossings found 53 -> 56 of 56 (real walkers) and 41 ->
+        46 of 47 (figures), false alarms 52 -> 43 of 496 and 30 -> 25 of 484, pole frames 244
+        -> 237 of 311 and 221 -> 209 of 343 (a walker in front of the others while a low wall
+        hides its legs is a lone person, its evidence 1.25 times as strong).
     """
 
     history: int = 200
@@ -1158,17 +1170,15 @@ def _ordered(found: _Instances) -> list[tuple[int, int]]:
 
 
 def _depth_order(
-    found: _Instances, cfg: TrackConfig
+    found: _Instances, pairs: Sequence[tuple[int, int]]
 ) -> dict[int, tuple[NDArray[np.bool_] | None, NDArray[np.bool_] | None]]:
-    """Per region in contact with others and ordered against them (:func:`ground_order`, when
-    :attr:`TrackConfig.ground_order`), the pixels of the frame next to those in front of it and
-    next to those behind it (touching them: one of the 8 neighbours of a pixel of theirs, as
-    where one instance hides the other; None for none)."""
-    if not cfg.ground_order:
-        return {}
+    """Per instance of the (behind, in front) ``pairs`` (:func:`ground_order`), the pixels of
+    the frame next to those in front of it and next to those behind it (touching them: one of
+    the 8 neighbours of a pixel of theirs, as where one instance hides the other; None for
+    none)."""
     front: dict[int, list[int]] = {}
     back: dict[int, list[int]] = {}
-    for behind, ahead in _ordered(found):
+    for behind, ahead in pairs:
         front.setdefault(behind, []).append(ahead)
         back.setdefault(ahead, []).append(behind)
     kernel = np.ones((3, 3), np.uint8)
@@ -1902,8 +1912,10 @@ class _Prepared:
     image: Image
     #: the foreground's components (a video or masks)
     components: _Components | None = None
-    #: the instances and their ground order (instance masks)
+    #: the instances, their (behind, in front) pairs and the pixels next to those (instance
+    #: masks; :func:`_depth_order`)
     instances: _Instances | None = None
+    pairs: list[tuple[int, int]] = field(default_factory=list)
     order: dict[int, tuple[NDArray[np.bool_] | None, NDArray[np.bool_] | None]] | None = None
 
 
@@ -1932,6 +1944,13 @@ class Pipeline:
     >>> results = [pipeline.process(scene.instances(i)) for i in range(24)]
     >>> results[-1].frame, sorted({t.id for r in results for t in r.targets})
     (23, [1, 2, 3])
+
+    Attributes
+    ----------
+    config : TrackConfig
+        The settings, ``settings`` applied.
+    masks : bool or None
+    instances : bool
     """
 
     def __init__(
@@ -1987,9 +2006,11 @@ class Pipeline:
         if self.instances:
             labels = instance_labels(frame)
             found = _instance_regions(labels, cfg)
+            pairs = _ordered(found) if cfg.ground_order else []
             foreground = np.where(labels > 0, 255, 0).astype(np.uint8)
             image = cv2.cvtColor(np.where(labels > 0, 160, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
-            return _Prepared(foreground, image, instances=found, order=_depth_order(found, cfg))
+            order = _depth_order(found, pairs)
+            return _Prepared(foreground, image, instances=found, pairs=pairs, order=order)
         is_mask = frame.ndim == 2 if self.masks is None else self.masks
         if is_mask:
             grey = frame if frame.ndim == 2 else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
@@ -2012,13 +2033,12 @@ class Pipeline:
         if ready.instances is not None:
             found = ready.instances
             regions, joins, contacts = found.regions, found.bridges, found.contacts
-            if cfg.ground_order:  # in front of all it touches: its outline is its own
-                pairs = set(_ordered(found))
-                contacts = {
-                    a: others
-                    for a, others in contacts.items()
-                    if not all((b, a) in pairs for b in others)
-                }
+            pairs = set(ready.pairs)  # in front of all it touches: its outline is its own
+            contacts = {
+                a: others
+                for a, others in contacts.items()
+                if not all((b, a) in pairs for b in others)
+            }
         else:
             components = ready.components
             assert components is not None
