@@ -111,7 +111,7 @@ def test_the_tracker_s_options_reach_the_run(
     seen: list[dict[str, object]] = []
     monkeypatch.setattr(pipeline, "run", lambda *a, **kw: seen.append(kw))
     flags = ["--no-known-size", "--tie-margin", "0", "--join-gap", "0.3", "--own-recovery", "0"]
-    flags += ["--own-veto", "--no-ground-order"]
+    flags += ["--own-veto", "--no-ground-order", "--steady-factor", "1.5"]
     for extra in ([], flags):
         assert main(["track", str(clip), "-o", str(tmp_path / "o"), "-q", *extra]) == 0
     assert [kw["known_size"] for kw in seen] == [True, False]
@@ -120,6 +120,7 @@ def test_the_tracker_s_options_reach_the_run(
     assert seen[0]["own_recovery"] == pipeline.TrackConfig().own_recovery
     assert (seen[0]["own_veto"], seen[1]["own_veto"]) == (False, True)
     assert (seen[0]["ground_order"], seen[1]["ground_order"]) == (True, False)
+    assert (seen[0]["steady_factor"], seen[1]["steady_factor"]) == (1.25, 1.5)
 
 
 def test_models_by_name_or_file(
@@ -194,6 +195,16 @@ def test_bad_fraction(
         assert main(argv) == 2
         assert f"{flag} must be finite and at least 0" in _error(capsys)
     assert not (tmp_path / "o").exists()
+
+
+def test_bad_steady_factor(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for value in ("0", "-1", "nan", "inf"):
+        argv = ["track", str(clip), "-o", str(tmp_path / "o"), "--steady-factor", value]
+        assert main(argv) == 2
+        assert "--steady-factor must be finite and above 0" in _error(capsys)
+    assert not (tmp_path / "o").exists()
+    with pytest.raises(ValueError, match="steady_factor"):
+        recontour.pipeline.TrackConfig(steady_factor=0.0)
 
 
 def test_demo(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -197,7 +197,11 @@ class TrackConfig:
         the pipeline test's scene: pole frames found 10 of 12 either way, false alarms 25 -> 12 of
         57; on the demo scene pole 18 -> 17 of 21, false alarms 43 -> 31 of 132. At 1.5 the share
         of found frames whose flagged points reach the pole fell below 0.6; at 2 the pole was
-        found in 7 of 12.
+        found in 7 of 12. The tracking benchmark's instance masks (``recontour evaluate
+        tracking``, real walkers): exact, false alarms 43 / 21 / 12 of 496 and pole frames 237
+        / 195 / 161 of 311 at 1.25 / 1.5 / 2; outlines moved 1.5 px (``instances-noisy``), 69
+        / 31 / 11 of 495 and 219 / 157 / 125 of 292: the precision-recall lever
+        (``recontour track --steady-factor``).
     area_window : int
         Frames of area history.
     confirm_frames, confirm_window : int
@@ -373,6 +377,10 @@ class TrackConfig:
             raise ValueError(f"tie_margin must be finite and at least 0; got {self.tie_margin!r}")
         if not (math.isfinite(self.join_gap) and self.join_gap >= 0):
             raise ValueError(f"join_gap must be finite and at least 0; got {self.join_gap!r}")
+        if not (math.isfinite(self.steady_factor) and self.steady_factor > 0):
+            raise ValueError(
+                f"steady_factor must be finite and above 0; got {self.steady_factor!r}"
+            )
         if not 0 <= self.own_recovery <= self.own_outlines:
             raise ValueError(
                 "own_recovery must be at least 0 and at most own_outlines; got "
@@ -2500,6 +2508,15 @@ def register(subparsers: Any) -> None:
         "(fewer false alarms, fewer occlusions found)",
     )
     p.add_argument(
+        "--steady-factor",
+        type=float,
+        default=TrackConfig.steady_factor,
+        metavar="F",
+        help="a person alone and steady needs F times the evidence to be called occluded "
+        f"(default {TrackConfig.steady_factor}; higher: fewer false alarms and fewer "
+        "occlusions found, as for noisy masks)",
+    )
+    p.add_argument(
         "--no-ground-order",
         action="store_true",
         help="with --instances: do not take the person whose lowest row is lower in the picture "
@@ -2525,6 +2542,8 @@ def _run_cli(args: argparse.Namespace) -> int:
         raise UserError("--join-gap must be finite and at least 0")
     if not (math.isfinite(args.tie_margin) and args.tie_margin >= 0):
         raise UserError("--tie-margin must be finite and at least 0")
+    if not (math.isfinite(args.steady_factor) and args.steady_factor > 0):
+        raise UserError("--steady-factor must be finite and above 0")
     if not 0 <= args.own_recovery <= TrackConfig.own_outlines:
         raise UserError(f"--own-recovery must be between 0 and {TrackConfig.own_outlines}")
     models = models_option(args.models)
@@ -2561,6 +2580,7 @@ def _run_cli(args: argparse.Namespace) -> int:
             own_recovery=args.own_recovery,
             own_veto=args.own_veto,
             ground_order=not args.no_ground_order,
+            steady_factor=args.steady_factor,
         )
     except SourceError as exc:
         raise UserError(str(exc)) from None
