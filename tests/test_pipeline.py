@@ -35,6 +35,7 @@ from recontour.pipeline import (
     _fits,
     _gap,
     _inside,
+    _instance_image,
     _instance_regions,
     _iou,
     _join,
@@ -466,6 +467,20 @@ def test_instance_labels_are_ids_colours_or_one_mask() -> None:
         instance_labels(np.array([[0, -2]]))
     with pytest.raises(ValueError, match="shape"):
         instance_labels(np.zeros((2, 2, 2), np.uint8))
+
+
+def test_instances_are_drawn_each_in_a_colour_of_its_own() -> None:
+    labels = np.zeros((4, 6), np.int64)
+    labels[:, 1] = 1
+    labels[:, 2] = 2
+    labels[:, 3:5] = 70000  # a colour-coded id
+    image = _instance_image(labels)
+    assert image.shape == (4, 6, 3) and image.dtype == np.uint8
+    assert (image[labels == 0] == 0).all()
+    colours = {k: tuple(image[labels == k][0]) for k in (1, 2, 70000)}
+    assert len(set(colours.values())) == 3 and (0, 0, 0) not in colours.values()
+    for k, c in colours.items():  # one colour an id
+        assert (image[labels == k] == c).all()
 
 
 def test_instance_regions_bridge_a_person_s_pieces_and_see_contacts() -> None:

@@ -479,7 +479,8 @@ class FrameResult:
     foreground : ndarray of shape (H, W), uint8
         The cleaned foreground mask (255 on the foreground).
     image : ndarray of shape (H, W, 3), uint8
-        The frame (for a mask input: the mask in grey).
+        The frame (for a mask input: the mask in grey; for instance masks, each id in a colour
+        of its own).
     rejected : int
         Regions dropped as not a person.
     """
@@ -1060,6 +1061,18 @@ class _Instances:
     contacts: dict[int, set[int]]
     #: per id, the instance's rows (all its pieces): first and one past the last
     rows: dict[int, tuple[int, int]]
+
+
+def _instance_image(labels: NDArray[np.int64]) -> Image:
+    """Instance masks drawn for :func:`annotate`: each id in a muted colour of its own (hues a
+    golden angle apart), the background black."""
+    ids, inverse = np.unique(labels, return_inverse=True)
+    hues = np.round((ids * 0.6180339887 % 1.0) * 179).astype(np.uint8)
+    hsv = np.stack([hues, np.full_like(hues, 90), np.full_like(hues, 170)], axis=-1)
+    colours = cv2.cvtColor(hsv[None], cv2.COLOR_HSV2BGR)[0]
+    colours[ids == 0] = 0
+    out: Image = colours[inverse.reshape(labels.shape)]
+    return out
 
 
 def _instance_regions(labels: NDArray[np.int64], cfg: TrackConfig) -> _Instances:
@@ -2016,8 +2029,8 @@ class Pipeline:
             found = _instance_regions(labels, cfg)
             pairs = _ordered(found) if cfg.ground_order else []
             foreground = np.where(labels > 0, 255, 0).astype(np.uint8)
-            image = cv2.cvtColor(np.where(labels > 0, 160, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
             order = _depth_order(found, pairs)
+            image = _instance_image(labels)
             return _Prepared(foreground, image, instances=found, pairs=pairs, order=order)
         is_mask = frame.ndim == 2 if self.masks is None else self.masks
         if is_mask:
