@@ -201,7 +201,10 @@ class TrackConfig:
         tracking``, real walkers): exact, false alarms 43 / 21 / 12 of 496 and pole frames 237
         / 195 / 161 of 311 at 1.25 / 1.5 / 2; outlines moved 1.5 px (``instances-noisy``), 69
         / 31 / 11 of 495 and 219 / 157 / 125 of 292: the precision-recall lever
-        (``recontour track --steady-factor``).
+        (``recontour track --steady-factor``). The background subtraction's real walkers at
+        1.5: pole frames 201 -> 167 of 258, false alarms 60 -> 32 of 395 (1.4: 177, 41); on
+        vtest.mp4 1867 -> 1325 of 3225 detections reported occluded, about 3 of 40 of the lone
+        people's withdrawn flags occluded by eye.
     area_window : int
         Frames of area history.
     confirm_frames, confirm_window : int
