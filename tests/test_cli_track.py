@@ -197,6 +197,25 @@ def test_bad_fraction(
     assert not (tmp_path / "o").exists()
 
 
+def test_instance_class_needs_instances(
+    clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["track", str(clip), "-o", str(tmp_path / "o"), "--instance-class", "2"]) == 2
+    assert "--instance-class needs --instances" in _error(capsys)
+    folder = str(clip.parent / "instances")
+    argv = ["track", "--instances", folder, "-o", str(tmp_path / "o"), "--instance-class", "-1"]
+    assert main(argv) == 2
+    _error(capsys)
+    assert not (tmp_path / "o").exists()
+    argv = ["track", "--instances", folder, "-o", str(tmp_path / "o"), "-q", "--no-video"]
+    assert main([*argv, "--instance-class", "0"]) == 0  # the walker's id 1 is class 0
+    lines = (tmp_path / "o" / "tracks.jsonl").read_text().splitlines()
+    assert {t["id"] for line in lines for t in json.loads(line)["targets"]} == {1}
+    assert main([*argv, "--instance-class", "2"]) == 0  # nobody of class 2
+    lines = (tmp_path / "o" / "tracks.jsonl").read_text().splitlines()
+    assert all(not json.loads(line)["targets"] for line in lines)
+
+
 def test_bad_steady_factor(clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     for value in ("0", "-1", "nan", "inf"):
         argv = ["track", str(clip), "-o", str(tmp_path / "o"), "--steady-factor", value]

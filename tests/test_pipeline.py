@@ -565,6 +565,26 @@ def test_a_pipeline_fed_frame_by_frame_is_track(scene, results) -> None:  # type
         Pipeline(instances=True).process(np.zeros((8, 8)))
 
 
+def test_mots_ids_keep_one_class(scene) -> None:  # type: ignore[no-untyped-def]
+    plain = [scene.instances(i).astype(np.int64) for i in range(len(scene.frames))]
+    mots = []
+    for labels in plain:
+        frame = np.where(labels > 0, 2000 + labels, 0)  # pedestrians: class 2
+        car, ignored = np.zeros_like(frame, bool), np.zeros_like(frame, bool)
+        car[200:230, 10:120] = True  # a car behind them, and a region to ignore
+        ignored[0:20, 280:320] = True
+        frame[car & (labels == 0)] = 1001
+        frame[ignored & (labels == 0)] = 10000
+        mots.append(frame)
+    kept = list(track(mots, instances=True, instance_class=2))
+    for a, b in zip(kept, track(plain, instances=True), strict=True):
+        assert [t.id - 2000 for t in a.targets] == [t.id for t in b.targets]
+        for s, t in zip(a.targets, b.targets, strict=True):
+            assert s.occluded == t.occluded and np.array_equal(s.recovered, t.recovered)
+    with pytest.raises(ValueError, match="instance_class"):
+        TrackConfig(instance_class=-1)
+
+
 def test_people_in_contact_are_ordered_by_their_lowest_rows() -> None:
     labels = np.zeros((200, 200), np.int64)
     labels[20:150, 20:60] = 1  # behind: its lowest row is higher in the picture

@@ -339,6 +339,11 @@ class TrackConfig:
         46 of 47 (figures), false alarms 52 -> 43 of 496 and 30 -> 25 of 484, pole frames 244
         -> 237 of 311 and 221 -> 209 of 343 (a walker in front of the others while a low wall
         hides its legs is a lone person, its evidence 1.25 times as strong).
+    instance_class : int or None
+        Instance masks only: keep the ids whose ``id // 1000`` is this class and take every
+        other pixel for background, as MOTS's annotations need (``class_id * 1000 +
+        instance_id``; 2 is a pedestrian, 1 a car, 10000 an ignored region); None (the
+        default) keeps every id.
     """
 
     history: int = 200
@@ -374,6 +379,7 @@ class TrackConfig:
     own_outlines: int = 24
     own_veto: bool = False
     ground_order: bool = True
+    instance_class: int | None = None
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tie_margin) and self.tie_margin >= 0):
@@ -389,6 +395,8 @@ class TrackConfig:
                 "own_recovery must be at least 0 and at most own_outlines; got "
                 f"own_recovery={self.own_recovery}, own_outlines={self.own_outlines}"
             )
+        if self.instance_class is not None and self.instance_class < 0:
+            raise ValueError(f"instance_class must be at least 0; got {self.instance_class}")
         if not (1 <= self.confirm_frames <= self.confirm_window):
             raise ValueError(
                 "confirm_frames must be at least 1 and at most confirm_window; got "
@@ -2029,6 +2037,8 @@ class Pipeline:
         frame = np.asarray(frame)
         if self.instances:
             labels = instance_labels(frame)
+            if cfg.instance_class is not None:
+                labels = np.where(labels // 1000 == cfg.instance_class, labels, 0)
             found = _instance_regions(labels, cfg)
             pairs = _ordered(found) if cfg.ground_order else []
             foreground = np.where(labels > 0, 255, 0).astype(np.uint8)
@@ -2533,6 +2543,13 @@ def register(subparsers: Any) -> None:
         "occlusions found, as for noisy masks)",
     )
     p.add_argument(
+        "--instance-class",
+        type=int,
+        metavar="C",
+        help="with --instances: keep only the ids whose id // 1000 is C, the rest background "
+        "(MOTS annotations, class_id * 1000 + instance_id: 2 for pedestrians)",
+    )
+    p.add_argument(
         "--no-ground-order",
         action="store_true",
         help="with --instances: do not take the person whose lowest row is lower in the picture "
@@ -2558,6 +2575,8 @@ def _run_cli(args: argparse.Namespace) -> int:
         raise UserError("--join-gap must be finite and at least 0")
     if not (math.isfinite(args.tie_margin) and args.tie_margin >= 0):
         raise UserError("--tie-margin must be finite and at least 0")
+    if args.instance_class is not None and (args.instances is None or args.instance_class < 0):
+        raise UserError("--instance-class needs --instances and a class of at least 0")
     if not (math.isfinite(args.steady_factor) and args.steady_factor > 0):
         raise UserError("--steady-factor must be finite and above 0")
     if not 0 <= args.own_recovery <= TrackConfig.own_outlines:
@@ -2597,6 +2616,7 @@ def _run_cli(args: argparse.Namespace) -> int:
             own_veto=args.own_veto,
             ground_order=not args.no_ground_order,
             steady_factor=args.steady_factor,
+            instance_class=args.instance_class,
         )
     except SourceError as exc:
         raise UserError(str(exc)) from None
