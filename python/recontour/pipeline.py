@@ -2436,7 +2436,8 @@ def register(subparsers: Any) -> None:
         help="track people in a video and recover their occluded contours",
         description=(
             "Background subtraction (MOG2), connected components, pedestrian-model matching, "
-            "occlusion detection and contour recovery per person and frame; writes "
+            "occlusion detection and contour recovery per person and frame (with --instances, "
+            "an instance segmenter's masks in place of the first two); writes "
             "tracks.jsonl, annotated.mp4 and summary.json to OUTDIR."
         ),
     )
