@@ -2193,16 +2193,16 @@ def _check_core() -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``recontour evaluate``; returns the exit code."""
+    from recontour.cli import UserError
+
+    if args.layouts is not None and args.benchmark != "tracking":
+        raise UserError("--layouts is for the tracking benchmark (its scenes)")
     if args.benchmark == "people":
         return _run_people(args)
     if args.benchmark == "tracking":
         return _run_tracking(args)
-    from recontour.cli import UserError
-
     if args.every is not None:
         raise UserError("--every is for the people benchmark (sequences' frames)")
-    if args.layouts is not None:
-        raise UserError("--layouts is for the tracking benchmark (its scenes)")
     data = args.data if args.data is not None else _default_data()
     if data is None:
         raise UserError("no data folder: pass --data PATH (or set RECONTOUR_DATA)")
@@ -2292,8 +2292,6 @@ def _run_people(args: argparse.Namespace) -> int:
     for flag, value in (("--classes", args.classes), ("--template", args.template)):
         if value is not None:
             raise UserError(f"{flag} is for the mpeg7 benchmark; people come in groups")
-    if args.layouts is not None:
-        raise UserError("--layouts is for the tracking benchmark (its scenes)")
     data = _data_folder(args)
     options: dict[str, Any] = dict(
         modes=_csv_list(args.modes),

@@ -816,6 +816,21 @@ class SceneScore:
         return {k: (round(v, 3) if isinstance(v, float) else v) for k, v in vars(self).items()}
 
 
+def _hidden_errors(truth: FloatArray, hidden: Mask, target: Any) -> tuple[float, float] | None:
+    """The mean distances (px) from the points of a person's true contour that lie where
+    ``hidden`` (a mask of the frame) holds to a detection's recovered contour and to its
+    observed one; None when no point does."""
+    h, w = hidden.shape
+    at = np.clip(truth.astype(int), 0, [w - 1, h - 1])
+    part = truth[hidden[at[:, 1], at[:, 0]]]
+    if not len(part):
+        return None
+    return (
+        float(distances_to_polygon(part, target.recovered).mean()),
+        float(distances_to_polygon(part, target.contour).mean()),
+    )
+
+
 def score(
     scene: Scene,
     results: Iterable[Any],
@@ -894,17 +909,11 @@ def score(
                 ):
                     crossing[p.id] = bool(target.occluded)
                     if target.occluded and alone and p is person:
-                        truth = p.contour()
-                        ti = np.clip(truth.astype(int), 0, [w - 1, h - 1])
-                        hidden = truth[~p.visible[ti[:, 1], ti[:, 0]]]
-                        if len(hidden):
+                        errors = _hidden_errors(p.contour(), ~p.visible, target)
+                        if errors is not None:
                             out.crossing_recovered += 1
-                            cross_rec.append(
-                                float(distances_to_polygon(hidden, target.recovered).mean())
-                            )
-                            cross_vis.append(
-                                float(distances_to_polygon(hidden, target.contour).mean())
-                            )
+                            cross_rec.append(errors[0])
+                            cross_vis.append(errors[1])
             if not person.occluders and alone:
                 out.clear_frames += 1
                 out.false_alarms += int(target.occluded)
@@ -917,12 +926,10 @@ def score(
                     xy = np.clip(np.round(pts).astype(int), 0, [w - 1, h - 1])
                     near = pole_dist[xy[:, 1], xy[:, 0]] <= tolerance
                     located.append(float(near.mean()) if len(near) else 0.0)
-                    truth = person.contour()
-                    ti = truth.astype(int)
-                    hidden = truth[pole[ti[:, 1], ti[:, 0]]]
-                    if len(hidden):
-                        rec_err.append(float(distances_to_polygon(hidden, target.recovered).mean()))
-                        vis_err.append(float(distances_to_polygon(hidden, target.contour).mean()))
+                    errors = _hidden_errors(person.contour(), pole, target)
+                    if errors is not None:
+                        rec_err.append(errors[0])
+                        vis_err.append(errors[1])
         out.crossing_frames += len(crossing)
         out.crossing_found += sum(crossing.values())
     out.people = len(present)
