@@ -59,7 +59,9 @@ def main() -> None:
     result = build_models(dirs, facing=facing, exclude=held, progress=True)
     print(json.dumps(result.summary(), indent=1))
 
-    # held-out people: every held-out silhouette the sorting rule accepts
+    # held-out people: every held-out silhouette the sorting rule accepts, but for the
+    # Penn-Fudan people not known to be unoccluded (recontour.people.held_out_people; the
+    # shipped threshold was measured before they were left out, on 197)
     people = []
     for person in held_out_people(data, every=1):
         contour = contour_from_mask(person.mask)

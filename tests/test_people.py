@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
 import pytest
 
@@ -21,7 +23,7 @@ from recontour.cli import UserError
 from recontour.models import HELD_OUT, pedestrian_models, pose_models, rank_models
 from recontour.occlusion import KINDS as SHAPE_KINDS
 from recontour.occlusion import prepare
-from recontour.pipeline import TrackConfig, detect_person, detector_params
+from recontour.pipeline import CONTACT_SHARE, TrackConfig, detect_person, detector_params
 
 HAVE_PEOPLE = (ROOT / "pennfudan" / "PedMasks").is_dir() and (ROOT / "gait").is_dir()
 needs_people = pytest.mark.skipif(
@@ -231,7 +233,9 @@ def test_bad_options(tmp_path: Path) -> None:
 @needs_people
 def test_held_out_people_are_the_accepted_held_out_silhouettes() -> None:
     every = people.held_out_people(ROOT, every=1)
-    assert len(every) == 197  # as scripts/build_models.py counts them
+    # 197 as scripts/build_models.py counts them, but for the 11 Penn-Fudan people not known to
+    # be unoccluded (on the added list, or behind another person)
+    assert len(every) == 197 - 11
     held = tuple(str((ROOT / k).resolve()) for k in HELD_OUT)
     assert all(p.source.startswith(held) for p in every)
     groups = {p.group for p in every}
@@ -373,3 +377,126 @@ def test_cli_small_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert "success_vs_level.png" in written and "recovery_error.png" in written
     report = json.loads((tmp_path / "summary.json").read_text())
     assert report["config"]["every"] == 5 and report["config"]["modes"] == ["add"]
+
+
+# ------------------------------------------------------------------------------------------
+# Real occlusions: Penn-Fudan's people behind people
+# ------------------------------------------------------------------------------------------
+
+
+def _photos(root: Path) -> Path:
+    """A data folder with two hand-made instance-mask images named as Penn-Fudan's: in a
+    held-out one (HELD_OUT's FudanPed00005) person 2 stands in front of person 1 (its lowest
+    row lower), 3 is alone, 4 is cut by the right border, 5 is alone but on the added list; in
+    a training one (PennPed00001) one person alone."""
+    folder = root / "pennfudan" / "PedMasks"
+    folder.mkdir(parents=True)
+    labels = np.zeros((260, 240), np.uint8)
+    labels[20:150, 20:60] = 1
+    labels[10:170, 55:100] = 2  # over 1's right side: 1 ends at column 54
+    labels[40:160, 130:160] = 3
+    labels[60:200, 215:240] = 4  # at the border
+    labels[180:250, 170:200] = 5
+    assert cv2.imwrite(str(folder / "FudanPed00005_mask.png"), labels)
+    other = np.zeros((200, 200), np.uint8)
+    other[30:170, 60:110] = 1
+    assert cv2.imwrite(str(folder / "PennPed00001_mask.png"), other)
+    (root / "pennfudan" / "added-object-list.txt").write_text(
+        "# image name (\\t) object index\nFudanPed00005.png\t5\n"
+    )
+    return root
+
+
+def test_real_people_are_the_ones_behind_people_and_those_alone(tmp_path: Path) -> None:
+    cases = people.real_people(_photos(tmp_path))
+    ids = [(c.group, c.source.rsplit("#", 1)[1], c.occluded) for c in cases]
+    assert ids == [
+        ("held-out", "1", True),  # behind 2
+        ("held-out", "2", False),  # in front of everybody it touches: its outline is its own
+        ("held-out", "3", False),
+        ("training", "1", False),
+    ]  # not 4 (the border cuts it) nor 5 (the added list: small or highly occluded)
+    behind = cases[0]
+    x, y = behind.contour[:, 0], behind.contour[:, 1]
+    # Hidden exactly where 2 hides it: 1's last column.
+    assert np.array_equal(behind.hidden, x == 54)
+    assert y[behind.hidden].min() == 20 and y[behind.hidden].max() == 149
+    assert behind.level == 30 and 0.35 < behind.hidden.mean() < 0.45  # 30: the top level
+    assert [c.number for c in cases] == [1, 2, 3, 1]
+    assert all(not c.hidden.any() for c in cases[1:])
+    assert behind.shape == (260, 240)
+    with pytest.raises(FileNotFoundError, match="no pennfudan/PedMasks"):
+        people.real_people(tmp_path / "nowhere")
+
+
+def test_the_real_benchmark_scores_each_case_once_a_method(tmp_path: Path) -> None:
+    data = _photos(tmp_path / "data")
+    summary = people.evaluate_real(
+        data, tmp_path / "out", methods=["models", "poses-13"], workers=1, quiet=True
+    )
+    rows = summary.rows
+    assert len(rows) == 4 * 2
+    behind = [r for r in rows if r.mode == "cut"]
+    assert {(r.class_name, r.member, r.kind, r.level) for r in behind} == {
+        ("held-out", 1, "person", 30)
+    }
+    assert all(math.isnan(r.recovery_error) for r in rows)  # the unoccluded outline: unknown
+    assert all(r.true_fraction > 0.3 for r in behind)
+    written = {p.name for p in (tmp_path / "out").iterdir()}
+    assert {"cases.csv", "summary.json", "summary.md", "figure10_cut.png"} <= written
+    report = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert report["cases"] == {
+        "occluded": 1,
+        "unoccluded": 3,
+        "skipped": 0,
+        "by_group": {"held-out": {"behind": 1, "alone": 2}, "training": {"behind": 0, "alone": 1}},
+        "detector_errors": 0,
+    }
+    md = (tmp_path / "out" / "summary.md").read_text()
+    assert md.startswith("# Real occlusions") and "| poses-13 | cut |" in md
+    assert "judged occluded" in md
+    with pytest.raises(ValueError, match="unknown method poses-13-sized"):
+        people.evaluate_real(data, tmp_path / "x", methods=["poses-13-sized"])
+
+
+def test_real_methods_need_no_unoccluded_size_and_no_training_exemplar() -> None:
+    assert "models" in people.REAL_METHODS and "poses-13" in people.REAL_METHODS
+    assert not {"models-sized", "poses-13-sized", "exemplars-13"} & set(people.REAL_METHODS)
+
+
+def test_cli_real(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    data = _photos(tmp_path / "data")
+    for argv, match in (
+        (["--levels", "20"], "--levels is not an option of the real"),
+        (["--members", "2"], "--members is not an option of the real"),
+        (["--methods", "exemplars-13"], "unknown method exemplars-13"),
+        (["--workers", "0"], "--workers must be at least 1"),
+    ):
+        with pytest.raises(UserError, match=match):
+            ev.run(evaluate_args(["evaluate", "real", "--data", str(data), *argv]))
+    with pytest.raises(UserError, match="no pennfudan/PedMasks"):
+        ev.run(evaluate_args(["evaluate", "real", "--data", str(tmp_path)]))
+    args = evaluate_args(
+        [
+            "evaluate", "real", "--data", str(data), "--out", str(tmp_path / "out"),
+            "--methods", "models", "--workers", "1", "--quiet", "--no-plots",
+        ]
+    )  # fmt: skip
+    assert ev.run(args) == 0
+    assert "| models | cut |" in capsys.readouterr().out
+
+
+@needs_people
+def test_penn_fudan_s_people_behind_people() -> None:
+    cases = people.real_people(ROOT)
+    behind = [c for c in cases if c.occluded]
+    assert len(behind) >= 30 and len(cases) - len(behind) >= 250
+    assert all(c.hidden.mean() >= CONTACT_SHARE for c in behind)
+    sources = {c.source.rsplit("/", 1)[1] for c in behind}
+    # FudanPed00025: 4 stands between 3 and 5, 6 behind 1 (by eye).
+    assert {"FudanPed00025_mask.png#4", "FudanPed00025_mask.png#6"} <= sources
+    assert {c.group for c in behind} == {"held-out", "training"}
+    # None of them, and nobody on the added list, is a held-out unoccluded person.
+    held = {p.source for p in people.held_out_people(ROOT, every=1)}
+    assert not held & {c.source for c in behind}
+    assert not any("FudanPed00025_mask.png#2" in s for s in held)  # on the added list

@@ -2084,7 +2084,9 @@ def register(subparsers: Any) -> None:
             "mpeg7: occlude every non-template member of each class (rectangle, ellipse, blob, "
             "two and three shapes; 20-80% of the contour; add and cut modes), detect with every "
             "method. people: the same occlusions of the real people held out of the pedestrian "
-            "models' build (recontour.people), detected as the tracker does and otherwise. Both "
+            "models' build (recontour.people), detected as the tracker does and otherwise. real: "
+            "Penn-Fudan's people really hidden by people in front of them, and those alone, "
+            "detected the same ways from the outline alone. All three "
             "write cases.csv, summary.json, summary.md and PNG plots to --out. tracking: the "
             "held-out walking sequences in generated scenes with poles and each other "
             "(recontour.tracking), tracked with each configuration and scored against the exact "
@@ -2092,7 +2094,7 @@ def register(subparsers: Any) -> None:
         ),
     )
     p.add_argument(
-        "benchmark", choices=["mpeg7", "people", "tracking"], help="the benchmark to run"
+        "benchmark", choices=["mpeg7", "people", "real", "tracking"], help="the benchmark to run"
     )
     p.add_argument(
         "--data",
@@ -2199,6 +2201,8 @@ def run(args: argparse.Namespace) -> int:
         raise UserError("--layouts is for the tracking benchmark (its scenes)")
     if args.benchmark == "people":
         return _run_people(args)
+    if args.benchmark == "real":
+        return _run_real(args)
     if args.benchmark == "tracking":
         return _run_tracking(args)
     if args.every is not None:
@@ -2322,5 +2326,40 @@ def _run_people(args: argparse.Namespace) -> int:
         data, out, seed=args.seed, quiet=args.quiet, plots=not args.no_plots, **options
     )
     print(people.markdown(summary))
+    print(f"wrote {len(summary.files)} files to {summary.out}")
+    return 0
+
+
+def _run_real(args: argparse.Namespace) -> int:
+    """``recontour evaluate real``."""
+    from recontour import people
+    from recontour.cli import UserError
+
+    for flag, value in (
+        ("--classes", args.classes),
+        ("--template", args.template),
+        ("--levels", args.levels),
+        ("--kinds", args.kinds),
+        ("--members", args.members),
+        ("--every", args.every),
+    ):
+        if value is not None:
+            raise UserError(f"{flag} is not an option of the real benchmark (the photos' people)")
+    data = _data_folder(args)
+    methods = _csv_list(args.methods) if args.methods is not None else None
+    try:
+        _pick(methods, list(people.REAL_METHODS), "method")
+        if args.workers < 1:
+            raise ValueError(f"--workers must be at least 1, got {args.workers}")
+        if not (Path(data) / "pennfudan" / "PedMasks").is_dir():
+            raise FileNotFoundError(f"no pennfudan/PedMasks in {data}")
+    except (ValueError, FileNotFoundError) as exc:
+        raise UserError(str(exc)) from None
+    _check_core()
+    out = args.out if args.out is not None else Path("out/evaluate-real")
+    summary = people.evaluate_real(
+        data, out, methods=methods, workers=args.workers, quiet=args.quiet, plots=not args.no_plots
+    )
+    print(people.real_markdown(summary))
     print(f"wrote {len(summary.files)} files to {summary.out}")
     return 0

@@ -48,6 +48,17 @@ Methods (:data:`METHODS`):
   with the MPEG-7 benchmark's ``ours-13`` settings and the ranking for people: what many
   templates would give.
 
+Penn-Fudan's people who are not known to be unoccluded are no held-out person here: those on
+the dataset's list of "very small, highly occluded" people (:data:`ADDED_LIST`) and those
+another person hides (11 of the 30 held-out Penn-Fudan people the sorting rule accepts: all
+on the list, 5 of them behind another person).
+
+**Real occlusions** (``recontour evaluate real``, :func:`evaluate_real`): the Penn-Fudan people
+whom a person in front really hides (:func:`real_people`: the ground puts the other in front,
+as the tracker's instance-mask path does, and the truth is where they touch), detected from
+their outline alone by the methods above that need nothing the photo does not give
+(:data:`REAL_METHODS`), with the people alone as the unoccluded cases.
+
 A case's ``class`` in ``cases.csv`` is the person's group and ``member`` its number there, so
 :mod:`recontour.compare` pairs two runs' cases as it does MPEG-7's. The 95 % intervals resample
 people; frames of one walker are not independent, so those of the sequences are optimistic.
@@ -57,6 +68,7 @@ Examples
 From the shell::
 
     recontour evaluate people --data ../shared/data --out out/evaluate-people
+    recontour evaluate real --data ../shared/data --out out/evaluate-real
 """
 
 from __future__ import annotations
@@ -64,6 +76,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import json
+import math
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -74,7 +87,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from recontour import occlusion as occ_mod
-from recontour._geometry import contour_size
+from recontour._geometry import contour_size, signed_area
 from recontour.evaluation import (
     CaseResult,
     DetectionLike,
@@ -101,14 +114,20 @@ from recontour.occlusion import MODES
 from recontour.recover import MULTI_TEMPLATE, PEOPLE_RANKING
 
 __all__ = [
+    "ADDED_LIST",
     "EXEMPLAR_EVERY",
     "KINDS",
     "LEVELS",
     "METHODS",
+    "REAL_LEVELS",
+    "REAL_METHODS",
     "Person",
+    "RealCase",
     "evaluate_people",
+    "evaluate_real",
     "exemplars",
     "held_out_people",
+    "real_people",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -206,8 +225,95 @@ def _silhouettes(root: Path, *, held_out: bool) -> Iterator[Any]:
             yield sil
 
 
+#: Penn-Fudan's list of the people its second release added (``image<TAB>index``, the index
+#: the id in the image's mask): the "very small, highly occluded pedestrians" the first release
+#: left out. Not known to be unoccluded, so never an unoccluded case here.
+ADDED_LIST: Final[str] = "pennfudan/added-object-list.txt"
+
+
+def _added(root: Path) -> set[tuple[str, int]]:
+    """:data:`ADDED_LIST`'s people as (mask file name, id); empty without the file."""
+    path = root / ADDED_LIST
+    if not path.is_file():
+        return set()
+    out: set[tuple[str, int]] = set()
+    for line in path.read_text().splitlines():
+        parts = line.split()
+        if len(parts) == 2 and not line.startswith("#") and parts[1].isdigit():
+            out.add((parts[0].removesuffix(".png") + "_mask.png", int(parts[1])))
+    return out
+
+
+@dataclass(frozen=True)
+class _Scene:
+    """One Penn-Fudan image's people as the tracker reads its instance masks."""
+
+    found: Any  # recontour.pipeline._Instances
+    #: per id: the pixels next to the people the ground puts in front of it (None: nobody)
+    front: dict[int, NDArray[np.bool_] | None]
+    #: the (behind, in front) pairs of ids
+    pairs: list[tuple[int, int]]
+
+
+@functools.lru_cache(maxsize=256)
+def _scene(path: str) -> _Scene:
+    """The instance regions, ground order and depth masks of one Penn-Fudan mask image
+    (:func:`recontour.pipeline.ground_order`, with the tracker's defaults)."""
+    import cv2
+
+    from recontour.pipeline import (
+        TrackConfig,
+        _depth_order,
+        _instance_regions,
+        _ordered,
+        instance_labels,
+    )
+
+    image = cv2.imread(path, cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise ValueError(f"cannot read {path} as an image")
+    labels = instance_labels(image)
+    found = _instance_regions(labels, TrackConfig())
+    pairs = _ordered(found)
+    front = {k: v[0] for k, v in _depth_order(found, pairs).items()}
+    return _Scene(found, front, pairs)
+
+
+def _hidden_by_people(path: str, person: int) -> NDArray[np.bool_] | None:
+    """The points of a Penn-Fudan person's outline (their region's, as the tracker traces it)
+    that touch a person the ground puts in front of them, when they are at least
+    :data:`recontour.pipeline.CONTACT_SHARE` of it; None otherwise (nobody in front, or only a
+    hand's touch)."""
+    from recontour.pipeline import CONTACT_SHARE, _at
+
+    scene = _scene(path)
+    front = scene.front.get(person)
+    region = next((r for r in scene.found.regions if r.label == person), None)
+    if front is None or region is None:
+        return None
+    hidden = _at(np.asarray(region.contour, np.float64), front)
+    return hidden if hidden.mean() >= CONTACT_SHARE else None
+
+
+def _known_occluded(root: Path) -> set[str]:
+    """The Penn-Fudan people (``"<mask file>#<id>"`` of a silhouette's source, the file
+    resolved) not known to be unoccluded: those of :data:`ADDED_LIST` and those another person
+    hides (:func:`_hidden_by_people`)."""
+    folder = root / "pennfudan" / "PedMasks"
+    added = _added(root)
+    out = {f"{(folder / name).resolve()}#{k}" for name, k in added}
+    for path in sorted(folder.glob("*.png")) if folder.is_dir() else []:
+        for region in _scene(str(path)).found.regions:
+            if _hidden_by_people(str(path), region.label) is not None:
+                out.add(f"{path.resolve()}#{region.label}")
+    return out
+
+
 def held_out_people(data: str | Path, *, every: int = 3) -> list[Person]:
-    """The held-out people of :data:`recontour.models.HELD_OUT` that the sorting rule accepts.
+    """The held-out people of :data:`recontour.models.HELD_OUT` that the sorting rule accepts,
+    but for the Penn-Fudan people not known to be unoccluded (those of :data:`ADDED_LIST`, and
+    those another person hides where the ground puts them behind: the cases of
+    :func:`real_people`): each is a case's unoccluded original.
 
     Parameters
     ----------
@@ -237,7 +343,10 @@ def held_out_people(data: str | Path, *, every: int = 3) -> list[Person]:
     seen: dict[str, int] = {}
     numbers: dict[str, int] = {}
     people: list[Person] = []
+    occluded = _known_occluded(root)
     for sil in _silhouettes(root, held_out=True):
+        if sil.source in occluded:
+            continue
         group, sequence = _group(sil.source, root)
         k = seen.get(sequence, 0)
         seen[sequence] = k + 1
@@ -615,3 +724,343 @@ def evaluate_people(
 def markdown(summary: Summary) -> str:
     """``summary.md`` of a run of :func:`evaluate_people`."""
     return _markdown(summary, title="Occluded held-out pedestrians", groups="Groups")
+
+
+# --------------------------------------------------------------------------------------------
+# Real occlusions: Penn-Fudan's people behind people
+# --------------------------------------------------------------------------------------------
+
+#: The methods of :func:`evaluate_real`: those of :data:`METHODS` that need neither the
+#: person's unoccluded size (unknown for a person really occluded) nor the training
+#: silhouettes as templates (most of the photos' people are among them, each its own exemplar).
+REAL_METHODS: Final[tuple[str, ...]] = tuple(
+    m for m in METHODS if not METHODS[m].get("known_size") and METHODS[m]["detector"] != "exemplars"
+)
+
+#: :func:`evaluate_real`'s levels: the share of a person's outline that people in front hide,
+#: to the nearest tenth, from 10 % (:data:`recontour.pipeline.CONTACT_SHARE` is 5 %) to 30 %
+#: (the most on Penn-Fudan is 34 %).
+REAL_LEVELS: Final[tuple[int, ...]] = (10, 20, 30)
+
+
+@dataclass(frozen=True)
+class RealCase:
+    """A Penn-Fudan person as the photo shows them: behind another person, or alone.
+
+    Attributes
+    ----------
+    group : str
+        ``held-out`` when the image is one of :data:`recontour.models.HELD_OUT` (the shipped
+        models were built without it), ``training`` otherwise.
+    number : int
+        The case's number in its group, from 1.
+    source : str
+        ``"<mask image>#<id>"``.
+    contour : ndarray of shape (N, 2)
+        The outer outline of the person's region as the tracker traces it from instance masks
+        (their largest piece, after bridging pieces across the background), in the image's
+        pixels.
+    hidden : ndarray of shape (N,), bool
+        The outline's points next to a person the ground puts in front
+        (:func:`recontour.pipeline.ground_order`): where that person hides them. All False for a
+        person alone.
+    shape : (int, int)
+        The image's height and width.
+    """
+
+    group: str
+    number: int
+    source: str
+    contour: FloatArray
+    hidden: NDArray[np.bool_]
+    shape: tuple[int, int]
+
+    @property
+    def occluded(self) -> bool:
+        """Whether people in front hide part of the outline."""
+        return bool(self.hidden.any())
+
+    @property
+    def level(self) -> int:
+        """The hidden share of the outline in percent, to the nearest of :data:`REAL_LEVELS`."""
+        share = float(self.hidden.mean()) * 100.0
+        return min(REAL_LEVELS, key=lambda lv: abs(lv - share))
+
+
+def real_people(data: str | Path) -> list[RealCase]:
+    """Penn-Fudan's people as the photos show them: those behind other people, and those alone.
+
+    A person is **behind** when another person touches them and the ground puts that one in
+    front (:func:`recontour.pipeline.ground_order`: the lower lowest row in the picture is
+    nearer), along at least :data:`recontour.pipeline.CONTACT_SHARE` of their outline: the
+    outline's points there are hidden (the occluder cuts the person, as a pole does: their mask
+    is what is visible). The rule is the tracker's for instance masks; by eye on all 170 images
+    (``scripts/ground_sheet.py``) none of its pairs was the wrong way round. A person is
+    **alone** when no other person touches them or all who do stand behind them, they are not
+    in :data:`ADDED_LIST`, and their region does not touch the image's border (which may cut
+    them). Others (side by side, a hand's touch, cut by the border) are left out: their truth
+    is not known. An occluder that is not a person (a bag, a car, a hedge) has no mask, so an
+    alone person may still be hidden in part, and a person behind hidden in more places than
+    said.
+
+    Parameters
+    ----------
+    data : str or Path
+        The data folder (``pennfudan/PedMasks/`` inside).
+
+    Returns
+    -------
+    list of RealCase
+        The people behind, then those alone; each in the order of the images and ids.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no ``pennfudan/PedMasks`` folder in ``data``.
+    """
+    from recontour.models import HELD_OUT
+    from recontour.pipeline import _at_edge
+
+    root = Path(data).resolve()
+    folder = root / "pennfudan" / "PedMasks"
+    if not folder.is_dir():
+        raise FileNotFoundError(f"no pennfudan/PedMasks in {root}")
+    held = {(root / k).resolve() for k in HELD_OUT}
+    added = _added(root)
+    behind: list[tuple[str, str, FloatArray, NDArray[np.bool_], tuple[int, int]]] = []
+    alone: list[tuple[str, str, FloatArray, NDArray[np.bool_], tuple[int, int]]] = []
+    for path in sorted(folder.glob("*.png")):
+        scene = _scene(str(path))
+        shape = (int(scene.found.labels.shape[0]), int(scene.found.labels.shape[1]))
+        group = "held-out" if path.resolve() in held else "training"
+        in_front_of = {a for _, a in scene.pairs}
+        for region in sorted(scene.found.regions, key=lambda r: r.label):
+            k = region.label
+            contour = np.asarray(region.contour, np.float64)
+            source = f"{path.resolve()}#{k}"
+            hidden = _hidden_by_people(str(path), k)
+            if hidden is not None:
+                behind.append((group, source, contour, hidden, shape))
+                continue
+            touching = scene.found.contacts.get(k, set())
+            ahead = all((b, k) in scene.pairs for b in touching) and (
+                not touching or k in in_front_of
+            )
+            if ahead and (path.name, k) not in added and not _at_edge(region.bbox, shape):
+                alone.append((group, source, contour, np.zeros(len(contour), np.bool_), shape))
+    numbers: dict[str, int] = {}
+    out: list[RealCase] = []
+    for group, source, contour, hidden, shape in [*behind, *alone]:
+        numbers[group] = numbers.get(group, 0) + 1
+        out.append(RealCase(group, numbers[group], source, contour, hidden, shape))
+    return out
+
+
+@dataclass(frozen=True)
+class _RealTask:
+    case: RealCase
+    methods: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...]
+    data: str
+
+
+def _real_inputs(case: RealCase) -> Any:
+    """A real case's :class:`recontour.evaluation._Inputs`: the outline and its truth; its
+    unoccluded original is not known (no recovery error)."""
+    from recontour.evaluation import _Inputs
+
+    field_ = _Field(np.round(case.contour).astype(np.intp), case.shape)
+    area = abs(signed_area(case.contour))
+    return _Inputs(
+        case.contour, case.hidden, float(case.hidden.mean()), field_, math.nan,
+        case.contour, field_, area,
+    )  # fmt: skip
+
+
+def _run_real(task: _RealTask) -> list[CaseResult]:
+    """Every method's row of one real case (recovery and shallow misses not known: NaN)."""
+    case = task.case
+    inputs = _real_inputs(case)
+    mode, kind, level = ("cut", "person", case.level) if case.occluded else ("none", "none", 0)
+    rows: list[CaseResult] = []
+    for name, items in task.methods:
+        spec = dict(items)
+        det, seconds, error, alternatives = _detect(spec, case.contour, task.data)
+        row = _score_case(
+            task=_Case(case.group, case.number, mode),
+            kind=kind,
+            level=level,
+            method=name,
+            det=det,
+            seconds=seconds,
+            error=error,
+            case=inputs,
+            refine_ends=_refines_ends(spec),
+            alternatives=alternatives,
+        )
+        nan = math.nan
+        rows.append(dataclasses.replace(row, recovery_error=nan, shallow_missed=nan))
+    return rows
+
+
+def _real_crashed(task: _RealTask, why: str) -> list[CaseResult]:
+    case = task.case
+    mode, kind, level = ("cut", "person", case.level) if case.occluded else ("none", "none", 0)
+    return [
+        _failed_row(case.group, case.number, kind, mode, level, name, why)
+        for name, _ in task.methods
+    ]
+
+
+def evaluate_real(
+    data: str | Path,
+    out: str | Path,
+    *,
+    methods: Sequence[str] | str | None = None,
+    workers: int = 2,
+    quiet: bool = False,
+    plots: bool = True,
+) -> Summary:
+    """Run the real-occlusion benchmark (:func:`real_people`) and write its table and plots.
+
+    Every Penn-Fudan person behind another (mode ``cut``, kind ``person``, the level the
+    hidden share of the outline: :data:`REAL_LEVELS`) and every one alone (unoccluded) is
+    detected from the outline alone by each method and scored by the rules of the other
+    benchmarks (the paper's 90-110 % rule, per-point precision and recall, alone people judged
+    unoccluded); the unoccluded outline is not known, so there is no recovery error. Groups:
+    ``held-out`` (images the shipped models were built without) and ``training``.
+
+    Parameters
+    ----------
+    data : str or Path
+        The data folder (``pennfudan/PedMasks/`` inside).
+    out : str or Path
+        Output folder (created): ``cases.csv``, ``summary.json``, ``summary.md`` and, with
+        ``plots``, ``figure10_cut.png`` and ``figure11.png`` (per group).
+    methods : sequence of str, optional
+        Names in :data:`REAL_METHODS` (default: all).
+    workers : int, optional
+        Processes (default 2); 1 runs in this process.
+    quiet : bool, optional
+        No progress bar.
+    plots : bool, optional
+        Write the PNG plots (default True).
+
+    Returns
+    -------
+    recontour.evaluation.Summary
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``data`` has no ``pennfudan/PedMasks``.
+    ValueError
+        On an unknown method, or ``workers`` below 1.
+    """
+    t_start = time.perf_counter()
+    method_t = _pick(methods, list(REAL_METHODS), "method")
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    root = str(Path(data).resolve())
+    cases = real_people(root)
+    groups = tuple(dict.fromkeys(c.group for c in cases))
+    items = tuple((m, tuple(sorted(METHODS[m].items()))) for m in method_t)
+    tasks = [_RealTask(c, items, root) for c in cases]
+
+    from tqdm.auto import tqdm
+
+    bar = tqdm(
+        total=len(tasks) * len(method_t),
+        disable=quiet,
+        unit="case",
+        desc="evaluate real",
+        dynamic_ncols=True,
+    )
+    try:
+        if workers == 1:
+            results = []
+            for t in tasks:
+                results.append(_run_real(t))
+                bar.update(len(method_t))
+        else:
+            results = _run_pool(
+                tasks,
+                workers,
+                lambda _: bar.update(len(method_t)),
+                run=_run_real,
+                crashed=_real_crashed,
+            )
+    finally:
+        bar.close()
+    t_cases = time.perf_counter() - t_start
+    rows = [r for rs in results for r in rs]
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    files = [_write_csv(rows, out_dir / "cases.csv")]
+    behind = [c for c in cases if c.occluded]
+    report: dict[str, Any] = {
+        "benchmark": "real occlusions: Penn-Fudan's people behind people (recontour.people)",
+        "config": {
+            "data": root,
+            "classes": list(groups),
+            "modes": ["cut"],
+            "kinds": ["person"],
+            "levels": list(REAL_LEVELS),
+            "methods": {m: METHODS[m] for m in method_t},
+            "workers": workers,
+        },
+        "cases": {
+            "occluded": len(behind),
+            "unoccluded": len(cases) - len(behind),
+            "skipped": 0,
+            "by_group": {
+                g: {
+                    "behind": sum(c.group == g for c in behind),
+                    "alone": sum(c.group == g and not c.occluded for c in cases),
+                }
+                for g in groups
+            },
+            "detector_errors": sum(1 for r in rows if r.error),
+        },
+        "seconds": {"cases": t_cases, "detection_cpu": sum(r.seconds for r in rows)},
+        "methods": _summarize(
+            rows,
+            classes=groups,
+            modes=("cut",),
+            levels=REAL_LEVELS,
+            kinds=("person",),
+            methods=method_t,
+            specs=METHODS,
+            goals=False,
+        ),
+    }
+    report = _clean(report)
+    summary = Summary(out_dir, report, rows, files)
+    if plots:
+        files.extend([_plot_figure10(report, out_dir, "cut"), _plot_figure11(report, out_dir)])
+    report["seconds"]["total"] = time.perf_counter() - t_start
+    (out_dir / "summary.json").write_text(json.dumps(report, indent=1) + "\n")
+    (out_dir / "summary.md").write_text(real_markdown(summary))
+    files.extend([out_dir / "summary.json", out_dir / "summary.md"])
+    return summary
+
+
+def real_markdown(summary: Summary) -> str:
+    """``summary.md`` of a run of :func:`evaluate_real`: the tables of the other benchmarks,
+    and how often each method judges a person behind, or alone, occluded at all."""
+    lines = [
+        "",
+        "Judged occluded at all (the person behind / alone), and the per-point precision and "
+        "recall of the flags on the people behind:",
+        "",
+        "| method | behind judged occluded | alone judged occluded | P | R |",
+        "|---|---|---|---|---|",
+    ]
+    for name, m in summary.report["methods"].items():
+        q = m["quality"]["cut"]
+        alone = 1.0 - m["unoccluded_correct"]["overall"]
+        lines.append(
+            f"| {name} | {q['judged_occluded']:.2f} | {alone:.2f} | {q['precision']:.2f} "
+            f"| {q['recall']:.2f} |"
+        )
+    title = "Real occlusions: people behind people"
+    return _markdown(summary, title=title, groups="Groups") + "\n".join(lines) + "\n"
