@@ -303,3 +303,89 @@ def test_ground_sheet_draws_the_pairs_the_ground_orders(
     drawn = cv2.imread(str(tmp_path / "out" / "ground-0.png"))
     assert drawn.shape == (sheet.TILE, 6 * sheet.TILE, 3)
     assert (drawn == (40, 40, 200)).all(axis=2).any() and (drawn == (40, 180, 40)).all(axis=2).any()
+
+
+def test_a_stream_url_is_read_as_the_video_is(
+    clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["track", str(clip), "-o", str(tmp_path / "a"), "-q", "--no-video"]) == 0
+    url = clip.resolve().as_uri()  # file:///...: a URL OpenCV's FFmpeg backend opens
+    assert main(["track", url, "-o", str(tmp_path / "b"), "-q", "--no-video"]) == 0
+    a, b = ((tmp_path / d / "tracks.jsonl").read_text() for d in "ab")
+    assert a == b and len(a.splitlines()) == 20
+
+
+def test_max_frames_stops_the_run(clip: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    assert main(["track", str(clip), "-o", str(out), "-q", "--max-frames", "7"]) == 0
+    assert len((out / "tracks.jsonl").read_text().splitlines()) == 7
+    assert json.loads((out / "summary.json").read_text())["frames"] == 7
+    whole = tmp_path / "whole"
+    assert main(["track", str(clip), "-o", str(whole), "-q", "--max-frames", "99"]) == 0
+    assert len((whole / "tracks.jsonl").read_text().splitlines()) == 20
+
+
+def _fps(video: Path) -> float:
+    import cv2
+
+    capture = cv2.VideoCapture(str(video))
+    rate = float(capture.get(cv2.CAP_PROP_FPS))
+    capture.release()
+    return rate
+
+
+def test_the_annotated_video_keeps_the_source_s_frame_rate(clip: Path, tmp_path: Path) -> None:
+    import cv2
+
+    source = cv2.VideoCapture(str(clip))
+    fast = tmp_path / "fast.mp4"
+    writer = cv2.VideoWriter(str(fast), cv2.VideoWriter.fourcc(*"mp4v"), 25.0, (320, 240))
+    ok, frame = source.read()
+    while ok:
+        writer.write(cv2.resize(frame, (320, 240)))
+        ok, frame = source.read()
+    writer.release()
+    source.release()
+    assert main(["track", str(fast), "-o", str(tmp_path / "a"), "-q"]) == 0
+    assert _fps(tmp_path / "a" / "annotated.mp4") == pytest.approx(25.0)
+    assert main(["track", str(fast), "-o", str(tmp_path / "b"), "-q", "--fps", "5"]) == 0
+    assert _fps(tmp_path / "b" / "annotated.mp4") == pytest.approx(5.0)
+    masks = str(clip.parent / "masks")
+    assert main(["track", "--masks", masks, "-o", str(tmp_path / "c"), "-q"]) == 0
+    assert _fps(tmp_path / "c" / "annotated.mp4") == pytest.approx(10.0)  # no rate of its own
+
+
+def test_bad_streams_and_rates(
+    clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "o"
+    assert main(["track", "http://127.0.0.1:1/none.mp4", "-o", str(out)]) == 2
+    assert "cannot open the stream http://127.0.0.1:1/none.mp4" in _error(capsys)
+    assert not out.exists()
+    for argv, message in (
+        (["--fps", "0"], "--fps must be finite and above 0"),
+        (["--fps", "inf"], "--fps must be finite and above 0"),
+        (["--max-frames", "0"], "--max-frames must be at least 1"),
+    ):
+        assert main(["track", str(clip), "-o", str(out), *argv]) == 2
+        assert message in _error(capsys)
+    with pytest.raises(ValueError, match="fps must be finite"):
+        recontour.pipeline.run(clip, out, fps=-1.0)
+    with pytest.raises(ValueError, match="max_frames must be at least 1"):
+        recontour.pipeline.run(clip, out, max_frames=0)
+
+
+def test_what_names_a_stream(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from recontour.pipeline import SourceError, read_source, stream_source
+
+    assert stream_source("rtsp://10.0.0.7:554/s") == "rtsp://10.0.0.7:554/s"
+    assert stream_source("HTTP://cam/video.mjpg") == "HTTP://cam/video.mjpg"
+    assert stream_source(2) == 2 and stream_source("2") == 2  # a camera's index
+    assert stream_source(True) is None  # not camera 1
+    assert stream_source(Path("rtsp://x")) is None  # a Path is a path
+    assert stream_source("videos/a.mp4") is None and stream_source("C:/a.mp4") is None
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "3").write_bytes(b"")
+    assert stream_source("3") is None  # a file of that name comes first
+    with pytest.raises(SourceError, match="--masks needs a folder of images, not the stream"):
+        next(read_source("rtsp://x/y", masks=True))

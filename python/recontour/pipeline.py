@@ -64,6 +64,7 @@ import argparse
 import json
 import math
 import queue
+import re
 import threading
 import time
 from collections.abc import Callable, Generator, Iterable, Iterator, Mapping, Sequence
@@ -100,6 +101,7 @@ __all__ = [
     "read_source",
     "register",
     "run",
+    "stream_source",
     "track",
 ]
 
@@ -511,18 +513,51 @@ def _mask_files(folder: Path) -> list[Path]:
     return sorted(p for p in folder.iterdir() if p.suffix.lower() in _IMAGE_SUFFIXES)
 
 
+#: A source named by a URL (``rtsp://``, ``http://``, ``udp://``, ``file://``, ...): a stream
+#: that OpenCV's FFmpeg backend opens, not a path.
+_URL = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*://")
+
+
+def stream_source(source: str | Path | int) -> str | int | None:
+    """What ``cv2.VideoCapture`` opens for a live source, or None for a path.
+
+    A string that is a URL (``rtsp://camera/stream``, ``http://...``, ``file:///...``) is a
+    stream; an int, or a string of digits that names no file, is a camera's index (``0``: the
+    first camera). Anything else is a path (a video file or a folder).
+
+    Examples
+    --------
+    >>> from recontour.pipeline import stream_source
+    >>> stream_source("rtsp://10.0.0.7:554/stream1"), stream_source("0"), stream_source("a.mp4")
+    ('rtsp://10.0.0.7:554/stream1', 0, None)
+    """
+    if isinstance(source, bool):
+        return None
+    if isinstance(source, int):
+        return source
+    if isinstance(source, str):
+        if _URL.match(source):
+            return source
+        if source.isdigit() and not Path(source).exists():
+            return int(source)
+    return None
+
+
 def read_source(
-    source: str | Path | Iterable[Image],
+    source: str | Path | int | Iterable[Image],
     *,
     masks: bool | None = None,
     instances: bool = False,
 ) -> Generator[Image, None, None]:
-    """Frames of a video file, images of a mask folder, or the arrays of an iterable.
+    """Frames of a video file or a live stream, images of a mask folder, or the arrays of an
+    iterable.
 
     Parameters
     ----------
-    source : str, Path or iterable of ndarray
-        A video file, a folder of mask images (read in name order), or frames in memory.
+    source : str, Path, int or iterable of ndarray
+        A video file, a stream's URL or a camera's index (:func:`stream_source`), a folder of
+        mask images (read in name order), or frames in memory. A stream is read until it ends
+        (or the loop reading it stops).
     masks : bool, optional
         Whether the source is foreground masks (default: a folder is, a video is not).
     instances : bool, optional
@@ -537,11 +572,20 @@ def read_source(
     Raises
     ------
     SourceError
-        A missing or unreadable video, an empty video, a folder without images, a file given
-        as instance masks. Raised before the first frame is yielded.
+        A missing or unreadable video, a stream that cannot be opened, an empty video, a
+        folder without images, a file or stream given as masks. Raised before the first frame
+        is yielded.
     """
+    stream = stream_source(source) if isinstance(source, str | Path | int) else None
+    if stream is not None:
+        if masks or instances:
+            option = "--instances" if instances else "--masks"
+            raise SourceError(f"{option} needs a folder of images, not the stream {stream}")
+        name = f"camera {stream}" if isinstance(stream, int) else f"the stream {stream}"
+        yield from _video_frames(cv2.VideoCapture(stream), name)
+        return
     if not isinstance(source, str | Path):
-        yield from source
+        yield from source  # type: ignore[misc]
         return
     path = Path(source)
     if not path.exists():
@@ -561,13 +605,18 @@ def read_source(
                 raise SourceError(f"cannot read the {kind[:-1]} {f}")
             yield image
         return
-    capture = cv2.VideoCapture(str(path))
+    yield from _video_frames(cv2.VideoCapture(str(path)), str(path))
+
+
+def _video_frames(capture: Any, name: str) -> Generator[Image, None, None]:
+    """The frames of an opened ``cv2.VideoCapture`` (``name`` for the messages), released at
+    the end or when the caller stops."""
     try:
         if not capture.isOpened():
-            raise SourceError(f"cannot open {path} as a video")
+            raise SourceError(f"cannot open {name} as a video")
         ok, frame = capture.read()
         if not ok or frame is None:
-            raise SourceError(f"{path} holds no video frames (empty or not a video)")
+            raise SourceError(f"{name} holds no video frames (empty or not a video)")
         while ok and frame is not None:
             yield frame
             ok, frame = capture.read()
@@ -2112,7 +2161,7 @@ class Pipeline:
 
 
 def track(
-    source: str | Path | Iterable[Image],
+    source: str | Path | int | Iterable[Image],
     *,
     masks: bool | None = None,
     instances: bool = False,
@@ -2120,13 +2169,14 @@ def track(
     models: Sequence[Any] | None = None,
     params: Any = None,
     **settings: Any,
-) -> Iterator[FrameResult]:
+) -> Generator[FrameResult, None, None]:
     """Track people through a video (or foreground masks) and find their occlusions.
 
     Parameters
     ----------
-    source : str, Path or iterable of ndarray
-        A video file, a folder of masks, or frames (BGR, or 2-D masks) in memory.
+    source : str, Path, int or iterable of ndarray
+        A video file, a stream's URL or a camera's index (:func:`stream_source`), a folder of
+        masks, or frames (BGR, or 2-D masks) in memory.
     masks : bool, optional
         Whether the source is foreground masks (default: a folder or 2-D arrays are).
     instances : bool, optional
@@ -2288,7 +2338,7 @@ def _prepare_outdir(outdir: Path) -> None:
 
 
 def run(
-    source: str | Path | Iterable[Image],
+    source: str | Path | int | Iterable[Image],
     outdir: str | Path,
     *,
     masks: bool | None = None,
@@ -2296,6 +2346,8 @@ def run(
     video: bool = True,
     progress: bool = True,
     total: int | None = None,
+    fps: float | None = None,
+    max_frames: int | None = None,
     on_frame: Any = None,
     **options: Any,
 ) -> Summary:
@@ -2318,7 +2370,8 @@ def run(
       hidden in the same region; ``event`` is ``"merge"``, ``"grow"``, ``"shrink"``,
       ``"split"``, ``"contact"`` or null (see the module doc); ``size`` the person's size the
       models were aligned at, or null (:attr:`Target.size`);
-    - ``annotated.mp4`` (unless ``video`` is false): see :func:`annotate`;
+    - ``annotated.mp4`` (unless ``video`` is false): see :func:`annotate`; at the video
+      file's own frame rate (``fps`` to set it; 10 for masks and streams without it);
     - ``summary.json``: :class:`Summary`.
 
     Parameters
@@ -2335,6 +2388,10 @@ def run(
         Show a progress bar.
     total : int, optional
         Frames expected (for the progress bar; read from the video when possible).
+    fps : float, optional
+        Frame rate of ``annotated.mp4`` (default: the video file's, else 10).
+    max_frames : int, optional
+        Stop after this many frames (a live stream runs until it ends or is interrupted).
     on_frame : callable, optional
         Called with every :class:`FrameResult` (e.g. to score it against a truth).
     **options
@@ -2350,18 +2407,30 @@ def run(
         If ``outdir`` cannot be written.
     SourceError
         If the source cannot be read.
+    ValueError
+        If ``fps`` is not finite and above 0, or ``max_frames`` is below 1.
     """
     from tqdm import tqdm
 
+    if fps is not None and not (math.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps must be finite and above 0, got {fps}")
+    if max_frames is not None and max_frames < 1:
+        raise ValueError(f"max_frames must be at least 1, got {max_frames}")
     out = Path(outdir)
     _prepare_outdir(out)
-    if total is None and isinstance(source, str | Path) and Path(source).is_file():
+    is_file = isinstance(source, str | Path) and stream_source(source) is None
+    if is_file and Path(source).is_file():  # type: ignore[arg-type]
         capture = cv2.VideoCapture(str(source))
         count = int(capture.get(cv2.CAP_PROP_FRAME_COUNT))
+        rate = float(capture.get(cv2.CAP_PROP_FPS))
         capture.release()
-        total = count if count > 0 else None
+        total = total if total is not None else (count if count > 0 else None)
+        fps = fps if fps is not None else (rate if math.isfinite(rate) and rate > 0 else None)
     elif total is None and isinstance(source, Sequence):
         total = len(source)
+    if max_frames is not None:
+        total = max_frames if total is None else min(total, max_frames)
+    video_fps = fps if fps is not None else 10.0
     cfg = replace(
         options.pop("config", None) or TrackConfig(),
         **{k: options.pop(k) for k in list(options) if k in TrackConfig.__dataclass_fields__},
@@ -2379,8 +2448,9 @@ def run(
         (out / "tracks.jsonl").open("w", encoding="utf-8") as jsonl,
         tqdm(total=total, disable=not progress, unit="frame", desc="tracking") as bar,
     ):
+        results = track(source, masks=masks, instances=instances, config=cfg, **options)
         try:
-            for result in track(source, masks=masks, instances=instances, config=cfg, **options):
+            for result in results:
                 record = {"frame": result.frame, "targets": [t.as_json() for t in result.targets]}
                 jsonl.write(json.dumps(record, separators=(",", ":")) + "\n")
                 jsonl.flush()
@@ -2389,7 +2459,7 @@ def run(
                     if writer is None:
                         h, w = picture.shape[:2]
                         writer = cv2.VideoWriter(
-                            outputs["video"], cv2.VideoWriter.fourcc(*"mp4v"), 10.0, (w, h)
+                            outputs["video"], cv2.VideoWriter.fourcc(*"mp4v"), video_fps, (w, h)
                         )
                     writer.write(picture)
                 frames += 1
@@ -2405,7 +2475,10 @@ def run(
                 if on_frame is not None:
                     on_frame(result)
                 bar.update(1)
+                if frames == max_frames:
+                    break
         finally:
+            results.close()  # a stream stopped early: its reading thread and capture end here
             if writer is not None:
                 writer.release()
             elapsed = time.perf_counter() - started
@@ -2437,11 +2510,16 @@ def register(subparsers: Any) -> None:
         description=(
             "Background subtraction (MOG2), connected components, pedestrian-model matching, "
             "occlusion detection and contour recovery per person and frame (with --instances, "
-            "an instance segmenter's masks in place of the first two); writes "
-            "tracks.jsonl, annotated.mp4 and summary.json to OUTDIR."
+            "an instance segmenter's masks in place of the first two), from a video file, a "
+            "live stream (rtsp://..., http://...) or a camera; writes tracks.jsonl, "
+            "annotated.mp4 and summary.json to OUTDIR, each frame as soon as it is done."
         ),
     )
-    p.add_argument("video", nargs="?", type=Path, help="the video file")
+    p.add_argument(
+        "video",
+        nargs="?",
+        help="the video file, a stream's URL (rtsp://..., http://...) or a camera's index (0)",
+    )
     p.add_argument(
         "--masks", type=Path, metavar="DIR", help="a folder of foreground masks instead of a video"
     )
@@ -2557,6 +2635,20 @@ def register(subparsers: Any) -> None:
         "as the one in front where two meet (by default it is: a camera above their ground)",
     )
     p.add_argument("--no-video", action="store_true", help="do not write annotated.mp4")
+    p.add_argument(
+        "--fps",
+        type=float,
+        default=None,
+        help="frame rate of annotated.mp4 (default: the video file's; 10 for masks and streams)",
+    )
+    p.add_argument(
+        "--max-frames",
+        type=int,
+        default=None,
+        metavar="N",
+        help="stop after N frames (a stream runs until it ends or Ctrl-C, which keeps the "
+        "frames tracked so far)",
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run_cli)
 
@@ -2582,6 +2674,10 @@ def _run_cli(args: argparse.Namespace) -> int:
         raise UserError("--steady-factor must be finite and above 0")
     if not 0 <= args.own_recovery <= TrackConfig.own_outlines:
         raise UserError(f"--own-recovery must be between 0 and {TrackConfig.own_outlines}")
+    if args.fps is not None and not (math.isfinite(args.fps) and args.fps > 0):
+        raise UserError("--fps must be finite and above 0")
+    if args.max_frames is not None and args.max_frames < 1:
+        raise UserError("--max-frames must be at least 1")
     models = models_option(args.models)
     source = given[0]
     instances = args.instances is not None
@@ -2602,6 +2698,8 @@ def _run_cli(args: argparse.Namespace) -> int:
             instances=instances,
             video=not args.no_video,
             progress=not args.quiet,
+            fps=args.fps,
+            max_frames=args.max_frames,
             models=models,
             history=args.history,
             var_threshold=args.var_threshold,
