@@ -21,6 +21,7 @@ use recontour::align::fit_similarity_robust;
 use recontour::arcs::{arc_hypotheses, ArcOptions};
 use recontour::changes::accumulate;
 use recontour::detect::{detect_prepared, Prepared};
+use recontour::hidden::recover_known;
 use recontour::laii::laii_at_vertices;
 use recontour::matching::{match_candidates, match_signatures};
 use recontour::morph::morph;
@@ -334,6 +335,32 @@ fn bench_register(c: &mut Criterion, all: &[Inputs]) {
     g.finish();
 }
 
+fn bench_hidden(c: &mut Criterion, all: &[Inputs]) {
+    let mut g = configure(c, "hidden");
+    for inp in all {
+        // The target's points the paper's detection found occluded, taken as known.
+        let det = detect_prepared(&inp.model, &inp.target, &inp.params).expect("detect");
+        let mut hidden = det.target_occluded.clone();
+        if !hidden.iter().any(|&h| h) {
+            let m = hidden.len();
+            hidden[m / 3..m / 2].iter_mut().for_each(|h| *h = true);
+        }
+        g.bench_with_input(BenchmarkId::from_parameter(inp.n), inp, |b, inp| {
+            b.iter(|| {
+                recover_known(
+                    black_box(&inp.aligned),
+                    &inp.target.index,
+                    inp.target.scale,
+                    &hidden,
+                    inp.mirrored,
+                    &inp.params,
+                )
+            })
+        });
+    }
+    g.finish();
+}
+
 fn bench_detect(c: &mut Criterion, all: &[Inputs]) {
     for (name, method) in [
         ("detect_ours", Method::Ours),
@@ -401,6 +428,7 @@ fn stages(c: &mut Criterion) {
     bench_changes(c, &all);
     bench_tps(c, &all);
     bench_register(c, &all);
+    bench_hidden(c, &all);
     bench_detect(c, &all);
 }
 

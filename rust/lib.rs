@@ -10,7 +10,9 @@
 //! points that change abruptly again and again form the occluded regions, and the hidden part of the
 //! target is recovered by a thin plate spline ([`tps`], [`recover`]). recontour's own detector
 //! registers the model on the visible outline instead ([`register`], [`nearest`]) and reads the
-//! occluded parts off the residuals ([`residual`]). [`detect()`] runs either.
+//! occluded parts off the residuals ([`residual`]). [`detect()`] runs either; where the hidden
+//! part is known from elsewhere (another person's mask, a pole's bridge), [`hidden`] recovers it
+//! from a detection's alignment.
 //!
 //! The crate needs no Python: the bindings live behind the `python` feature in one module.
 //!
@@ -34,6 +36,7 @@ pub mod detect;
 pub mod error;
 #[cfg(test)]
 mod fixtures;
+pub mod hidden;
 pub mod laii;
 pub mod matching;
 pub mod morph;

@@ -6,7 +6,9 @@
 //! `recontour.ContourError` (a `ValueError` subclass) with the same message; a wrong type or
 //! shape is a `TypeError`.
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -16,7 +18,9 @@ use rayon::prelude::*;
 use crate::contour::{Contour, Point};
 use crate::detect::{detect_prepared, match_prepared, Detection, Prepared};
 use crate::error::ContourError as CoreError;
+use crate::hidden::{check_hidden, recover_known};
 use crate::matching::Match;
+use crate::nearest::SegmentIndex;
 use crate::params::{Method, Params, StiffnessMode};
 
 create_exception!(
@@ -398,6 +402,50 @@ fn detect<'py>(
     detection_dict(py, &det)
 }
 
+/// The recovery of a detection redone with the target's hidden points known
+/// (`hidden::recover_known`): from its aligned model onto its resampled target.
+#[pyfunction]
+fn recover_hidden<'py>(
+    py: Python<'py>,
+    aligned_model: PyReadonlyArray2<'py, f64>,
+    target_points: PyReadonlyArray2<'py, f64>,
+    hidden: PyReadonlyArray1<'py, bool>,
+    mirrored: bool,
+    params: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = params_from(params)?;
+    let aligned = points("aligned_model", &aligned_model)?;
+    let target = points("target_points", &target_points)?;
+    let flags = hidden.as_array().to_vec();
+    let known = py
+        .detach(|| {
+            p.validate()?;
+            Contour::new(&target)?;
+            Contour::new(&aligned)?;
+            if !check_hidden(&flags, target.len())? {
+                return Ok(None);
+            }
+            let index = SegmentIndex::new(&target);
+            let scale = crate::contour::signed_area(&target).abs().sqrt();
+            Ok(Some(recover_known(
+                &aligned, &index, scale, &flags, mirrored, &p,
+            )))
+        })
+        .map_err(err)?;
+    let d = PyDict::new(py);
+    if let Some(k) = known {
+        d.set_item("intermediate", to_array2(py, &k.registered)?)?;
+        d.set_item("evidence", PyArray1::from_vec(py, k.evidence))?;
+        d.set_item("model_occluded", PyArray1::from_vec(py, k.model_occluded))?;
+        d.set_item(
+            "regions",
+            PyList::new(py, k.regions.iter().map(|&(a, b)| (a, b)))?,
+        )?;
+        d.set_item("recovered", to_array2(py, &k.recovered)?)?;
+    }
+    Ok(d)
+}
+
 fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
@@ -692,6 +740,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(laii, m)?)?;
     m.add_function(wrap_pyfunction!(match_py, m)?)?;
     m.add_function(wrap_pyfunction!(detect, m)?)?;
+    m.add_function(wrap_pyfunction!(recover_hidden, m)?)?;
     m.add_function(wrap_pyfunction!(detect_many, m)?)?;
     m.add_function(wrap_pyfunction!(dissimilarities, m)?)?;
     m.add_class::<ModelSet>()?;

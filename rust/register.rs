@@ -165,6 +165,23 @@ pub fn register(
     scale: f64,
     opts: &RegisterOptions,
 ) -> Result<Registration> {
+    register_where(model, target, scale, opts, |_| true)
+}
+
+/// [`register`] onto the target's edges `i` (from point `i` to `i + 1`) for which `visible(i)`
+/// holds: a model point pairs with no other edge, so where the target is known to be hidden
+/// the model is not pulled onto it and the spline carries it over from the visible outline
+/// (the known occlusions of [`crate::hidden`]).
+///
+/// # Errors
+/// As [`register`].
+pub fn register_where(
+    model: &[Point],
+    target: &SegmentIndex,
+    scale: f64,
+    opts: &RegisterOptions,
+    visible: impl Fn(usize) -> bool,
+) -> Result<Registration> {
     let n = model.len();
     let mut warped = model.to_vec();
     let mut inliers = vec![true; n];
@@ -185,13 +202,10 @@ pub fn register(
             let (c, d) = if opts.normal_cos > -1.0 {
                 let w = chord(&warped, i);
                 let u = [sign * w[0], sign * w[1]];
-                target.closest_where(
-                    warped[i],
-                    within,
-                    runs_within(&directions, u, opts.normal_cos),
-                )
+                let runs = runs_within(&directions, u, opts.normal_cos);
+                target.closest_where(warped[i], within, |e| visible(e) && runs(e))
             } else {
-                target.closest(warped[i])
+                target.closest_where(warped[i], f64::INFINITY, &visible)
             };
             closest[i] = c;
             res[i] = d;

@@ -1106,3 +1106,64 @@ def test_a_model_set_detects_on_threads_with_the_same_results() -> None:
     np.testing.assert_array_equal(best.target_occluded, want.detection.target_occluded)
     np.testing.assert_array_equal(best.recovered, want.detection.recovered)
     assert len(dets) == 3
+
+
+# ------------------------------------------------------------------------------------------
+# with_hidden: the recovery with the hidden part known
+# ------------------------------------------------------------------------------------------
+
+
+def _lobed() -> np.ndarray:
+    t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    r = 100 * (1 + 0.3 * np.cos(3 * t))
+    return np.c_[r * np.cos(t), r * np.sin(t)]
+
+
+def test_with_hidden_recovers_a_known_cut_from_the_visible_outline() -> None:
+    # The three-lobed blob with its right lobe cut off along x = 90 (a pole): the cut edge is
+    # known. The detector's own reading is kept for its alignment; registered onto the rest,
+    # the model comes back over the cut and the lobe is recovered.
+    model = _lobed()
+    cut = np.minimum(model, [90.0, 1e9])
+    hidden = np.isclose(cut[:, 0], 90.0)
+    det = recontour.detect(model, cut)
+    known = recontour.with_hidden(det, cut, hidden)
+    assert known.aligned_model is det.aligned_model  # the alignment is the detection's
+    assert known.target_occluded.sum() > 5 and known.occluded
+    on_cut = np.isclose(np.asarray(det.target_points)[:, 0], 90.0, atol=0.5)
+    assert not (known.target_occluded & ~on_cut).any()  # the hidden points are the cut's
+    full = recontour.recovered_contour(known, cut, flags=hidden)
+    assert full[:, 0].max() > 120  # the lobe reaches 130
+    kept = {tuple(p) for p in cut[~hidden]}
+    assert kept <= {tuple(p) for p in full}  # the visible outline as given
+
+    def error(c: np.ndarray) -> float:
+        return float(distances_to_polygon(c, model).mean() + distances_to_polygon(model, c).mean())
+
+    assert error(full) < 0.5 * error(cut)
+    # Nothing hidden: the detection itself.
+    assert recontour.with_hidden(det, cut, np.zeros(len(cut), bool)) is det
+
+
+def test_with_hidden_moves_with_the_shapes() -> None:
+    model = _lobed()
+    cut = np.minimum(model, [90.0, 1e9])
+    hidden = np.isclose(cut[:, 0], 90.0)
+    a = recontour.with_hidden(recontour.detect(model, cut), cut, hidden)
+    theta = 0.7
+    rot = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+    moved = cut @ rot.T * 2.5 + [300.0, -40.0]
+    b = recontour.with_hidden(recontour.detect(model, moved), moved, hidden)
+    back = (np.asarray(b.recovered) - [300.0, -40.0]) / 2.5 @ rot
+    assert distances_to_polygon(back, np.asarray(a.recovered)).max() < 3.0
+
+
+def test_with_hidden_bad_inputs() -> None:
+    model = _lobed()
+    cut = np.minimum(model, [90.0, 1e9])
+    det = recontour.detect(model, cut)
+    for bad in (np.ones(3, bool), np.ones(len(cut), int), [[True]] * len(cut)):
+        with pytest.raises(recontour.ContourError, match=f"hidden must be {len(cut)} booleans"):
+            recontour.with_hidden(det, cut, bad)
+    with pytest.raises(recontour.ContourError, match="at least 3 are needed"):
+        recontour.with_hidden(det, cut, np.ones(len(cut), bool))

@@ -36,6 +36,7 @@ from recontour._api import (
     resample,
     shortlist,
     size_range,
+    with_hidden,
 )
 from recontour._core import __version__
 from recontour.models import NOT_A_PERSON, PedestrianModel, pedestrian_models, select_model
@@ -79,4 +80,5 @@ __all__ = [
     "shortlist",
     "size_range",
     "track",
+    "with_hidden",
 ]

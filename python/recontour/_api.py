@@ -48,6 +48,7 @@ __all__ = [
     "resample",
     "shortlist",
     "size_range",
+    "with_hidden",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -1053,6 +1054,92 @@ def recovered_contour(
                 f"{chosen.dtype} of shape {chosen.shape}"
             )
     return _recovered_contour(detection, c, chosen, nearest)
+
+
+def with_hidden(
+    detection: Detection,
+    contour: ArrayLike,
+    hidden: ArrayLike,
+    *,
+    params: Params | None = None,
+    **overrides: Any,
+) -> Detection:
+    """A detection's recovery redone with the hidden part of its target known.
+
+    Where the caller knows which part of ``contour`` is hidden (another person's instance mask
+    touches it, a tracker bridged a pole's gap across it), the detection's own alignment is
+    kept and the model registered onto the rest of the outline only, so that the hidden edge
+    (the front person's side, the bridge) does not pull it, then spliced in over the hidden
+    part. The alignment stays the detection's (e.g. :func:`detect_best`'s choice among several
+    templates): on the tracker's benchmark that was the better start than a new alignment
+    counted on the visible outline only.
+
+    Parameters
+    ----------
+    detection : Detection
+        A result of :func:`detect` (any method) for ``contour``.
+    contour : array-like of shape (N, 2) or (N, 1, 2)
+        The target as given to :func:`detect`.
+    hidden : array-like of bool of shape (N,)
+        Its points known to be hidden; a resampled target point is hidden when its nearest
+        point of ``contour`` is.
+    params : Params, optional, keyword-only
+        The registration's parameters (:attr:`Params.register_iterations`, ...), as detected.
+    **overrides
+        Fields of :class:`Params` to change.
+
+    Returns
+    -------
+    Detection
+        ``target_occluded`` the hidden resampled points, ``model_occluded`` and ``regions`` the
+        model points nearest a hidden edge, ``evidence`` each registered point's distance to the
+        visible outline over sqrt(area), ``recovered`` the splice, ``intermediate`` the
+        registered model; the rest as ``detection``'s. Nothing hidden: ``detection`` itself.
+
+    Raises
+    ------
+    ContourError
+        For ``hidden`` of another length or dtype, or one that leaves too little of the outline
+        visible to register onto.
+
+    Examples
+    --------
+    >>> import numpy as np, recontour
+    >>> t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    >>> blob = np.c_[(1 + 0.3 * np.cos(3 * t)) * np.cos(t), (1 + 0.3 * np.cos(3 * t)) * np.sin(t)]
+    >>> cut = np.minimum(blob, [0.9, 2.0])
+    >>> det = recontour.detect(blob, cut)
+    >>> known = recontour.with_hidden(det, cut, np.isclose(cut[:, 0], 0.9))
+    >>> bool(known.recovered[:, 0].max() > 1.2)
+    True
+    """
+    c = as_contour(contour, name="contour")
+    flags = np.asarray(hidden)
+    if flags.dtype != np.bool_ or flags.shape != (len(c),):
+        raise ContourError(
+            f"hidden must be {len(c)} booleans, one per point of contour; got "
+            f"{flags.dtype} of shape {flags.shape}"
+        )
+    tp = np.ascontiguousarray(detection.target_points, dtype=np.float64)
+    on_target = np.ascontiguousarray(flags[nearest_points(c, tp)])
+    found = _core.recover_hidden(
+        np.ascontiguousarray(detection.aligned_model, dtype=np.float64),
+        tp,
+        on_target,
+        bool(detection.mirrored),
+        _params(params, overrides),
+    )
+    if not found:
+        return detection
+    return dataclasses.replace(
+        detection,
+        target_occluded=on_target,
+        model_occluded=np.asarray(found["model_occluded"], dtype=np.bool_),
+        regions=[(int(a), int(b)) for a, b in found["regions"]],
+        evidence=np.asarray(found["evidence"], dtype=np.float64),
+        recovered=np.asarray(found["recovered"], dtype=np.float64),
+        intermediate=np.asarray(found["intermediate"], dtype=np.float64)[None],
+    )
 
 
 def _along(contour: FloatArray, near: NDArray[np.intp]) -> NDArray[np.intp]:

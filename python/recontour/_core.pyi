@@ -16,6 +16,7 @@ __all__ = [
     "distances_to_polygon",
     "laii",
     "match_",
+    "recover_hidden",
     "resample",
 ]
 
@@ -37,6 +38,13 @@ def match_(
 ) -> dict[str, Any]: ...
 def detect(
     model: NDArray[np.float64], target: NDArray[np.float64], params: dict[str, Any]
+) -> dict[str, Any]: ...
+def recover_hidden(
+    aligned_model: NDArray[np.float64],
+    target_points: NDArray[np.float64],
+    hidden: NDArray[np.bool_],
+    mirrored: bool,
+    params: dict[str, Any],
 ) -> dict[str, Any]: ...
 def detect_many(
     models: list[NDArray[np.float64]],
