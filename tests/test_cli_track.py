@@ -11,6 +11,7 @@ from typing import Any
 import pytest
 
 import recontour
+from _scripts import script
 from recontour.cli import main
 from recontour.walkers import Walker, make_scene
 
@@ -22,18 +23,6 @@ def clip(tmp_path_factory: pytest.TempPathFactory) -> Path:
     scene.write_masks(folder / "masks")
     scene.write_instances(folder / "instances")
     return scene.write_video(folder / "scene.mp4")
-
-
-def _script(name: str) -> Any:
-    """``scripts/NAME.py`` imported as a module."""
-    import importlib.util
-
-    path = Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(name, path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def _error(capsys: pytest.CaptureFixture[str]) -> str:
@@ -248,7 +237,7 @@ def test_python_dash_m_runs_the_same_command_line() -> None:
 def test_flag_diff_counts_and_draws_what_two_runs_flag_differently(
     clip: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    flag_diff = _script("flag_diff")
+    flag_diff = script("flag_diff")
     square = [[20.0, 20.0], [40.0, 20.0], [40.0, 60.0], [20.0, 60.0]]
 
     def target(box: list[int], occluded: bool, merged: tuple[int, ...] = ()) -> dict[str, Any]:
@@ -289,7 +278,7 @@ def test_ground_sheet_draws_the_pairs_the_ground_orders(
     import cv2
     import numpy as np
 
-    sheet = _script("ground_sheet")
+    sheet = script("ground_sheet")
     folder = tmp_path / "masks"
     folder.mkdir()
     pair = np.zeros((200, 200), np.uint16)

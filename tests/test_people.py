@@ -16,6 +16,7 @@ import pytest
 import recontour
 from _cli import evaluate_args
 from _data import ROOT
+from _scripts import script
 from recontour import evaluation as ev
 from recontour import people
 from recontour._geometry import signed_area
@@ -500,3 +501,17 @@ def test_penn_fudan_s_people_behind_people() -> None:
     held = {p.source for p in people.held_out_people(ROOT, every=1)}
     assert not held & {c.source for c in behind}
     assert not any("FudanPed00025_mask.png#2" in s for s in held)  # on the added list
+
+
+@needs_people
+def test_a_known_hidden_part_is_recovered_better_than_the_detection_s_splice() -> None:
+    # scripts/known_recovery.py at one level: held-out people cut by another held-out person,
+    # the part the other hides known (as instance masks say): with_hidden's recovery beats the
+    # detection's own splice at the same points, which beats the outline left as it is.
+    known_recovery = script("known_recovery")
+    found = known_recovery.errors(ROOT, [30])
+    observed = np.mean(found["observed"])
+    assert len(found["observed"]) >= 60
+    assert np.mean(found["with_hidden"]) < 0.7 * observed
+    assert np.mean(found["with_hidden"]) < np.mean(found["splice at the known points"])
+    assert np.mean(np.asarray(found["with_hidden"]) < found["observed"]) > 0.8

@@ -290,3 +290,72 @@ def test_cli_size_is_recover_shape_s(
     assert not np.array_equal(want.recovered.shape, plain.recovered.shape) or not np.allclose(
         want.recovered, plain.recovered
     )
+
+
+# ------------------------------------------------------------------------------------------
+# recover_people / recontour recover --instances: every person of an image of instance masks
+# ------------------------------------------------------------------------------------------
+
+
+def _two_people() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A label image of two walkers drawn from a pose model: 1 farther (its feet higher in the
+    picture), 2 nearer and over 1's right side; and 1's and 2's whole masks."""
+    person = next(m for m in pose_models()).points
+    person = (person - person.min(axis=0)) / np.ptp(person[:, 1]) * 200
+    labels = np.zeros((300, 320), np.uint8)
+    whole = []
+    for k, (dx, dy) in ((1, (60, 20)), (2, (115, 60))):
+        mask = np.zeros_like(labels)
+        cv2.fillPoly(mask, [np.round(person + np.array([dx, dy])).astype(np.int32)], 1)
+        labels[mask > 0] = k
+        whole.append(mask > 0)
+    return labels, whole[0], whole[1]
+
+
+def test_recover_people_knows_who_is_behind_and_recovers_them() -> None:
+    labels, first, second = _two_people()
+    behind, front = recover_module.recover_people(labels)
+    assert (behind.id, behind.in_front, behind.known) == (1, (2,), True)
+    assert (front.id, front.in_front, front.known) == (2, (), False)
+    # The one behind is occluded exactly where the one in front touches it ...
+    x = np.clip(np.round(behind.recovery.contour).astype(int), 0, [319, 299])
+    near = cv2.dilate(second.astype(np.uint8), np.ones((3, 3), np.uint8))[x[:, 1], x[:, 0]] > 0
+    assert np.array_equal(behind.recovery.occluded, near)
+    # ... and its recovered contour comes back over the one in front, nearer its whole
+    # outline than the visible one is.
+    whole = contour_from_mask(first.astype(np.uint8))
+    assert whole is not None
+
+    def error(c: np.ndarray) -> float:
+        return float(distances_to_polygon(c, whole).mean() + distances_to_polygon(whole, c).mean())
+
+    assert error(behind.recovery.recovered) < 0.6 * error(behind.recovery.contour)
+    # The one in front keeps no flag where it covers the other.
+    x = np.clip(np.round(front.recovery.contour).astype(int), 0, [319, 299])
+    covers = cv2.dilate(first.astype(np.uint8), np.ones((3, 3), np.uint8))[x[:, 1], x[:, 0]] > 0
+    assert not (front.recovery.occluded & covers).any()
+    # Without the ground's order nothing is known.
+    plain = recover_module.recover_people(labels, ground_order=False)
+    assert not any(p.known for p in plain)
+    assert json.loads(json.dumps(behind.to_json()))["in_front"] == [2]
+
+
+def test_cli_recover_instances(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    labels, _, _ = _two_people()
+    image = tmp_path / "pair.png"
+    assert cv2.imwrite(str(image), labels)
+    out = tmp_path / "out"
+    assert main(["recover", "--instances", str(image), "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert printed.startswith("pair.png: 2 people, 1 occluded: 1 (") and ", behind 2)" in printed
+    record = json.loads((out / "pair.json").read_text())
+    assert [p["id"] for p in record["people"]] == [1, 2]
+    assert record["people"][0]["known"] and record["people"][0]["occluded"]
+    assert (out / "pair.overlay.png").exists()
+    assert main(["recover", "--instances", str(image), "--size", "50", "-o", str(out)]) == 2
+    assert "--size is one shape's" in capsys.readouterr().err
+    floats = tmp_path / "floats.tif"
+    assert cv2.imwrite(str(floats), labels.astype(np.float32))
+    assert main(["recover", "--instances", str(floats), "-o", str(tmp_path / "x")]) == 2
+    assert "floats.tif" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()

@@ -1047,13 +1047,19 @@ def recovered_contour(
     if flags is None:
         chosen = _occluded_points(detection, c, nearest, end_tolerance)
     else:
-        chosen = np.asarray(flags)
-        if chosen.dtype != np.bool_ or chosen.shape != (len(c),):
-            raise ContourError(
-                f"flags must be {len(c)} booleans, one per point of contour; got "
-                f"{chosen.dtype} of shape {chosen.shape}"
-            )
+        chosen = _point_flags(flags, len(c), "flags")
     return _recovered_contour(detection, c, chosen, nearest)
+
+
+def _point_flags(flags: ArrayLike, n: int, name: str) -> NDArray[np.bool_]:
+    """``flags`` as one boolean per point of a contour of ``n``; ContourError otherwise."""
+    out = np.asarray(flags)
+    if out.dtype != np.bool_ or out.shape != (n,):
+        raise ContourError(
+            f"{name} must be {n} booleans, one per point of contour; got "
+            f"{out.dtype} of shape {out.shape}"
+        )
+    return out
 
 
 def with_hidden(
@@ -1114,12 +1120,7 @@ def with_hidden(
     True
     """
     c = as_contour(contour, name="contour")
-    flags = np.asarray(hidden)
-    if flags.dtype != np.bool_ or flags.shape != (len(c),):
-        raise ContourError(
-            f"hidden must be {len(c)} booleans, one per point of contour; got "
-            f"{flags.dtype} of shape {flags.shape}"
-        )
+    flags = _point_flags(hidden, len(c), "hidden")
     tp = np.ascontiguousarray(detection.target_points, dtype=np.float64)
     on_target = np.ascontiguousarray(flags[nearest_points(c, tp)])
     found = _core.recover_hidden(

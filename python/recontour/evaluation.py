@@ -2254,21 +2254,22 @@ def _data_folder(args: argparse.Namespace) -> Path:
     return Path(data)
 
 
+def _refuse_case_options(args: argparse.Namespace, benchmark: str) -> None:
+    """UserError for any of the generated cases' options given to ``benchmark``, whose cases
+    are not generated from classes, levels and kinds."""
+    from recontour.cli import UserError
+
+    for flag in ("--classes", "--template", "--levels", "--kinds", "--members", "--every"):
+        if getattr(args, flag[2:]) is not None:
+            raise UserError(f"{flag} is not an option of {benchmark}")
+
+
 def _run_tracking(args: argparse.Namespace) -> int:
     """``recontour evaluate tracking``."""
     from recontour import tracking
     from recontour.cli import UserError
 
-    for flag, value in (
-        ("--classes", args.classes),
-        ("--template", args.template),
-        ("--levels", args.levels),
-        ("--kinds", args.kinds),
-        ("--members", args.members),
-        ("--every", args.every),
-    ):
-        if value is not None:
-            raise UserError(f"{flag} is not an option of the tracking benchmark (whole scenes)")
+    _refuse_case_options(args, "the tracking benchmark (whole scenes)")
     data = _data_folder(args)
     configs = _csv_list(args.methods) if args.methods is not None else None
     layouts = _csv_list(args.layouts) if args.layouts is not None else None
@@ -2335,16 +2336,7 @@ def _run_real(args: argparse.Namespace) -> int:
     from recontour import people
     from recontour.cli import UserError
 
-    for flag, value in (
-        ("--classes", args.classes),
-        ("--template", args.template),
-        ("--levels", args.levels),
-        ("--kinds", args.kinds),
-        ("--members", args.members),
-        ("--every", args.every),
-    ):
-        if value is not None:
-            raise UserError(f"{flag} is not an option of the real benchmark (the photos' people)")
+    _refuse_case_options(args, "the real benchmark (the photos' people)")
     data = _data_folder(args)
     methods = _csv_list(args.methods) if args.methods is not None else None
     try:

@@ -244,68 +244,32 @@ def _added(root: Path) -> set[tuple[str, int]]:
     return out
 
 
-@dataclass(frozen=True)
-class _Scene:
-    """One Penn-Fudan image's people as the tracker reads its instance masks."""
-
-    found: Any  # recontour.pipeline._Instances
-    #: per id: the pixels next to the people the ground puts in front of it (None: nobody)
-    front: dict[int, NDArray[np.bool_] | None]
-    #: the (behind, in front) pairs of ids
-    pairs: list[tuple[int, int]]
-
-
 @functools.lru_cache(maxsize=256)
-def _scene(path: str) -> _Scene:
-    """The instance regions, ground order and depth masks of one Penn-Fudan mask image
-    (:func:`recontour.pipeline.ground_order`, with the tracker's defaults)."""
+def _scene(path: str) -> tuple[tuple[Any, ...], tuple[int, int]]:
+    """The people of one Penn-Fudan mask image as the tracker reads instance masks
+    (:func:`recontour.pipeline.instance_people`, with the tracker's defaults), by id, and the
+    image's height and width."""
     import cv2
 
-    from recontour.pipeline import (
-        TrackConfig,
-        _depth_order,
-        _instance_regions,
-        _ordered,
-        instance_labels,
-    )
+    from recontour.pipeline import instance_people
 
     image = cv2.imread(path, cv2.IMREAD_UNCHANGED)
     if image is None:
         raise ValueError(f"cannot read {path} as an image")
-    labels = instance_labels(image)
-    found = _instance_regions(labels, TrackConfig())
-    pairs = _ordered(found)
-    front = {k: v[0] for k, v in _depth_order(found, pairs).items()}
-    return _Scene(found, front, pairs)
-
-
-def _hidden_by_people(path: str, person: int) -> NDArray[np.bool_] | None:
-    """The points of a Penn-Fudan person's outline (their region's, as the tracker traces it)
-    that touch a person the ground puts in front of them, when they are at least
-    :data:`recontour.pipeline.CONTACT_SHARE` of it; None otherwise (nobody in front, or only a
-    hand's touch)."""
-    from recontour.pipeline import CONTACT_SHARE, _at
-
-    scene = _scene(path)
-    front = scene.front.get(person)
-    region = next((r for r in scene.found.regions if r.label == person), None)
-    if front is None or region is None:
-        return None
-    hidden = _at(np.asarray(region.contour, np.float64), front)
-    return hidden if hidden.mean() >= CONTACT_SHARE else None
+    return tuple(instance_people(image)), (int(image.shape[0]), int(image.shape[1]))
 
 
 def _known_occluded(root: Path) -> set[str]:
     """The Penn-Fudan people (``"<mask file>#<id>"`` of a silhouette's source, the file
     resolved) not known to be unoccluded: those of :data:`ADDED_LIST` and those another person
-    hides (:func:`_hidden_by_people`)."""
+    hides (:attr:`recontour.pipeline.InstancePerson.hidden`)."""
     folder = root / "pennfudan" / "PedMasks"
     added = _added(root)
     out = {f"{(folder / name).resolve()}#{k}" for name, k in added}
     for path in sorted(folder.glob("*.png")) if folder.is_dir() else []:
-        for region in _scene(str(path)).found.regions:
-            if _hidden_by_people(str(path), region.label) is not None:
-                out.add(f"{path.resolve()}#{region.label}")
+        for person in _scene(str(path))[0]:
+            if person.hidden.any():
+                out.add(f"{path.resolve()}#{person.id}")
     return out
 
 
@@ -819,7 +783,6 @@ def real_people(data: str | Path) -> list[RealCase]:
         If there is no ``pennfudan/PedMasks`` folder in ``data``.
     """
     from recontour.models import HELD_OUT
-    from recontour.pipeline import _at_edge
 
     root = Path(data).resolve()
     folder = root / "pennfudan" / "PedMasks"
@@ -830,24 +793,17 @@ def real_people(data: str | Path) -> list[RealCase]:
     behind: list[tuple[str, str, FloatArray, NDArray[np.bool_], tuple[int, int]]] = []
     alone: list[tuple[str, str, FloatArray, NDArray[np.bool_], tuple[int, int]]] = []
     for path in sorted(folder.glob("*.png")):
-        scene = _scene(str(path))
-        shape = (int(scene.found.labels.shape[0]), int(scene.found.labels.shape[1]))
+        people, shape = _scene(str(path))
         group = "held-out" if path.resolve() in held else "training"
-        in_front_of = {a for _, a in scene.pairs}
-        for region in sorted(scene.found.regions, key=lambda r: r.label):
-            k = region.label
-            contour = np.asarray(region.contour, np.float64)
-            source = f"{path.resolve()}#{k}"
-            hidden = _hidden_by_people(str(path), k)
-            if hidden is not None:
-                behind.append((group, source, contour, hidden, shape))
+        by_id = {q.id: q for q in people}
+        for q in people:
+            source = f"{path.resolve()}#{q.id}"
+            if q.hidden.any():
+                behind.append((group, source, q.contour, q.hidden, shape))
                 continue
-            touching = scene.found.contacts.get(k, set())
-            ahead = all((b, k) in scene.pairs for b in touching) and (
-                not touching or k in in_front_of
-            )
-            if ahead and (path.name, k) not in added and not _at_edge(region.bbox, shape):
-                alone.append((group, source, contour, np.zeros(len(contour), np.bool_), shape))
+            ahead = all(b in by_id and q.id in by_id[b].in_front for b in q.contacts)
+            if ahead and (path.name, q.id) not in added and not q.at_border:
+                alone.append((group, source, q.contour, q.hidden, shape))
     numbers: dict[str, int] = {}
     out: list[RealCase] = []
     for group, source, contour, hidden, shape in [*behind, *alone]:

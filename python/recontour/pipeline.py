@@ -85,6 +85,7 @@ __all__ = [
     "CONTACT_SHARE",
     "GROUND_MARGIN",
     "FrameResult",
+    "InstancePerson",
     "Pipeline",
     "SourceError",
     "Summary",
@@ -97,6 +98,7 @@ __all__ = [
     "foreground_regions",
     "ground_order",
     "instance_labels",
+    "instance_people",
     "join_fragments",
     "read_source",
     "register",
@@ -1230,6 +1232,108 @@ def ground_order(labels: ArrayLike, *, config: TrackConfig | None = None) -> lis
     """
     cfg = config or TrackConfig()
     return _ordered(_instance_regions(instance_labels(labels), cfg))
+
+
+@dataclass(frozen=True, eq=False)
+class InstancePerson:
+    """One person of a frame of instance masks, with what the ground says of the others
+    (:func:`instance_people`).
+
+    Attributes
+    ----------
+    id : int
+        The person's id in the label image.
+    bbox : (int, int, int, int)
+        The region's box (x, y, w, h).
+    contour : ndarray of shape (N, 2)
+        The region's outer outline as the tracker traces it (the largest piece, after
+        bridging pieces across the background).
+    hidden : ndarray of shape (N,), bool
+        The outline's points next to the people the ground puts in front, when they are at
+        least :data:`CONTACT_SHARE` of it (all False otherwise: nobody in front, or only a
+        hand's touch): there the person is known to be occluded.
+    covering : ndarray of shape (N,), bool
+        The outline's points next to the people the ground puts behind: there the outline is
+        the person's own, whatever a detector reads.
+    in_front : tuple of int
+        The ids of the people in front of this one.
+    contacts : tuple of int
+        The ids of every person it touches (within :data:`CONTACT_GAP` px).
+    at_border : bool
+        Whether the region touches the frame's border (which may cut the person).
+    """
+
+    id: int
+    bbox: tuple[int, int, int, int]
+    contour: FloatArray
+    hidden: NDArray[np.bool_]
+    covering: NDArray[np.bool_]
+    in_front: tuple[int, ...]
+    contacts: tuple[int, ...]
+    at_border: bool
+
+
+def instance_people(
+    labels: ArrayLike, *, config: TrackConfig | None = None, ground_order: bool = True
+) -> list[InstancePerson]:
+    """The people of one frame of instance masks, each with the part of their outline the
+    people in front of them hide (the tracker's rule for instance masks: :func:`ground_order`,
+    and the outline shared along at least :data:`CONTACT_SHARE` of it).
+
+    Parameters
+    ----------
+    labels : array-like
+        Instance masks (:func:`instance_labels`).
+    config : TrackConfig, keyword-only
+        For ``min_area``, ``join_gap`` and ``join_min_area`` (default ``TrackConfig()``).
+    ground_order : bool, keyword-only
+        Order the people in contact by the ground (default); False: nobody is in front.
+
+    Returns
+    -------
+    list of InstancePerson
+        By id.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from recontour.pipeline import instance_people
+    >>> labels = np.zeros((200, 200), np.uint8)
+    >>> labels[20:150, 20:60] = 1  # its lowest row higher in the picture: farther
+    >>> labels[10:170, 60:100] = 2
+    >>> behind, front = instance_people(labels)
+    >>> behind.in_front, int(behind.hidden.sum()), int(front.hidden.sum())
+    ((2,), 130, 0)
+    """
+    cfg = config or TrackConfig()
+    found = _instance_regions(instance_labels(labels), cfg)
+    pairs = _ordered(found) if ground_order else []
+    order = _depth_order(found, pairs)
+    shape = found.labels.shape[:2]
+    out: list[InstancePerson] = []
+    for region in sorted(found.regions, key=lambda r: r.label):
+        k = region.label
+        contour = np.asarray(region.contour, dtype=np.float64)
+        front, back = order.get(k, (None, None))
+        hidden = np.zeros(len(contour), np.bool_)
+        if front is not None:
+            at = _at(contour, front)
+            if at.mean() >= CONTACT_SHARE:
+                hidden = at
+        covering = _at(contour, back) if back is not None else np.zeros(len(contour), np.bool_)
+        out.append(
+            InstancePerson(
+                k,
+                region.bbox,
+                contour,
+                hidden,
+                covering,
+                tuple(sorted(b for a, b in pairs if a == k)),
+                tuple(sorted(found.contacts.get(k, set()))),
+                _at_edge(region.bbox, shape),
+            )
+        )
+    return out
 
 
 def _ordered(found: _Instances) -> list[tuple[int, int]]:

@@ -25,6 +25,12 @@ traced (:func:`recontour.recovered_contour`). For each image ``NAME.png`` the co
 and ``NAME.detection.png`` (model, target and evidence, like the paper's Figure 7); a template
 that is the image itself is left out for it, so a class's members can be checked against each
 other with one command.
+
+With ``--instances`` (:func:`recover_people`) the images are label images of instance masks,
+an id per person, and every person of each is reported: where the ground puts another person
+in front (:func:`recontour.pipeline.instance_people`), the part they touch is known to be
+occluded and recovered by :func:`recontour.with_hidden`; ``NAME.json`` lists the people,
+``NAME.overlay.png`` draws them.
 """
 
 from __future__ import annotations
@@ -57,7 +63,16 @@ from recontour._api import (
 from recontour._geometry import arc_weights, cyclic_runs
 from recontour.cli import UserError, models_option
 
-__all__ = ["MULTI_TEMPLATE", "PEOPLE_RANKING", "SHORTLIST", "Recovery", "recover_shape", "register"]
+__all__ = [
+    "MULTI_TEMPLATE",
+    "PEOPLE_RANKING",
+    "SHORTLIST",
+    "PersonRecovery",
+    "Recovery",
+    "recover_people",
+    "recover_shape",
+    "register",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -172,6 +187,18 @@ def _shape(source: str | Path | ArrayLike, name: str) -> tuple[FloatArray, str]:
     return contour, label
 
 
+def _check_options(method: str, templates: Sequence[Any], models: Sequence[Any] | None) -> None:
+    """:func:`recover_shape`'s and :func:`recover_people`'s checks of their options."""
+    if method not in _METHODS:
+        raise ContourError(f"method must be one of {', '.join(_METHODS)}; got {method!r}")
+    if isinstance(templates, str | Path) or _is_single_contour(templates):
+        raise ContourError(
+            "templates must be a sequence of images or contours; for one, [template]"
+        )
+    if models is not None and len(templates):
+        raise ContourError("give templates or models, not both (models are used without templates)")
+
+
 def recover_shape(
     target: str | Path | ArrayLike,
     *,
@@ -231,14 +258,7 @@ def recover_shape(
     >>> recover_shape(outline, templates=[square]).is_occluded
     False
     """
-    if method not in _METHODS:
-        raise ContourError(f"method must be one of {', '.join(_METHODS)}; got {method!r}")
-    if isinstance(templates, str | Path) or _is_single_contour(templates):
-        raise ContourError(
-            "templates must be a sequence of images or contours; for one, [template]"
-        )
-    if models is not None and len(templates):
-        raise ContourError("give templates or models, not both (models are used without templates)")
+    _check_options(method, templates, models)
     bounds = None if size is None else size_range(size)
     contour, _ = _shape(target, "target")
     shapes = [_shape(t, f"template {i}") for i, t in enumerate(templates)]
@@ -284,6 +304,119 @@ def _recover(
     flags = occluded_points(det, contour, end_tolerance=tolerance)
     recovered = recovered_contour(det, contour, end_tolerance=tolerance)
     return Recovery(contour, flags, recovered, label, float(det.dissimilarity), det)
+
+
+@dataclass(frozen=True, slots=True)
+class PersonRecovery:
+    """What :func:`recover_people` finds for one person of an image of instance masks.
+
+    Attributes
+    ----------
+    id : int
+        The person's id in the label image.
+    in_front : tuple of int
+        The ids of the people the ground puts in front of this one
+        (:func:`recontour.pipeline.ground_order`).
+    known : bool
+        Whether the occluded part is known from the masks (a person in front touches this one
+        along at least :data:`recontour.pipeline.CONTACT_SHARE` of the outline) rather than
+        found by the detector.
+    recovery : Recovery
+        The outline, its occluded points and the recovered contour.
+    """
+
+    id: int
+    in_front: tuple[int, ...]
+    known: bool
+    recovery: Recovery
+
+    def to_json(self) -> dict[str, Any]:
+        """The result as plain JSON types (one person of what ``recontour recover --instances``
+        writes)."""
+        return {
+            "id": self.id,
+            "in_front": list(self.in_front),
+            "known": self.known,
+            **self.recovery.to_json(),
+        }
+
+
+def recover_people(
+    labels: str | Path | ArrayLike,
+    *,
+    templates: Sequence[str | Path | ArrayLike] = (),
+    models: Sequence[Any] | None = None,
+    method: Method = "ours",
+    ground_order: bool = True,
+) -> list[PersonRecovery]:
+    """Every person of one image of instance masks: where each is occluded, and the recovered
+    contour.
+
+    The people are read as the tracker reads instance masks
+    (:func:`recontour.pipeline.instance_people`): each id's region, and where two touch, the
+    one whose lowest row is lower in the picture in front. A person whom one in front touches
+    along at least :data:`recontour.pipeline.CONTACT_SHARE` of the outline is known to be
+    occluded there: that part is reported, and the detection's model (aligned as
+    :func:`recover_shape` aligns it) is registered onto the rest of the outline and spliced in
+    over it (:func:`recontour.with_hidden`). Anyone else is detected as :func:`recover_shape`
+    detects a single shape, but for the part of the outline where they stand in front of
+    somebody, which is theirs. From the outline alone one photo seldom tells a person hidden by
+    another (``recontour evaluate real``); the masks do.
+
+    Parameters
+    ----------
+    labels : str, Path or array-like
+        A label image (file or array; :func:`recontour.pipeline.instance_labels`): 0 the
+        background, each other id (or colour) one person.
+    templates, models, method
+        As for :func:`recover_shape` (default: the shipped pose models).
+    ground_order : bool, keyword-only
+        Order the people in contact by the ground (default); False: nothing is known, every
+        person is detected from the outline alone.
+
+    Returns
+    -------
+    list of PersonRecovery
+        By id; people smaller than the tracker's ``min_area`` are left out.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the image cannot be read.
+    TypeError, ValueError
+        For a label image that is not ids (:func:`recontour.pipeline.instance_labels`), a bad
+        template, or the options of :func:`recover_shape`.
+    """
+    from recontour._api import with_hidden
+    from recontour.pipeline import instance_people
+
+    _check_options(method, templates, models)
+    if isinstance(labels, str | Path):
+        import cv2
+
+        image = cv2.imread(str(labels), cv2.IMREAD_UNCHANGED)
+        if image is None:
+            raise FileNotFoundError(f"cannot read {labels} as an image")
+        labels = image
+    shapes = [_shape(t, f"template {i}") for i, t in enumerate(templates)]
+    out: list[PersonRecovery] = []
+    for person in instance_people(labels, ground_order=ground_order):
+        contour = person.contour
+        found = _recover(contour, shapes, models, method)
+        known = bool(person.hidden.any())
+        if known:
+            det = with_hidden(found.detection, contour, person.hidden)
+            flags = person.hidden
+            recovered = recovered_contour(det, contour, flags=flags)
+            found = Recovery(contour, flags, recovered, found.model, found.dissimilarity, det)
+        elif person.covering.any() and found.is_occluded:
+            flags = found.occluded & ~person.covering
+            recovered = recovered_contour(found.detection, contour, flags=flags)
+            found = Recovery(
+                contour, flags, recovered, found.model, found.dissimilarity, found.detection
+            )
+        out.append(PersonRecovery(person.id, person.in_front, known, found))
+    return out
 
 
 def _overlay(image_path: Path, result: Recovery) -> Any:
@@ -369,6 +502,13 @@ def register(subparsers: Any) -> None:
         f"(the aligned template is held within 1/{SIZE_TOLERANCE:g} to {SIZE_TOLERANCE:g} "
         "times it)",
     )
+    p.add_argument(
+        "--instances",
+        action="store_true",
+        help="the images are instance masks (label images, an id per person, as an instance "
+        "segmenter writes them): every person of each, the one behind another known to be "
+        "occluded where the one in front touches it (the lower lowest row is in front)",
+    )
     p.add_argument("--no-plots", action="store_true", help="write NAME.json only")
     p.set_defaults(func=_run)
 
@@ -376,6 +516,8 @@ def register(subparsers: Any) -> None:
 def _run(args: argparse.Namespace) -> int:
     if args.models is not None and args.template:
         raise UserError("give --template or --models, not both")
+    if args.instances and args.size is not None:
+        raise UserError("--size is one shape's; with --instances each person has their own")
     models = models_option(args.models)
     try:
         bounds = None if args.size is None else size_range(args.size)
@@ -387,6 +529,8 @@ def _run(args: argparse.Namespace) -> int:
     stems = [p.stem for p in args.images]
     if len(set(stems)) < len(stems):
         raise UserError("two images share a name; their outputs would overwrite each other")
+    if args.instances:
+        return _run_people(args, models)
     read: dict[Path, tuple[FloatArray, str]] = {}  # each template read once, for every image
     shapes: list[tuple[Path, tuple[FloatArray, str]]] = []
     for path in args.template:
@@ -439,3 +583,79 @@ def _write(image: Path, result: Recovery, out: Path, method: str, *, plots: bool
     print(f"{image.name}: {what} (model {result.model}, dissimilarity {result.dissimilarity:.3f})")
     for path in written:
         print(f"  {path}")
+
+
+def _run_people(args: argparse.Namespace, models: Sequence[Any] | None) -> int:
+    """``recontour recover --instances``: every person of each label image."""
+    found = []
+    for image in args.images:  # every image read and detected before anything is written
+        try:
+            templates = [t for t in args.template if t.resolve() != image.resolve()]
+            found.append(
+                recover_people(image, templates=templates, models=models, method=args.method)
+            )
+        except (FileNotFoundError, TypeError, ValueError) as exc:
+            raise UserError(f"{image}: {exc}") from None
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    for image, people in zip(args.images, found, strict=True):
+        record = {
+            "image": str(image),
+            "method": args.method,
+            "people": [person.to_json() for person in people],
+        }
+        written = [out / f"{image.stem}.json"]
+        written[0].write_text(json.dumps(record) + "\n", encoding="utf-8")
+        if not args.no_plots:
+            import cv2
+
+            overlay = out / f"{image.stem}.overlay.png"
+            cv2.imwrite(str(overlay), _people_overlay(image, people))
+            written.append(overlay)
+        occluded = [p for p in people if p.recovery.is_occluded]
+        what = ", ".join(
+            f"{p.id} ({100 * p.recovery.share:.0f} %"
+            + (f", behind {' and '.join(map(str, p.in_front))})" if p.known else ", found)")
+            for p in occluded
+        )
+        print(
+            f"{image.name}: {len(people)} people, {len(occluded)} occluded"
+            + (f": {what}" if what else "")
+        )
+        for path in written:
+            print(f"  {path}")
+    return 0
+
+
+def _people_overlay(image_path: Path, people: Sequence[PersonRecovery]) -> Any:
+    """The label image's people in muted colours with each outline (white), its occluded part
+    (red) and the recovered contour (blue), enlarged as :func:`_overlay` does."""
+    import cv2
+
+    from recontour.pipeline import _instance_image, instance_labels
+
+    image = cv2.imread(str(image_path), cv2.IMREAD_UNCHANGED)
+    if image is None:  # read before: it was there
+        raise FileNotFoundError(f"cannot read {image_path} as an image")
+    labels = instance_labels(image)
+    pad = 20
+    base = cv2.copyMakeBorder(
+        _instance_image(labels) // 2, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=0
+    )
+    scale: int = max(1, math.ceil(_OVERLAY_SIDE / (max(labels.shape[:2]) + 2 * pad)))
+    picture = cv2.resize(base, None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
+
+    def poly(points: FloatArray) -> NDArray[np.int32]:
+        pixels = np.round((points + pad + 0.5) * scale - 0.5).astype(np.int32)
+        return pixels.reshape(-1, 1, 2)
+
+    for person in people:
+        result = person.recovery
+        cv2.polylines(picture, [poly(result.contour)], True, (255, 255, 255), 1, cv2.LINE_AA)
+        n = len(result.contour)
+        for a, b in result.runs:
+            idx = np.arange(a, b if b > a else b + n) % n
+            cv2.polylines(picture, [poly(result.contour[idx])], False, (0, 0, 255), 2, cv2.LINE_AA)
+        if result.is_occluded:
+            cv2.polylines(picture, [poly(result.recovered)], True, (255, 128, 0), 2, cv2.LINE_AA)
+    return picture
