@@ -1315,11 +1315,8 @@ def instance_people(
         k = region.label
         contour = np.asarray(region.contour, dtype=np.float64)
         front, back = order.get(k, (None, None))
-        hidden = np.zeros(len(contour), np.bool_)
-        if front is not None:
-            at = _at(contour, front)
-            if at.mean() >= CONTACT_SHARE:
-                hidden = at
+        at = _hidden_at(contour, front)
+        hidden = at if at is not None else np.zeros(len(contour), np.bool_)
         covering = _at(contour, back) if back is not None else np.zeros(len(contour), np.bool_)
         out.append(
             InstancePerson(
@@ -1334,6 +1331,17 @@ def instance_people(
             )
         )
     return out
+
+
+def _hidden_at(points: FloatArray, front: NDArray[np.bool_] | None) -> NDArray[np.bool_] | None:
+    """The points next to the people in front (``front``: :func:`_depth_order`'s pixels), when
+    they are at least :data:`CONTACT_SHARE` of them: where those people hide the outline; None
+    for nobody in front, or only a hand's touch (two people may touch without either hiding
+    the other)."""
+    if front is None:
+        return None
+    at = _at(points, front)
+    return at if at.mean() >= CONTACT_SHARE else None
 
 
 def _ordered(found: _Instances) -> list[tuple[int, int]]:
@@ -2049,12 +2057,11 @@ def _frame(
             on_bridge = _on_bridge(contour, bridges)  # an occluder hides them: known
         in_front, behind = (order or {}).get(region.label, (None, None))
         known = on_bridge
-        if in_front is not None:
-            at_front = _at(contour, in_front)
-            if at_front.mean() >= CONTACT_SHARE:  # (not a hand's touch: a shared outline)
-                known = known | at_front
-            else:
-                in_front = None
+        at_front = _hidden_at(contour, in_front)
+        if at_front is not None:
+            known = known | at_front
+        else:
+            in_front = None
         occluded = bool(det.occluded)
         if behind is not None and occluded:  # its outline is its own where it is in front
             occluded = bool((det.target_occluded & ~_at(contour, behind)).any())
