@@ -347,6 +347,34 @@ def bench_known_size(repeat: int) -> list[Row]:
     return rows
 
 
+def bench_with_hidden(repeat: int) -> list[Row]:
+    """``with_hidden`` (the recovery redone with the hidden part known, as the tracker does at
+    a pole's bridges and where a person in front touches) against the ``detect`` it starts
+    from, timed in turn: a three-lobed blob with a lobe cut off along a known edge."""
+    t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    r = 100 * (1 + 0.3 * np.cos(3 * t))
+    blob = np.c_[r * np.cos(t), r * np.sin(t)]
+    cut = np.minimum(blob, [90.0, 1e9])
+    hidden = np.isclose(cut[:, 0], 90.0)
+    det = recontour.detect(blob, cut)
+    known, detected = median_times(
+        [
+            lambda: recontour.with_hidden(det, cut, hidden),
+            lambda: recontour.detect(blob, cut),
+        ],
+        repeat,
+    )
+    return [
+        row(
+            "with_hidden of a cut blob, its cut edge known",
+            known * 1e3,
+            detected * 1e3,
+            "ms",
+            note="baseline: the detect it starts from; ratio > 1: the recovery costs less",
+        )
+    ]
+
+
 def bench_own_recovery(repeat: int) -> list[Row]:
     """The tracker's detection of a person reported occluded against their own outlines
     (``TrackConfig.own_recovery``: 8 of their last 24 unoccluded outlines, ranked, through the
@@ -855,6 +883,7 @@ def main(argv: list[str] | None = None) -> int:
     rows += bench_shortlist(pairs, repeat)
     rows += bench_ranking(repeat)
     rows += bench_known_size(repeat)
+    rows += bench_with_hidden(repeat)
     rows += bench_own_recovery(repeat)
     rows += bench_detect_many(pairs, max(3, repeat // 5), 2 if args.quick else 8)
     rows += bench_overhead(repeat)

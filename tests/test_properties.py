@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import recontour
-from recontour._geometry import signed_area
+from recontour._geometry import distances_to_polygon, signed_area
 from recontour.shapes import demo_pair
 
 #: Run ends are quantised to one resampled point, 1/n of the outline, at each end; at n = 100 that
@@ -108,3 +108,40 @@ def test_a_known_size_moves_with_the_target(
     base = occluded_along(pair.target, BASE_SIZED[mode], np.eye(3))
     now = occluded_along(pair.target, det, np.linalg.inv(forward))
     assert overlap(base, now) >= 0.9, (overlap(base, now), det.regions)
+
+
+def _lobed(points: int = 300) -> np.ndarray:
+    t = np.linspace(0, 2 * np.pi, points, endpoint=False)
+    r = 100 * (1 + 0.3 * np.cos(3 * t))
+    return np.c_[r * np.cos(t), r * np.sin(t)]
+
+
+#: A three-lobed blob with its right lobe cut off along x = 90, the cut edge known (as a pole's
+#: bridge or another person's mask would say), and its recovery with the hidden part known.
+LOBED = _lobed()
+CUT = np.minimum(LOBED, [90.0, 1e9])
+HIDDEN = np.isclose(CUT[:, 0], 90.0)
+BASE_KNOWN = recontour.with_hidden(recontour.detect(LOBED, CUT), CUT, HIDDEN)
+
+
+@settings(max_examples=25, deadline=None)
+@given(reverse=st.booleans(), **MOVES)
+def test_a_known_hidden_part_is_recovered_alike_wherever_the_shape_is(
+    angle: float, scale: float, tx: float, ty: float, reverse: bool, shift: int
+) -> None:
+    """with_hidden's recovered contour moves with the target: mapped back, it lies within 2 %
+    of the shape's size of the base case's, whatever the rotation, scale, translation,
+    direction and start point."""
+    assert BASE_KNOWN.recovered[:, 0].max() > 120  # the base case recovers the lobe (130)
+    moved, forward = moved_by(CUT, angle, scale, tx, ty)
+    hidden = HIDDEN.copy()
+    if reverse:
+        moved, hidden = moved[::-1], hidden[::-1]
+    k = shift % len(moved)
+    moved, hidden = np.roll(moved, k, axis=0), np.roll(hidden, k)
+    known = recontour.with_hidden(recontour.detect(LOBED, moved), moved, hidden)
+    back = (np.c_[known.recovered, np.ones(len(known.recovered))] @ np.linalg.inv(forward).T)[:, :2]
+    size = float(np.sqrt(abs(signed_area(LOBED))))
+    base = np.asarray(BASE_KNOWN.recovered)
+    assert distances_to_polygon(back, base).max() < 0.02 * size
+    assert distances_to_polygon(base, back).max() < 0.02 * size
