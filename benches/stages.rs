@@ -353,7 +353,7 @@ fn bench_hidden(c: &mut Criterion, all: &[Inputs]) {
                     inp.target.scale,
                     &hidden,
                     inp.mirrored,
-                    &inp.params,
+                    &inp.params.register_options(),
                 )
             })
         });

@@ -33,9 +33,8 @@ use crate::changes::occluded_runs;
 use crate::contour::Point;
 use crate::error::{ContourError, Result};
 use crate::nearest::SegmentIndex;
-use crate::params::Params;
 use crate::recover::splice;
-use crate::register::register_where;
+use crate::register::{register_where, RegisterOptions};
 
 /// Fewest visible target edges a registration needs.
 pub const MIN_VISIBLE_EDGES: usize = 3;
@@ -58,20 +57,20 @@ pub struct Known {
 /// The recovery with `hidden` known (see the module doc) from an alignment already made (a
 /// detection's `aligned_model`, `mirrored` as it was matched): registration onto the target's
 /// visible edges (`index` over the target's points, `scale` its sqrt(area)), then the splice
-/// over `hidden`. The caller checks `hidden` ([`check_hidden`]).
+/// over `hidden`, with the registration's options `opts`. The caller checks `hidden`
+/// ([`check_hidden`]).
 pub fn recover_known(
     aligned: &[Point],
     index: &SegmentIndex,
     scale: f64,
     hidden: &[bool],
     mirrored: bool,
-    params: &Params,
+    opts: &RegisterOptions,
 ) -> Known {
     let tp = index.polygon();
     let m = tp.len();
     let visible: Vec<bool> = (0..m).map(|e| !hidden[e] && !hidden[(e + 1) % m]).collect();
-    let opts = params.register_options();
-    let registered = match register_where(aligned, index, scale, &opts, |e| visible[e]) {
+    let registered = match register_where(aligned, index, scale, opts, |e| visible[e]) {
         Ok(r) => r.warped,
         Err(_) => aligned.to_vec(),
     };
@@ -131,6 +130,7 @@ pub fn check_hidden(hidden: &[bool], m: usize) -> Result<bool> {
 mod tests {
     use super::*;
     use crate::contour::dist;
+    use crate::params::Params;
 
     /// A square of side 200 walked counter-clockwise, 4 * `per` points.
     fn square(per: usize) -> Vec<Point> {
@@ -178,7 +178,8 @@ mod tests {
             .iter()
             .map(|p| [p[0] * 0.98 + 3.0, p[1] * 0.98 + 1.0])
             .collect();
-        let known = recover_known(&aligned, &index, scale, &hidden, false, &Params::default());
+        let opts = Params::default().register_options();
+        let known = recover_known(&aligned, &index, scale, &hidden, false, &opts);
         // The whole square again: every point near its outline, the hidden side reached.
         assert!(farthest_from_square(&known.recovered) < 5.0);
         let reach = known.recovered.iter().map(|p| p[0]).fold(0.0, f64::max);

@@ -427,8 +427,9 @@ fn recover_hidden<'py>(
             }
             let index = SegmentIndex::new(&target);
             let scale = crate::contour::signed_area(&target).abs().sqrt();
+            let opts = p.register_options();
             Ok(Some(recover_known(
-                &aligned, &index, scale, &flags, mirrored, &p,
+                &aligned, &index, scale, &flags, mirrored, &opts,
             )))
         })
         .map_err(err)?;
