@@ -354,6 +354,13 @@ def test_cli_recover_instances(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert (out / "pair.overlay.png").exists()
     assert main(["recover", "--instances", str(image), "--size", "50", "-o", str(out)]) == 2
     assert "--size is one shape's" in capsys.readouterr().err
+    assert main(["recover", str(image), "--no-ground-order", "-o", str(out)]) == 2
+    assert "--no-ground-order is for --instances" in capsys.readouterr().err
+    plain = tmp_path / "plain"
+    args = ["recover", "--instances", "--no-ground-order", str(image), "-o", str(plain)]
+    assert main(args) == 0
+    assert "behind" not in capsys.readouterr().out
+    assert not any(p["known"] for p in json.loads((plain / "pair.json").read_text())["people"])
     floats = tmp_path / "floats.tif"
     assert cv2.imwrite(str(floats), labels.astype(np.float32))
     assert main(["recover", "--instances", str(floats), "-o", str(tmp_path / "x")]) == 2

@@ -509,6 +509,12 @@ def register(subparsers: Any) -> None:
         "segmenter writes them): every person of each, the one behind another known to be "
         "occluded where the one in front touches it (the lower lowest row is in front)",
     )
+    p.add_argument(
+        "--no-ground-order",
+        action="store_true",
+        help="with --instances: do not take the person whose lowest row is lower in the picture "
+        "as the one in front where two touch (every person detected from the outline alone)",
+    )
     p.add_argument("--no-plots", action="store_true", help="write NAME.json only")
     p.set_defaults(func=_run)
 
@@ -518,6 +524,8 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError("give --template or --models, not both")
     if args.instances and args.size is not None:
         raise UserError("--size is one shape's; with --instances each person has their own")
+    if args.no_ground_order and not args.instances:
+        raise UserError("--no-ground-order is for --instances (who stands in front of whom)")
     models = models_option(args.models)
     try:
         bounds = None if args.size is None else size_range(args.size)
@@ -592,7 +600,13 @@ def _run_people(args: argparse.Namespace, models: Sequence[Any] | None) -> int:
         try:
             templates = [t for t in args.template if t.resolve() != image.resolve()]
             found.append(
-                recover_people(image, templates=templates, models=models, method=args.method)
+                recover_people(
+                    image,
+                    templates=templates,
+                    models=models,
+                    method=args.method,
+                    ground_order=not args.no_ground_order,
+                )
             )
         except (FileNotFoundError, TypeError, ValueError) as exc:
             raise UserError(f"{image}: {exc}") from None
