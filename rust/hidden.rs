@@ -39,6 +39,12 @@ use crate::register::{register_where, RegisterOptions};
 /// Fewest visible target edges a registration needs.
 pub const MIN_VISIBLE_EDGES: usize = 3;
 
+/// Each target edge (from point `e` to `e + 1`): visible when neither of its ends is hidden.
+fn visible_edges(hidden: &[bool]) -> Vec<bool> {
+    let m = hidden.len();
+    (0..m).map(|e| !hidden[e] && !hidden[(e + 1) % m]).collect()
+}
+
 /// What [`recover_known`] makes of an aligned model and a target's known hidden points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Known {
@@ -68,8 +74,7 @@ pub fn recover_known(
     opts: &RegisterOptions,
 ) -> Known {
     let tp = index.polygon();
-    let m = tp.len();
-    let visible: Vec<bool> = (0..m).map(|e| !hidden[e] && !hidden[(e + 1) % m]).collect();
+    let visible = visible_edges(hidden);
     let registered = match register_where(aligned, index, scale, opts, |e| visible[e]) {
         Ok(r) => r.warped,
         Err(_) => aligned.to_vec(),
@@ -111,9 +116,7 @@ pub fn check_hidden(hidden: &[bool], m: usize) -> Result<bool> {
     if !hidden.iter().any(|&h| h) {
         return Ok(false);
     }
-    let count = (0..m)
-        .filter(|&e| !hidden[e] && !hidden[(e + 1) % m])
-        .count();
+    let count = visible_edges(hidden).into_iter().filter(|&v| v).count();
     if count < MIN_VISIBLE_EDGES {
         return Err(ContourError::Mismatch {
             what: "hidden points",
