@@ -341,6 +341,17 @@ class PersonRecovery:
         }
 
 
+def _label_image(path: str | Path) -> Any:
+    """A label image as stored (8 or 16 bits, or colour: :func:`recontour.pipeline.instance_labels`
+    reads it)."""
+    import cv2
+
+    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise FileNotFoundError(f"cannot read {path} as an image")
+    return image
+
+
 def recover_people(
     labels: str | Path | ArrayLike,
     *,
@@ -391,16 +402,10 @@ def recover_people(
     from recontour.pipeline import instance_people
 
     _check_options(method, templates, models)
-    if isinstance(labels, str | Path):
-        import cv2
-
-        image = cv2.imread(str(labels), cv2.IMREAD_UNCHANGED)
-        if image is None:
-            raise FileNotFoundError(f"cannot read {labels} as an image")
-        labels = image
+    image = _label_image(labels) if isinstance(labels, str | Path) else labels
     shapes = [_shape(t, f"template {i}") for i, t in enumerate(templates)]
     out: list[PersonRecovery] = []
-    for person in instance_people(labels, ground_order=ground_order):
+    for person in instance_people(image, ground_order=ground_order):
         contour = person.contour
         found = _recover(contour, shapes, models, method)
         known = bool(person.hidden.any())
@@ -426,23 +431,34 @@ def _overlay(image_path: Path, result: Recovery) -> Any:
 
     from recontour.io import read_mask
 
-    mask = read_mask(image_path)
-    pad = 20  # a recovered contour may leave the image
-    grey = cv2.copyMakeBorder(mask // 3, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=0)
-    scale: int = max(1, math.ceil(_OVERLAY_SIDE / (max(mask.shape[:2]) + 2 * pad)))
-    grey = cv2.resize(grey, None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
-    image = cv2.cvtColor(grey, cv2.COLOR_GRAY2BGR)
+    grey = cv2.cvtColor(read_mask(image_path) // 3, cv2.COLOR_GRAY2BGR)
+    return _drawn(grey, [(result, True)], run_width=3)
+
+
+def _drawn(base: Any, results: Sequence[tuple[Recovery, bool]], *, run_width: int) -> Any:
+    """``base`` (BGR) padded (a recovered contour may leave the image) and enlarged by a whole
+    factor (:data:`_OVERLAY_SIDE`), with each result's traced contour (white), its occluded
+    runs (red, ``run_width`` px) and, where its flag says so, its recovered contour (blue)."""
+    import cv2
+
+    pad = 20
+    padded = cv2.copyMakeBorder(base, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=0)
+    scale: int = max(1, math.ceil(_OVERLAY_SIDE / (max(base.shape[:2]) + 2 * pad)))
+    image = cv2.resize(padded, None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
 
     def poly(points: FloatArray) -> NDArray[np.int32]:
         pixels = np.round((points + pad + 0.5) * scale - 0.5).astype(np.int32)
         return pixels.reshape(-1, 1, 2)
 
-    cv2.polylines(image, [poly(result.contour)], True, (255, 255, 255), 1, cv2.LINE_AA)
-    n = len(result.contour)
-    for a, b in result.runs:
-        idx = np.arange(a, b if b > a else b + n) % n
-        cv2.polylines(image, [poly(result.contour[idx])], False, (0, 0, 255), 3, cv2.LINE_AA)
-    cv2.polylines(image, [poly(result.recovered)], True, (255, 128, 0), 2, cv2.LINE_AA)
+    for result, recovered in results:
+        cv2.polylines(image, [poly(result.contour)], True, (255, 255, 255), 1, cv2.LINE_AA)
+        n = len(result.contour)
+        for a, b in result.runs:
+            idx = np.arange(a, b if b > a else b + n) % n
+            run = poly(result.contour[idx])
+            cv2.polylines(image, [run], False, (0, 0, 255), run_width, cv2.LINE_AA)
+        if recovered:
+            cv2.polylines(image, [poly(result.recovered)], True, (255, 128, 0), 2, cv2.LINE_AA)
     return image
 
 
@@ -598,21 +614,21 @@ def _run_people(args: argparse.Namespace, models: Sequence[Any] | None) -> int:
     found = []
     for image in args.images:  # every image read and detected before anything is written
         try:
+            labels = _label_image(image)
             templates = [t for t in args.template if t.resolve() != image.resolve()]
-            found.append(
-                recover_people(
-                    image,
-                    templates=templates,
-                    models=models,
-                    method=args.method,
-                    ground_order=not args.no_ground_order,
-                )
+            people = recover_people(
+                labels,
+                templates=templates,
+                models=models,
+                method=args.method,
+                ground_order=not args.no_ground_order,
             )
         except (FileNotFoundError, TypeError, ValueError) as exc:
             raise UserError(f"{image}: {exc}") from None
+        found.append((labels, people))
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
-    for image, people in zip(args.images, found, strict=True):
+    for image, (labels, people) in zip(args.images, found, strict=True):
         record = {
             "image": str(image),
             "method": args.method,
@@ -624,7 +640,7 @@ def _run_people(args: argparse.Namespace, models: Sequence[Any] | None) -> int:
             import cv2
 
             overlay = out / f"{image.stem}.overlay.png"
-            cv2.imwrite(str(overlay), _people_overlay(image, people))
+            cv2.imwrite(str(overlay), _people_overlay(labels, people))
             written.append(overlay)
         occluded = [p for p in people if p.recovery.is_occluded]
         what = ", ".join(
@@ -641,35 +657,11 @@ def _run_people(args: argparse.Namespace, models: Sequence[Any] | None) -> int:
     return 0
 
 
-def _people_overlay(image_path: Path, people: Sequence[PersonRecovery]) -> Any:
+def _people_overlay(labels: Any, people: Sequence[PersonRecovery]) -> Any:
     """The label image's people in muted colours with each outline (white), its occluded part
-    (red) and the recovered contour (blue), enlarged as :func:`_overlay` does."""
-    import cv2
-
+    (red) and, for the occluded, the recovered contour (blue), enlarged as :func:`_overlay`
+    does."""
     from recontour.pipeline import _instance_image, instance_labels
 
-    image = cv2.imread(str(image_path), cv2.IMREAD_UNCHANGED)
-    if image is None:  # read before: it was there
-        raise FileNotFoundError(f"cannot read {image_path} as an image")
-    labels = instance_labels(image)
-    pad = 20
-    base = cv2.copyMakeBorder(
-        _instance_image(labels) // 2, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=0
-    )
-    scale: int = max(1, math.ceil(_OVERLAY_SIDE / (max(labels.shape[:2]) + 2 * pad)))
-    picture = cv2.resize(base, None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
-
-    def poly(points: FloatArray) -> NDArray[np.int32]:
-        pixels = np.round((points + pad + 0.5) * scale - 0.5).astype(np.int32)
-        return pixels.reshape(-1, 1, 2)
-
-    for person in people:
-        result = person.recovery
-        cv2.polylines(picture, [poly(result.contour)], True, (255, 255, 255), 1, cv2.LINE_AA)
-        n = len(result.contour)
-        for a, b in result.runs:
-            idx = np.arange(a, b if b > a else b + n) % n
-            cv2.polylines(picture, [poly(result.contour[idx])], False, (0, 0, 255), 2, cv2.LINE_AA)
-        if result.is_occluded:
-            cv2.polylines(picture, [poly(result.recovered)], True, (255, 128, 0), 2, cv2.LINE_AA)
-    return picture
+    base = _instance_image(instance_labels(labels)) // 2
+    return _drawn(base, [(p.recovery, p.recovery.is_occluded) for p in people], run_width=2)
