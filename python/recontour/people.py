@@ -750,6 +750,12 @@ class RealCase:
         share = float(self.hidden.mean()) * 100.0
         return min(REAL_LEVELS, key=lambda lv: abs(lv - share))
 
+    @property
+    def row_key(self) -> tuple[str, str, int]:
+        """The case's mode, kind and level in ``cases.csv``: ``("cut", "person", level)``
+        behind somebody, ``("none", "none", 0)`` alone."""
+        return ("cut", "person", self.level) if self.occluded else ("none", "none", 0)
+
 
 def real_people(data: str | Path) -> list[RealCase]:
     """Penn-Fudan's people as the photos show them: those behind other people, and those alone.
@@ -836,7 +842,7 @@ def _run_real(task: _RealTask) -> list[CaseResult]:
     """Every method's row of one real case (recovery and shallow misses not known: NaN)."""
     case = task.case
     inputs = _real_inputs(case)
-    mode, kind, level = ("cut", "person", case.level) if case.occluded else ("none", "none", 0)
+    mode, kind, level = case.row_key
     rows: list[CaseResult] = []
     for name, items in task.methods:
         spec = dict(items)
@@ -860,7 +866,7 @@ def _run_real(task: _RealTask) -> list[CaseResult]:
 
 def _real_crashed(task: _RealTask, why: str) -> list[CaseResult]:
     case = task.case
-    mode, kind, level = ("cut", "person", case.level) if case.occluded else ("none", "none", 0)
+    mode, kind, level = case.row_key
     return [
         _failed_row(case.group, case.number, kind, mode, level, name, why)
         for name, _ in task.methods
