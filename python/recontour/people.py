@@ -249,13 +249,9 @@ def _scene(path: str) -> tuple[tuple[Any, ...], tuple[int, int]]:
     """The people of one Penn-Fudan mask image as the tracker reads instance masks
     (:func:`recontour.pipeline.instance_people`, with the tracker's defaults), by id, and the
     image's height and width."""
-    import cv2
+    from recontour.pipeline import instance_people, read_labels
 
-    from recontour.pipeline import instance_people
-
-    image = cv2.imread(path, cv2.IMREAD_UNCHANGED)
-    if image is None:
-        raise ValueError(f"cannot read {path} as an image")
+    image = read_labels(path)
     return tuple(instance_people(image)), (int(image.shape[0]), int(image.shape[1]))
 
 

@@ -100,6 +100,7 @@ __all__ = [
     "instance_labels",
     "instance_people",
     "join_fragments",
+    "read_labels",
     "read_source",
     "register",
     "run",
@@ -1271,6 +1272,22 @@ class InstancePerson:
     in_front: tuple[int, ...]
     contacts: tuple[int, ...]
     at_border: bool
+
+
+def read_labels(path: str | Path) -> NDArray[Any]:
+    """A label image of instance masks as stored (8 or 16 bits, or colour), for
+    :func:`instance_labels`.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` cannot be read as an image.
+    """
+    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise FileNotFoundError(f"cannot read {path} as an image")
+    out: NDArray[Any] = image
+    return out
 
 
 def instance_people(

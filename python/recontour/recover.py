@@ -341,17 +341,6 @@ class PersonRecovery:
         }
 
 
-def _label_image(path: str | Path) -> Any:
-    """A label image as stored (8 or 16 bits, or colour: :func:`recontour.pipeline.instance_labels`
-    reads it)."""
-    import cv2
-
-    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if image is None:
-        raise FileNotFoundError(f"cannot read {path} as an image")
-    return image
-
-
 def recover_people(
     labels: str | Path | ArrayLike,
     *,
@@ -399,10 +388,10 @@ def recover_people(
         template, or the options of :func:`recover_shape`.
     """
     from recontour._api import with_hidden
-    from recontour.pipeline import instance_people
+    from recontour.pipeline import instance_people, read_labels
 
     _check_options(method, templates, models)
-    image = _label_image(labels) if isinstance(labels, str | Path) else labels
+    image = read_labels(labels) if isinstance(labels, str | Path) else labels
     shapes = [_shape(t, f"template {i}") for i, t in enumerate(templates)]
     out: list[PersonRecovery] = []
     for person in instance_people(image, ground_order=ground_order):
@@ -611,10 +600,12 @@ def _write(image: Path, result: Recovery, out: Path, method: str, *, plots: bool
 
 def _run_people(args: argparse.Namespace, models: Sequence[Any] | None) -> int:
     """``recontour recover --instances``: every person of each label image."""
+    from recontour.pipeline import read_labels
+
     found = []
     for image in args.images:  # every image read and detected before anything is written
         try:
-            labels = _label_image(image)
+            labels = read_labels(image)
             templates = [t for t in args.template if t.resolve() != image.resolve()]
             people = recover_people(
                 labels,
