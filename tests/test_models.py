@@ -145,6 +145,24 @@ def test_builder_on_procedural_silhouettes() -> None:
     assert model.name == "left-walking"
 
 
+def test_builder_leaves_out_exactly_the_excluded_sources() -> None:
+    from recontour.models import _comes_from
+
+    assert _comes_from("d/m.png#1", ["d/m.png#1"])
+    assert not _comes_from("d/m.png#12", ["d/m.png#1"])  # another person of the image
+    assert _comes_from("d/m.png#12", ["d/m.png", "x"])  # a person of the file
+    assert _comes_from("d/a.gif@3", ["d/a.gif"]) and not _comes_from("d/a.gif2@3", ["d/a.gif"])
+    assert _comes_from("d/seq/0001.png", ["d/seq/"]) and _comes_from("d/seq/0001.png", ["d/seq"])
+    assert not _comes_from("d/sequel/0001.png", ["d/seq"]) and not _comes_from("d/m.png", [])
+    sils = [
+        Silhouette(f"right/{k}", _figure_mask("right", np.pi / 2 + 0.09 * k)) for k in range(12)
+    ]
+    result = build_models(silhouettes=sils, facing={"right/": "right"}, n=60, exclude=["right/1"])
+    assert result.rejects["excluded"] == 1  # right/1, not right/10 or right/11
+    assert "right/1" not in result.sources["right-walking"]
+    assert {"right/10", "right/11"} <= set(result.sources["right-walking"])
+
+
 def test_plot(tmp_path: Path) -> None:
     models = pedestrian_models()
     training = {m.name: np.stack([m.points * 1.05, m.points * 0.95]) for m in models}

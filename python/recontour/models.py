@@ -781,8 +781,10 @@ def build_models(
     params : recontour.Params, optional
         Matching parameters.
     exclude : iterable of str, optional
-        Sources (:attr:`Silhouette.source`, or a prefix of it) to leave out: a hand-checked
-        reject list, or held-out test silhouettes.
+        Sources to leave out (:attr:`Silhouette.source`, or a folder, file or frame it comes
+        from: ``"pennfudan/PedMasks/x_mask.png#1"`` leaves out that one person, not ``#12``):
+        a hand-checked reject list, held-out test silhouettes, people not known to be
+        unoccluded.
     facing : mapping of str to str, optional
         Hand-checked facing of side views: source (or a prefix of it, e.g. a sequence's file)
         to ``"left"`` or ``"right"``. The seeds build a first right-facing model per posture;
@@ -816,7 +818,7 @@ def build_models(
     sorted_: dict[str, list[Silhouette]] = {}
     rejects: dict[str, int] = {}
     for sil in pool:
-        if excluded and sil.source.startswith(excluded):
+        if _comes_from(sil.source, excluded):
             rejects["excluded"] = rejects.get("excluded", 0) + 1
             continue
         cls, reason = classify(
@@ -900,6 +902,18 @@ def build_models(
             sources[left] = used
     ordered = tuple(models[k] for k in MODEL_NAMES if k in models)
     return BuildResult(ordered, training, counts, rejects, sources, facing_report)
+
+
+def _comes_from(source: str, prefixes: Iterable[str]) -> bool:
+    """Whether a silhouette's source is one of ``prefixes`` or comes from one: a folder, a file
+    (its frames ``@k``, its people ``#id``, its mirror ``(mirrored)``), a frame (its people).
+    ``.../mask.png#1`` is not where ``.../mask.png#12`` comes from, nor ``a.gif`` ``a.gif2``."""
+    for prefix in prefixes:
+        if source.startswith(prefix) and (
+            len(source) == len(prefix) or prefix.endswith("/") or source[len(prefix)] in "/@#("
+        ):
+            return True
+    return False
 
 
 def _lookup(table: Mapping[str, str], source: str) -> str | None:
