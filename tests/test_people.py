@@ -145,7 +145,8 @@ def test_the_sized_tracker_detector_is_detect_person_with_the_size_range() -> No
     bounds = recontour.size_range(size)
     want, _ = detect_person(target, params=recontour.Params(size_range=bounds))
     np.testing.assert_array_equal(det.aligned_model, want.aligned_model)
-    assert bounds[0] <= np.sqrt(abs(signed_area(det.aligned_model))) <= bounds[1]
+    lo, hi = bounds  # the aligned model may sit on a bound, to the last bits of a float
+    assert lo * (1 - 1e-9) <= np.sqrt(abs(signed_area(det.aligned_model))) <= hi * (1 + 1e-9)
     plain, _ = detect_person(target)
     assert not np.allclose(plain.aligned_model, want.aligned_model)
 
@@ -234,8 +235,8 @@ def test_bad_options(tmp_path: Path) -> None:
 @needs_people
 def test_held_out_people_are_the_accepted_held_out_silhouettes() -> None:
     every = people.held_out_people(ROOT, every=1)
-    # 197 as scripts/build_models.py counts them, but for the 11 Penn-Fudan people not known to
-    # be unoccluded (on the added list, or behind another person)
+    # 197 that the sorting rule accepts, but for the 11 Penn-Fudan people not known to be
+    # unoccluded (on the added list, or behind another person)
     assert len(every) == 197 - 11
     held = tuple(str((ROOT / k).resolve()) for k in HELD_OUT)
     assert all(p.source.startswith(held) for p in every)
@@ -255,6 +256,15 @@ def test_held_out_people_are_the_accepted_held_out_silhouettes() -> None:
         )
     ex = people.exemplars(str(ROOT.resolve()))
     assert len(ex) > 100
+    # the training people not known to be unoccluded are left out on request only: 35 of 832
+    occluded = people.occluded_sources(ROOT)
+    root = ROOT.resolve()
+    training = [
+        s.source for s in people._silhouettes(root, held_out=False, leave_out_occluded=False)
+    ]
+    assert len(training) == 832 and len(occluded & set(training)) == 35
+    assert len(people.exemplars(str(root), every=1)) == 832
+    assert len(people.exemplars(str(root), every=1, leave_out_occluded=True)) == 832 - 35
     assert all(c.ndim == 2 and c.shape[1] == 2 for c in ex)
 
 

@@ -48,10 +48,12 @@ Methods (:data:`METHODS`):
   with the MPEG-7 benchmark's ``ours-13`` settings and the ranking for people: what many
   templates would give.
 
-Penn-Fudan's people who are not known to be unoccluded are no held-out person here: those on
-the dataset's list of "very small, highly occluded" people (:data:`ADDED_LIST`) and those
-another person hides (11 of the 30 held-out Penn-Fudan people the sorting rule accepts: all
-on the list, 5 of them behind another person).
+Penn-Fudan's people who are not known to be unoccluded (:func:`occluded_sources`) are no
+held-out person here: those on the dataset's list of "very small, highly occluded" people
+(:data:`ADDED_LIST`) and those another person hides (11 of the 30 held-out Penn-Fudan people
+the sorting rule accepts: all on the list, 5 of them behind another person). The shipped
+models' training silhouettes still hold 35 of them (of 204 Penn-Fudan ones; built without them
+the models did no better here, see ``scripts/build_models.py``).
 
 **Real occlusions** (``recontour evaluate real``, :func:`evaluate_real`): the Penn-Fudan people
 whom a person in front really hides (:func:`real_people`: the ground puts the other in front,
@@ -127,6 +129,7 @@ __all__ = [
     "evaluate_real",
     "exemplars",
     "held_out_people",
+    "occluded_sources",
     "real_people",
 ]
 
@@ -213,15 +216,22 @@ def _accepted(sil: Any) -> bool:
     return cls is not None
 
 
-def _silhouettes(root: Path, *, held_out: bool) -> Iterator[Any]:
+def _silhouettes(root: Path, *, held_out: bool, leave_out_occluded: bool) -> Iterator[Any]:
     """The silhouettes under ``root``'s sources that the sorting rule accepts, in order: the
-    held-out ones (:data:`recontour.models.HELD_OUT`) or the training ones."""
-    from recontour.models import HELD_OUT, load_silhouettes
+    held-out ones (:data:`recontour.models.HELD_OUT`) or the training ones; with
+    ``leave_out_occluded``, not the people not known to be unoccluded
+    (:func:`occluded_sources`)."""
+    from recontour.models import HELD_OUT, _comes_from, load_silhouettes
 
     held = tuple(str(root / k) for k in HELD_OUT)
     dirs = [root / s for s in _SOURCES if (root / s).exists()]
+    occluded = occluded_sources(root) if leave_out_occluded else frozenset()
     for sil in load_silhouettes(dirs):
-        if sil.source.startswith(held) == held_out and _accepted(sil):
+        if (
+            _comes_from(sil.source, held) == held_out
+            and sil.source not in occluded
+            and _accepted(sil)
+        ):
             yield sil
 
 
@@ -255,10 +265,29 @@ def _scene(path: str) -> tuple[tuple[Any, ...], tuple[int, int]]:
     return tuple(instance_people(image)), (int(image.shape[0]), int(image.shape[1]))
 
 
-def _known_occluded(root: Path) -> set[str]:
-    """The Penn-Fudan people (``"<mask file>#<id>"`` of a silhouette's source, the file
-    resolved) not known to be unoccluded: those of :data:`ADDED_LIST` and those another person
-    hides (:attr:`recontour.pipeline.InstancePerson.hidden`)."""
+@functools.lru_cache(maxsize=4)
+def occluded_sources(data: str | Path) -> frozenset[str]:
+    """The Penn-Fudan people not known to be unoccluded: those of :data:`ADDED_LIST` and those
+    another person hides where the ground puts them behind
+    (:attr:`recontour.pipeline.InstancePerson.hidden`, the cases of :func:`real_people`).
+
+    No held-out person (:func:`held_out_people`): an outline with a part hidden is no
+    unoccluded truth. The shipped models' training silhouettes hold 35 of them;
+    :func:`exemplars` and the build scripts leave them out on request (``leave_out_occluded``,
+    ``--leave-out-occluded``).
+
+    Parameters
+    ----------
+    data : str or Path
+        The data folder (``pennfudan/`` inside; without it, none).
+
+    Returns
+    -------
+    frozenset of str
+        Their :attr:`recontour.models.Silhouette.source` (``"<mask file>#<id>"``, the file
+        resolved).
+    """
+    root = Path(data).resolve()
     folder = root / "pennfudan" / "PedMasks"
     added = _added(root)
     out = {f"{(folder / name).resolve()}#{k}" for name, k in added}
@@ -266,14 +295,13 @@ def _known_occluded(root: Path) -> set[str]:
         for person in _scene(str(path))[0]:
             if person.hidden.any():
                 out.add(f"{path.resolve()}#{person.id}")
-    return out
+    return frozenset(out)
 
 
 def held_out_people(data: str | Path, *, every: int = 3) -> list[Person]:
     """The held-out people of :data:`recontour.models.HELD_OUT` that the sorting rule accepts,
-    but for the Penn-Fudan people not known to be unoccluded (those of :data:`ADDED_LIST`, and
-    those another person hides where the ground puts them behind: the cases of
-    :func:`real_people`): each is a case's unoccluded original.
+    but for the Penn-Fudan people not known to be unoccluded (:func:`occluded_sources`): each is
+    a case's unoccluded original.
 
     Parameters
     ----------
@@ -303,10 +331,7 @@ def held_out_people(data: str | Path, *, every: int = 3) -> list[Person]:
     seen: dict[str, int] = {}
     numbers: dict[str, int] = {}
     people: list[Person] = []
-    occluded = _known_occluded(root)
-    for sil in _silhouettes(root, held_out=True):
-        if sil.source in occluded:
-            continue
+    for sil in _silhouettes(root, held_out=True, leave_out_occluded=True):
         group, sequence = _group(sil.source, root)
         k = seen.get(sequence, 0)
         seen[sequence] = k + 1
@@ -318,9 +343,12 @@ def held_out_people(data: str | Path, *, every: int = 3) -> list[Person]:
 
 
 @functools.lru_cache(maxsize=2)
-def exemplars(data: str | Path, *, every: int = EXEMPLAR_EVERY) -> tuple[FloatArray, ...]:
+def exemplars(
+    data: str | Path, *, every: int = EXEMPLAR_EVERY, leave_out_occluded: bool = False
+) -> tuple[FloatArray, ...]:
     """Contours of the training silhouettes (those the sorting rule accepts, not held out), every
-    ``every``-th: the templates of ``exemplars-13``.
+    ``every``-th: the templates of ``exemplars-13`` and (``every=1``) the outlines of the
+    shipped pose models (``scripts/build_pose_models.py``).
 
     Parameters
     ----------
@@ -328,6 +356,10 @@ def exemplars(data: str | Path, *, every: int = EXEMPLAR_EVERY) -> tuple[FloatAr
         The data folder.
     every : int, keyword-only
         Keep every ``every``-th accepted silhouette.
+    leave_out_occluded : bool, keyword-only
+        Leave out the Penn-Fudan people not known to be unoccluded (:func:`occluded_sources`;
+        35 of the 832 accepted). The shipped models keep them (``scripts/build_models.py
+        --leave-out-occluded`` builds without them).
 
     Returns
     -------
@@ -337,7 +369,10 @@ def exemplars(data: str | Path, *, every: int = EXEMPLAR_EVERY) -> tuple[FloatAr
     from recontour.io import contour_from_mask
 
     out: list[FloatArray] = []
-    for k, sil in enumerate(_silhouettes(Path(data).resolve(), held_out=False)):
+    root = Path(data).resolve()
+    for k, sil in enumerate(
+        _silhouettes(root, held_out=False, leave_out_occluded=leave_out_occluded)
+    ):
         if k % every:
             continue
         c = contour_from_mask(sil.mask)
