@@ -16,7 +16,14 @@
 //! warped model; fewer than 3 anchors (nearly everything occluded) falls back to the aligned model
 //! without the spline.
 //!
-//! Complexity: O(c^3 + n c) for a spline on c <= `max_controls` anchors, O(n + m) for the rest.
+//! [`splice`], the recovery of recontour's own registration (`Method::Ours`, and the recovery
+//! with the hidden part known, [`crate::hidden`]), puts a registered model's stretch in place of
+//! each occluded run of the target; a run whose stretch would go round the model, back along
+//! the visible outline, keeps its own points (the contour would cross itself all along it).
+//!
+//! Complexity: O(c^3 + n c) for a spline on c <= `max_controls` anchors, O(n + m) for the rest;
+//! the splice O(r n) for r occluded runs, and O(m n) once when a stretch is longer than half the
+//! model (each visible point's nearest model point).
 
 use crate::changes::{run_len, run_mask};
 use crate::contour::{dist, Point};
@@ -164,6 +171,16 @@ fn assemble(
 /// `Method::Ours`): every maximal cyclic run of `target_occluded` is replaced by the stretch of
 /// `warped_model` between the model points nearest the run's two visible neighbours, walked in
 /// the target's direction (backwards when `mirrored`). Target and result in positive orientation.
+///
+/// A run keeps its own points when its stretch would go round the model back along the
+/// visible outline: when the stretch is more than half the model and more than half of its
+/// model points are the nearest model point of some visible target point
+/// ([`RETRACED_SHARE`]). That happens when the two neighbours' nearest model points come in the
+/// other order (a short run beside a model registered a little along the outline, or a model
+/// whose part nearest the run's ends is not the part behind it): the contour would otherwise
+/// pass twice along its visible side, a polygon that crosses itself all along it. A stretch
+/// over a long hidden run is unclaimed, and a short one is at most half the model: both are
+/// spliced in.
 pub fn splice(
     target: &[Point],
     target_occluded: &[bool],
@@ -184,6 +201,9 @@ pub fn splice(
             .min_by(|&i, &j| dist(warped_model[i], p).total_cmp(&dist(warped_model[j], p)))
             .unwrap_or(0)
     };
+    // The model points that some visible target point has as its nearest (asked only of a
+    // stretch longer than half the model: O(m n) once).
+    let mut claimed: Option<Vec<bool>> = None;
     let mut out = Vec::with_capacity(m + n);
     let mut w = 0;
     while w < m {
@@ -205,18 +225,39 @@ pub fn splice(
         } else {
             (ib + n - ia) % n
         };
-        for s in 1..steps {
-            let i = if mirrored {
-                (ia + n - s) % n
-            } else {
-                (ia + s) % n
-            };
-            out.push(warped_model[i]);
+        let stretch: Vec<usize> = (1..steps)
+            .map(|s| {
+                if mirrored {
+                    (ia + n - s) % n
+                } else {
+                    (ia + s) % n
+                }
+            })
+            .collect();
+        let round = 2 * steps > n && {
+            let claimed = claimed.get_or_insert_with(|| {
+                let mut c = vec![false; n];
+                for (p, _) in target.iter().zip(target_occluded).filter(|(_, &o)| !o) {
+                    c[nearest(*p)] = true;
+                }
+                c
+            });
+            let retraced = stretch.iter().filter(|&&i| claimed[i]).count();
+            retraced as f64 > RETRACED_SHARE * stretch.len() as f64
+        };
+        if round {
+            out.extend((0..len).map(|k| target[(u + k) % m]));
+        } else {
+            out.extend(stretch.iter().map(|&i| warped_model[i]));
         }
         w += len;
     }
     out
 }
+
+/// Share of a spliced stretch's model points that may be visible target points' nearest before
+/// [`splice`] keeps the run's own points instead (the stretch would retrace the outline).
+pub const RETRACED_SHARE: f64 = 0.5;
 
 #[cfg(test)]
 mod tests {
@@ -356,6 +397,30 @@ mod tests {
             }
             assert_eq!(splice(&target, &occ, &model, false), model);
         }
+    }
+
+    #[test]
+    fn splice_does_not_go_round_the_model_when_the_ends_come_reversed() {
+        // The one-point run 10's neighbours lie on model points 11 and 9, in the other order
+        // (a model registered a little along the outline): the walk from 11 to 9 would be the
+        // whole model but three points, back along the visible outline. The run keeps its own
+        // point instead.
+        let model = circle(40, 10.0);
+        let mut target: Vec<Point> = model.clone();
+        target[9] = model[11];
+        target[11] = model[9];
+        let mut occ = vec![false; 40];
+        occ[10] = true;
+        target[10] = [9.0, 4.0];
+        assert_eq!(splice(&target, &occ, &model, false), target);
+        // A run over which the model really is hidden is still replaced.
+        let mut occ = vec![false; 40];
+        let mut cut = model.clone();
+        for i in 5..12 {
+            cut[i] = [0.0, 0.0];
+            occ[i] = true;
+        }
+        assert_eq!(splice(&cut, &occ, &model, false), model);
     }
 
     #[test]

@@ -519,9 +519,15 @@ def test_a_known_hidden_part_is_recovered_better_than_the_detection_s_splice() -
     # the part the other hides known (as instance masks say): with_hidden's recovery beats the
     # detection's own splice at the same points, which beats the outline left as it is.
     known_recovery = script("known_recovery")
-    found = known_recovery.errors(ROOT, [30])
+    both = known_recovery.errors(ROOT, [30])
+    found = both.distance
     observed = np.mean(found["observed"])
     assert len(found["observed"]) >= 60
     assert np.mean(found["with_hidden"]) < 0.7 * observed
     assert np.mean(found["with_hidden"]) < np.mean(found["splice at the known points"])
     assert np.mean(np.asarray(found["with_hidden"]) < found["observed"]) > 0.8
+    # and the region it encloses is the person's: no splice goes round the model back along
+    # the visible outline (recover.rs's splice; 0.77 at this level when some did, 0.87 now)
+    overlap = {k: np.mean(v) for k, v in both.overlap.items()}
+    assert overlap["with_hidden"] > overlap["splice at the known points"] + 0.03
+    assert overlap["splice at the known points"] > overlap["observed"]
