@@ -920,7 +920,7 @@ def _lookup(table: Mapping[str, str], source: str) -> str | None:
     best: str | None = None
     best_len = -1
     for prefix, side in table.items():
-        if source.startswith(prefix) and len(prefix) > best_len:
+        if len(prefix) > best_len and _comes_from(source, (prefix,)):
             if side not in ("left", "right"):
                 raise ValueError(f"facing of {prefix!r} must be 'left' or 'right', not {side!r}")
             best, best_len = side, len(prefix)
