@@ -225,15 +225,14 @@ pub fn splice(
         } else {
             (ib + n - ia) % n
         };
-        let stretch: Vec<usize> = (1..steps)
-            .map(|s| {
-                if mirrored {
-                    (ia + n - s) % n
-                } else {
-                    (ia + s) % n
-                }
-            })
-            .collect();
+        // The stretch's model points, in the target's direction.
+        let stretch = (1..steps).map(|s| {
+            if mirrored {
+                (ia + n - s) % n
+            } else {
+                (ia + s) % n
+            }
+        });
         let round = 2 * steps > n && {
             let claimed = claimed.get_or_insert_with(|| {
                 let mut c = vec![false; n];
@@ -242,13 +241,13 @@ pub fn splice(
                 }
                 c
             });
-            let retraced = stretch.iter().filter(|&&i| claimed[i]).count();
-            retraced as f64 > RETRACED_SHARE * stretch.len() as f64
+            let retraced = stretch.clone().filter(|&i| claimed[i]).count();
+            retraced as f64 > RETRACED_SHARE * steps.saturating_sub(1) as f64
         };
         if round {
             out.extend((0..len).map(|k| target[(u + k) % m]));
         } else {
-            out.extend(stretch.iter().map(|&i| warped_model[i]));
+            out.extend(stretch.map(|i| warped_model[i]));
         }
         w += len;
     }
